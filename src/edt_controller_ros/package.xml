@@ -1,0 +1,15 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>edt_controller_ros</name>
+  <version>0.1.0</version>
+  <description>Swappable current controllers for the EDT simulator: pure laws behind one shared ROS 2 node wrapper.</description>
+  <maintainer email="edt-sim@users.noreply.github.com">EDT simulator team</maintainer>
+  <license>Apache-2.0</license>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,48 @@
+"""``edt``: the front door for people without ros2cli (``./edt <verb> ...``).
+
+Each verb is a module of this package with ``add_arguments(parser)`` and ``run(args) -> int``;
+``main`` only parses and dispatches.  Bad input (:class:`InputError`) becomes one line on stderr
+and exit status 2; a run that cannot go on (:class:`SimulationError`) exit status 1.
+"""
+
+import argparse
+import importlib
+import sys
+
+from edt_sim_ros.core.errors import InputError, SimulationError
+
+VERBS = {
+    "simulate": "run the core in-process and print a summary",
+    "field": "print the IGRF-13 magnetic field at a point",
+    "oml": "print the OML current of a straight bare tether in a uniform field",
+}
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(prog="edt", description="Electrodynamic tether simulator.")
+    verbs = parser.add_subparsers(dest="verb", metavar="VERB", required=True)
+    for name, help_text in VERBS.items():
+        module = importlib.import_module(f"edt_sim_ros.cli.{name}")
+        sub = verbs.add_parser(name, help=help_text, description=module.__doc__)
+        module.add_arguments(sub)
+        sub.set_defaults(handler=module.run)
+    return parser
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.handler(args)
+    except InputError as error:
+        print(f"edt {args.verb}: error: {error}", file=sys.stderr)
+        return 2
+    except SimulationError as error:
+        print(f"edt {args.verb}: run stopped: {error}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

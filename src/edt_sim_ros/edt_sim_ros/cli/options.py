@@ -1,0 +1,34 @@
+"""Command-line options shared by the verbs that run a scenario."""
+
+import argparse
+
+from edt_sim_ros.core.scenario import MODELS
+
+
+def positive_float(text):
+    """argparse type: a number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
+    return value
+
+
+def add_scenario_options(parser):
+    """SCENARIO, --set, --model and the run length (--duration-s or --orbits)."""
+    parser.add_argument("scenario", metavar="SCENARIO",
+                        help="a scenario file, or the name of a shipped one (e.g. reference)")
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        metavar="KEY=VALUE", help="override a scenario key, e.g. tether.length_m=5000")
+    parser.add_argument("--model", choices=MODELS, help="shortcut for --set model=...")
+    length = parser.add_mutually_exclusive_group()
+    length.add_argument("--duration-s", type=positive_float, metavar="S", help="simulated time, s")
+    length.add_argument("--orbits", type=positive_float, metavar="K",
+                        help="simulated time in orbital periods (default 1)")
+
+
+def scenario_overrides(args):
+    """The --set overrides, with --model appended last so it wins."""
+    return list(args.overrides) + ([f"model={args.model}"] if args.model else [])

@@ -1,0 +1,106 @@
+"""Diagnostics of a state: centre of mass, momenta, energy, libration angles, tensions.
+
+All take the same arrays as the kernels (positions m, velocities m/s, ECI) and return SI values.
+"""
+
+import math
+
+import numpy as np
+
+from edt_sim_ros.core.jit import kernel
+from edt_sim_ros.core.mechanics import (ANCF, axial_force, dumbbell_accel, kinetic_energy,
+                                        mass_times, potential_energy)
+
+
+def node_masses(mech):
+    """Row sums of the mass matrix, kg: the mass each node carries in momentum and centre of mass."""
+    masses = mech.mass_diag.copy()
+    masses[:-1] += mech.mass_off
+    masses[1:] += mech.mass_off
+    return masses
+
+
+def center_of_mass(mech, pos, vel):
+    """Position (m) and velocity (m/s) of the centre of mass, ECI."""
+    r_c = np.zeros(3)
+    v_c = np.zeros(3)
+    _center_of_mass(mech, pos, vel, r_c, v_c)
+    return r_c, v_c
+
+
+@kernel
+def _center_of_mass(mech, pos, vel, r_c, v_c):
+    n = pos.shape[0]
+    total = 0.0
+    for j in range(3):
+        r_c[j] = 0.0
+        v_c[j] = 0.0
+    for k in range(n):
+        m = mech.mass_diag[k] + mech.mass_off * ((k > 0) + (k < n - 1))
+        total += m
+        for j in range(3):
+            r_c[j] += m * pos[k, j]
+            v_c[j] += m * vel[k, j]
+    for j in range(3):
+        r_c[j] /= total
+        v_c[j] /= total
+
+
+def linear_momentum(mech, vel):
+    """Total linear momentum 1^T M v, kg m/s."""
+    return node_masses(mech) @ vel
+
+
+def angular_momentum(mech, pos, vel):
+    """Total angular momentum about Earth's centre, Sum_k r_k x (M v)_k, kg m^2/s."""
+    momentum = np.zeros_like(vel)
+    mass_times(mech, vel, momentum)
+    return np.cross(pos, momentum).sum(axis=0)
+
+
+def total_energy(mech, pos, vel):
+    """Kinetic + strain + gravitational energy, J (the potential the forces derive from)."""
+    return kinetic_energy(mech, vel) + potential_energy(mech, pos)
+
+
+@kernel
+def libration_angles(mech, pos, vel):
+    """The paper's libration angle and its signed in-plane and out-of-plane parts, rad.
+
+    theta = arccos(u_v . e_line) in [0, pi], u_v the unit local vertical at the main satellite
+    (toward Earth's centre), e_line the unit vector main -> sub (MODEL.md "Libration angle";
+    paper Figure 6).  In-plane (pitch) = atan2(e.a, e.u_v), positive when the sub-satellite
+    leads along-track; out-of-plane (roll) = asin(e.h), positive toward the orbit normal h of
+    the centre of mass; (u_v, a, h) is the orthonormal triad built from the main satellite's
+    radial direction and the centre of mass's orbit normal.
+
+    Returns
+    -------
+    tuple of float
+        (paper angle, in-plane, out-of-plane), rad.
+    """
+    r_c = np.empty(3)
+    v_c = np.empty(3)
+    _center_of_mass(mech, pos, vel, r_c, v_c)
+    line = _unit(pos[-1] - pos[0])
+    radial = _unit(pos[0].copy())
+    along = _unit(np.cross(np.cross(r_c, v_c), radial))
+    normal = np.cross(radial, along)
+    down = -np.dot(line, radial)
+    angle = math.acos(min(1.0, max(-1.0, down)))
+    in_plane = math.atan2(np.dot(line, along), down)
+    out_of_plane = math.asin(min(1.0, max(-1.0, np.dot(line, normal))))
+    return angle, in_plane, out_of_plane
+
+
+@kernel
+def _unit(v):
+    return v / math.sqrt(v[0] ** 2 + v[1] ** 2 + v[2] ** 2)
+
+
+def tensions(mech, pos, vel, f_ext):
+    """Axial force of each element, N (ANCF: one per element; dumbbell: the rod's, one value)."""
+    if mech.kind == ANCF:
+        return np.array([axial_force(mech, pos, vel, e) for e in range(pos.shape[0] - 1)])
+    acc = np.zeros_like(pos)
+    return np.array([dumbbell_accel(mech, pos, vel, f_ext, acc)])

@@ -1,0 +1,99 @@
+"""A whole run of a :class:`~edt_sim_ros.core.simulation.Simulation`, sampled at a fixed period.
+
+:func:`run` advances the simulation sample by sample, hands each sample to an optional
+callback (the ``--trace`` writer) and returns a :class:`RunSummary`.
+"""
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+TRACE_COLUMNS = (
+    "t_s", "libration_rad", "libration_in_plane_rad", "libration_out_of_plane_rad", "energy_j",
+    "x_main_m", "y_main_m", "z_main_m", "vx_main_mps", "vy_main_mps", "vz_main_mps",
+    "x_sub_m", "y_sub_m", "z_sub_m", "vx_sub_mps", "vy_sub_mps", "vz_sub_mps",
+)
+
+
+@dataclass
+class RunSummary:
+    """What a run did and the extremes it saw (SI units; angles in degrees where named _deg)."""
+
+    model: str
+    elements: int
+    sim_time_s: float
+    wall_time_s: float
+    steps: int
+    max_step_s: float
+    orbital_period_s: float
+    libration_deg_max: float
+    libration_in_plane_deg_max: float
+    libration_out_of_plane_deg_max: float
+    energy_rel_drift: float
+    angular_momentum_rel_drift: float
+    captured: bool
+
+
+def sample_row(sim):
+    """One trace row of the present state, in the order of :data:`TRACE_COLUMNS`."""
+    row = np.empty(len(TRACE_COLUMNS))
+    row[0] = sim.time_s
+    row[1:4] = sim.libration_angles()
+    row[4] = sim.energy_j()
+    row[5:8] = sim.pos_eci[0]
+    row[8:11] = sim.vel_eci[0]
+    row[11:14] = sim.pos_eci[-1]
+    row[14:17] = sim.vel_eci[-1]
+    return row
+
+
+def run(sim, duration_s, sample_s=1.0, on_sample=None):
+    """Advance ``sim`` by ``duration_s`` seconds, sampling every ``sample_s`` seconds.
+
+    Parameters
+    ----------
+    sim : Simulation
+    duration_s : float
+        Simulated time to run, s.
+    sample_s : float
+        Sampling period of the diagnostics (and of the trace), s.
+    on_sample : callable, optional
+        Called with each row (see :func:`sample_row`), the initial state included.
+
+    Returns
+    -------
+    RunSummary
+    """
+    start_wall = time.perf_counter()
+    energy0 = sim.energy_j()
+    momentum0 = sim.angular_momentum()
+    steps0 = sim.steps
+    end = sim.time_s + duration_s
+    extremes = np.zeros(3)
+    samples = max(1, math.ceil(duration_s / sample_s - 1e-9))
+    for index in range(samples + 1):
+        if index:
+            sim.advance(min(sample_s, end - sim.time_s))
+        row = sample_row(sim)
+        extremes = np.maximum(extremes, np.abs(row[1:4]))
+        if on_sample is not None:
+            on_sample(row)
+    energy = sim.energy_j()
+    return RunSummary(
+        model=sim.scenario.model,
+        elements=sim.pos_eci.shape[0] - 1,
+        sim_time_s=sim.time_s,
+        wall_time_s=time.perf_counter() - start_wall,
+        steps=sim.steps - steps0,
+        max_step_s=sim.max_step_s,
+        orbital_period_s=sim.orbital_period_s,
+        libration_deg_max=math.degrees(extremes[0]),
+        libration_in_plane_deg_max=math.degrees(extremes[1]),
+        libration_out_of_plane_deg_max=math.degrees(extremes[2]),
+        energy_rel_drift=(energy - energy0) / abs(energy0),
+        angular_momentum_rel_drift=float(np.linalg.norm(sim.angular_momentum() - momentum0)
+                                         / np.linalg.norm(momentum0)),
+        captured=sim.scenario.capture.enabled and not sim.capture_pending,
+    )

@@ -1,0 +1,104 @@
+"""The scenario schema: frozen dataclasses, one field per public key, SI units.
+
+Every key is public (users and tests set them with ``--set section.key=value``); each field
+says its unit, its default and where the default comes from (MODEL.md, the paper, or a choice
+made here).  Loading a YAML file into this schema is done strictly by
+:mod:`edt_sim_ros.core.scenario_loader`.
+"""
+
+from dataclasses import dataclass, field
+
+MODELS = ("ancf", "dumbbell")
+CAPTURE_NODES = ("main", "sub")
+SPEED_FRAMES = ("inertial", "relative")
+
+
+@dataclass(frozen=True)
+class Earth:
+    """Earth constants (MODEL.md, "Constants": the paper's G and M)."""
+
+    gravitational_constant_m3_kg_s2: float = 6.673e-11  # G, the paper's value
+    mass_kg: float = 5.979e24  # M, the paper's value
+    equatorial_radius_m: float = 6378137.0  # R_E, WGS-84: altitudes are measured above it
+    rotation_rate_rad_s: float = 7.2921159e-5  # omega_E
+
+    @property
+    def mu_m3_s2(self):
+        """Gravitational parameter mu = G M, m^3/s^2."""
+        return self.gravitational_constant_m3_kg_s2 * self.mass_kg
+
+
+@dataclass(frozen=True)
+class Tether:
+    """The tether (paper Table 1; MODEL.md "Tether discretisation")."""
+
+    length_m: float = 10_000.0  # L, unstretched
+    diameter_m: float = 0.5e-3  # d; cross-section A = pi d^2 / 4
+    density_kg_m3: float = 1450.0  # rho
+    youngs_modulus_pa: float = 131e9  # E
+    damping_s: float = 0.01  # Kelvin-Voigt alpha in sigma = E (eps + alpha eps_dot) (choice)
+    elements: int = 20  # N two-node ANCF elements (convergence study in README)
+    slack: bool = True  # clip the axial force at zero: a string cannot push (README)
+    gauss_points: int = 2  # Gauss-Legendre points per element for gravity (>= 2)
+
+
+@dataclass(frozen=True)
+class Body:
+    """An end body, a point mass."""
+
+    mass_kg: float
+
+
+@dataclass(frozen=True)
+class Orbit:
+    """Initial circular orbit of the main satellite (paper Section 4.1)."""
+
+    altitude_m: float = 450e3  # main satellite altitude above R_E
+    inclination_rad: float = 0.0  # 0 = equatorial, prograde
+
+
+@dataclass(frozen=True)
+class Initial:
+    """Initial attitude and shape (MODEL.md "Initial state")."""
+
+    in_plane_offset_rad: float = 0.0  # pitch of the tether from the local vertical, + leading
+    out_of_plane_offset_rad: float = 0.0  # roll of the tether, + toward the orbit normal
+    prestretch: bool = True  # start each element at its static gravity-gradient stretch
+
+
+@dataclass(frozen=True)
+class Integrator:
+    """Time integration (RK4, the paper's integrator)."""
+
+    step_s: float = 0.0  # 0 = automatic, from the stability limit of the stiffest element
+    stability_fraction: float = 0.8  # automatic step = this fraction of the RK4 stability limit
+    dumbbell_step_s: float = 1.0  # automatic step of the dumbbell (no stiffness limit)
+    constraint_rate_rad_s: float = 0.01  # Baumgarte rate of the dumbbell's rod constraint
+
+
+@dataclass(frozen=True)
+class Capture:
+    """Debris capture (MODEL.md "Debris capture"; paper Table 2)."""
+
+    enabled: bool = False
+    node: str = "sub"  # which end captures: main or sub
+    time_s: float = 0.0  # simulated time of the capture
+    mass_kg: float = 50.0  # debris mass m_d
+    speed_mps: float = 7800.0  # debris speed along the capturing node's velocity direction
+    speed_frame: str = "inertial"  # inertial, or relative to the capturing node
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One simulation: what is simulated, from which state, with which numerics."""
+
+    description: str = ""  # free text shown in summaries
+    model: str = "ancf"  # ancf (flexible tether) or dumbbell (rigid massless rod)
+    earth: Earth = field(default_factory=Earth)
+    tether: Tether = field(default_factory=Tether)
+    main: Body = field(default_factory=lambda: Body(mass_kg=10_000.0))  # m_m, node 0
+    sub: Body = field(default_factory=lambda: Body(mass_kg=50.0))  # m_n, node N (emitter)
+    orbit: Orbit = field(default_factory=Orbit)
+    initial: Initial = field(default_factory=Initial)
+    integrator: Integrator = field(default_factory=Integrator)
+    capture: Capture = field(default_factory=Capture)

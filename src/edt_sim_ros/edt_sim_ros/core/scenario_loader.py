@@ -1,0 +1,207 @@
+"""Strict loading of scenario YAML files and ``--set key=value`` overrides.
+
+An unknown key, a value of the wrong type or a value out of range is an
+:class:`~edt_sim_ros.core.errors.InputError` whose message names the source (file or
+override), the field, the value and what is allowed.
+"""
+
+import dataclasses
+import math
+from pathlib import Path
+
+import yaml
+
+from edt_sim_ros.core.errors import InputError
+from edt_sim_ros.core.scenario import CAPTURE_NODES, MODELS, SPEED_FRAMES, Scenario
+
+
+# --- small named validators: each returns None when the value is fine, else what is allowed ---
+def positive(value):
+    return None if value > 0 else "must be > 0"
+
+
+def non_negative(value):
+    return None if value >= 0 else "must be >= 0"
+
+
+def fraction(value):
+    return None if 0 < value <= 1 else "must be in (0, 1]"
+
+
+def within(low, high):
+    def check(value):
+        return None if low <= value <= high else f"must be in [{low:g}, {high:g}]"
+    return check
+
+
+def one_of(choices):
+    def check(value):
+        return None if value in choices else "must be one of " + ", ".join(choices)
+    return check
+
+
+HALF_PI = math.pi / 2
+
+VALIDATORS = {
+    "model": one_of(MODELS),
+    "earth.gravitational_constant_m3_kg_s2": positive,
+    "earth.mass_kg": positive,
+    "earth.equatorial_radius_m": positive,
+    "earth.rotation_rate_rad_s": non_negative,
+    "tether.length_m": positive,
+    "tether.diameter_m": positive,
+    "tether.density_kg_m3": positive,
+    "tether.youngs_modulus_pa": positive,
+    "tether.damping_s": non_negative,
+    "tether.elements": within(1, 5000),
+    "tether.gauss_points": within(2, 8),
+    "main.mass_kg": positive,
+    "sub.mass_kg": positive,
+    "orbit.altitude_m": positive,
+    "orbit.inclination_rad": within(0.0, math.pi),
+    "initial.in_plane_offset_rad": within(-HALF_PI, HALF_PI),
+    "initial.out_of_plane_offset_rad": within(-HALF_PI, HALF_PI),
+    "integrator.step_s": non_negative,
+    "integrator.stability_fraction": fraction,
+    "integrator.dumbbell_step_s": positive,
+    "integrator.constraint_rate_rad_s": non_negative,
+    "capture.node": one_of(CAPTURE_NODES),
+    "capture.time_s": non_negative,
+    "capture.mass_kg": positive,
+    "capture.speed_mps": non_negative,
+    "capture.speed_frame": one_of(SPEED_FRAMES),
+}
+
+
+def load_scenario(path, overrides=()):
+    """Load a scenario file and apply ``key=value`` overrides on top.
+
+    Parameters
+    ----------
+    path : str or Path or None
+        YAML file; None starts from the schema's defaults.
+    overrides : iterable of str
+        ``section.key=value`` strings; the value is read as YAML (``5000``, ``true``, ``ancf``).
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    InputError
+        The file cannot be read or parsed, or a key, type or value is not allowed.
+    """
+    scenario = Scenario()
+    if path is not None:
+        scenario = _build(scenario, _read_yaml(Path(path)), "", str(path))
+        _check_consistency(scenario, str(path))
+    for override in overrides:
+        tree = {}
+        key, value = _parse_override(override)
+        _set_path(tree, key, value, f"--set {override}")
+        scenario = _build(scenario, tree, "", f"--set {override}")
+        _check_consistency(scenario, f"--set {override}")
+    return scenario
+
+
+def scenario_to_dict(scenario):
+    """The scenario as plain nested dicts (for JSON summaries and bag metadata)."""
+    return dataclasses.asdict(scenario)
+
+
+def _read_yaml(path):
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise InputError(f"cannot read scenario file {path}: {error.strerror}") from None
+    try:
+        tree = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise InputError(f"{path}: not valid YAML: {error}") from None
+    if tree is None:
+        return {}
+    if not isinstance(tree, dict):
+        raise InputError(f"{path}: a scenario file must be a mapping of keys, not {type(tree).__name__}")
+    return tree
+
+
+def _parse_override(text):
+    key, sep, raw = text.partition("=")
+    if not sep or not key.strip():
+        raise InputError(f"--set {text!r}: expected section.key=value, for example tether.length_m=5000")
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else ""
+    except yaml.YAMLError:
+        value = raw
+    return key.strip(), value
+
+
+def _set_path(tree, dotted, value, source):
+    parts = dotted.split(".")
+    node = tree
+    for part in parts[:-1]:
+        child = node.setdefault(part, {})
+        if not isinstance(child, dict):
+            raise InputError(f"{source}: '{part}' is a value, not a section")
+        node = child
+    node[parts[-1]] = value
+
+
+def _build(default, tree, prefix, source):
+    """Return ``default`` (a dataclass instance) with the checked values of ``tree`` replaced."""
+    if not isinstance(tree, dict):
+        raise InputError(f"{source}: '{prefix.rstrip('.')}' must be a section (a mapping of keys)")
+    fields = {f.name: f for f in dataclasses.fields(default)}
+    unknown = sorted(set(tree) - set(fields))
+    if unknown:
+        where = prefix.rstrip(".") or "the top level"
+        raise InputError(f"{source}: unknown key '{prefix}{unknown[0]}' (keys allowed in {where}: "
+                         + ", ".join(sorted(fields)) + ")")
+    values = {}
+    for name, value in tree.items():
+        dotted = prefix + name
+        current = getattr(default, name)
+        if dataclasses.is_dataclass(current):
+            values[name] = _build(current, value, dotted + ".", source)
+        else:
+            values[name] = _check_value(dotted, value, fields[name].type, source)
+    return dataclasses.replace(default, **values)
+
+
+def _check_value(dotted, value, kind, source):
+    if kind is float and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if kind is float and isinstance(value, str):
+        value = _number_or_text(value)  # YAML 1.1 reads 131e9 (no dot) as text
+    if kind is int and isinstance(value, float) and value.is_integer():
+        value = int(value)
+    type_ok = isinstance(value, kind) and not (kind is not bool and isinstance(value, bool))
+    if not type_ok:
+        raise InputError(f"{source}: {dotted} = {value!r}: must be {_kind_name(kind)}")
+    if kind is float and not math.isfinite(value):
+        raise InputError(f"{source}: {dotted} = {value!r}: must be a finite number")
+    validator = VALIDATORS.get(dotted)
+    problem = validator(value) if validator else None
+    if problem:
+        raise InputError(f"{source}: {dotted} = {value!r}: {problem}")
+    return value
+
+
+def _number_or_text(text):
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _kind_name(kind):
+    return {float: "a number", int: "a whole number", bool: "true or false", str: "a string"}[kind]
+
+
+def _check_consistency(scenario, source):
+    if scenario.orbit.altitude_m <= scenario.tether.length_m:
+        raise InputError(
+            f"{source}: orbit.altitude_m = {scenario.orbit.altitude_m:g} must exceed "
+            f"tether.length_m = {scenario.tether.length_m:g} (the sub-satellite hangs below the "
+            "main satellite and must stay above the Earth's surface)")

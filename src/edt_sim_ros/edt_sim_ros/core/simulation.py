@@ -1,0 +1,145 @@
+"""One simulation: the model built from a scenario, its state, and stepping with events.
+
+:class:`Simulation` is what the command line and the ROS sim node drive.  ``nodal_force_eci``
+is the hook for generalised nodal forces (the electrodynamics plugs its Lorentz forces in
+here): an (n_nodes, 3) array in N, ECI, held constant through each RK4 step.
+"""
+
+import math
+
+import numpy as np
+
+from edt_sim_ros.core.capture import apply_capture, debris_velocity
+from edt_sim_ros.core.diagnostics import (angular_momentum, center_of_mass, libration_angles,
+                                          linear_momentum, tensions, total_energy)
+from edt_sim_ros.core.errors import SimulationError
+from edt_sim_ros.core.initial_state import initial_state
+from edt_sim_ros.core.mechanics import build_ancf, build_dumbbell
+from edt_sim_ros.core.rk4 import (FINITE, NON_FINITE_POSITION, propagate,
+                                  stable_step_kelvin_voigt, workspace)
+
+_TIME_TOLERANCE_S = 1e-9
+
+
+def build_mechanics(scenario):
+    """The :class:`~edt_sim_ros.core.mechanics.Mechanics` record of a scenario's model."""
+    tether = scenario.tether
+    mu = scenario.earth.mu_m3_s2
+    if scenario.model == "dumbbell":
+        return build_dumbbell(mu, scenario.main.mass_kg, scenario.sub.mass_kg, tether.length_m,
+                              scenario.integrator.constraint_rate_rad_s)
+    area = math.pi * tether.diameter_m ** 2 / 4
+    point_mass = np.zeros(tether.elements + 1)
+    point_mass[0] = scenario.main.mass_kg
+    point_mass[-1] = scenario.sub.mass_kg
+    stiffness = tether.youngs_modulus_pa * area
+    return build_ancf(mu, point_mass, tether.length_m, tether.elements, stiffness,
+                      stiffness * tether.damping_s, tether.density_kg_m3 * area, tether.slack,
+                      tether.gauss_points)
+
+
+def max_step_s(scenario):
+    """Largest step the integrator takes, s: the scenario's, or the automatic one.
+
+    ANCF: a fraction of RK4's stability limit for the stiffest element; its highest angular
+    frequency with the consistent mass is sqrt(12 E / rho) / l_e, an upper bound of the
+    assembled tether's (end masses only lower it), with Kelvin-Voigt damping alpha.
+    Dumbbell: ``integrator.dumbbell_step_s``.
+    """
+    if scenario.integrator.step_s > 0:
+        return scenario.integrator.step_s
+    if scenario.model == "dumbbell":
+        return scenario.integrator.dumbbell_step_s
+    tether = scenario.tether
+    element_length = tether.length_m / tether.elements
+    omega_max = math.sqrt(12 * tether.youngs_modulus_pa / tether.density_kg_m3) / element_length
+    return stable_step_kelvin_voigt(omega_max, tether.damping_s,
+                                    scenario.integrator.stability_fraction)
+
+
+class Simulation:
+    """State and stepping of one scenario."""
+
+    def __init__(self, scenario):
+        self.scenario = scenario
+        self.mechanics = build_mechanics(scenario)
+        self.pos_eci, self.vel_eci, self.orbit_rate_rad_s = initial_state(scenario, self.mechanics)
+        self.nodal_force_eci = np.zeros_like(self.pos_eci)
+        self.max_step_s = max_step_s(scenario)
+        self.time_s = 0.0
+        self.steps = 0
+        self.capture_pending = scenario.capture.enabled
+        self._work = workspace(self.pos_eci.shape[0])
+
+    @property
+    def orbital_period_s(self):
+        """2 pi / n of the initial centre-of-mass orbit, s."""
+        return 2 * math.pi / self.orbit_rate_rad_s
+
+    @property
+    def capture_node(self):
+        """Index of the node that captures the debris."""
+        return 0 if self.scenario.capture.node == "main" else self.pos_eci.shape[0] - 1
+
+    def advance(self, duration_s):
+        """Step the simulation ``duration_s`` seconds on, applying a due capture on the way.
+
+        Raises
+        ------
+        SimulationError
+            The state turned non-finite; the state is left at the last finite one.
+        """
+        end = self.time_s + duration_s
+        while True:
+            if self.capture_pending and self.scenario.capture.time_s <= self.time_s + _TIME_TOLERANCE_S:
+                self.apply_capture()
+            stop = end
+            if self.capture_pending and self.scenario.capture.time_s < end:
+                stop = self.scenario.capture.time_s
+            if stop - self.time_s <= _TIME_TOLERANCE_S:
+                break
+            self._integrate(stop - self.time_s)
+        self.time_s = max(self.time_s, end)
+
+    def apply_capture(self):
+        """Capture the scenario's debris now (MODEL.md "Debris capture")."""
+        capture = self.scenario.capture
+        node = self.capture_node
+        v_debris = debris_velocity(self.vel_eci[node], capture.speed_mps, capture.speed_frame)
+        apply_capture(self.mechanics, self.pos_eci, self.vel_eci, node, capture.mass_kg, v_debris)
+        self.capture_pending = False
+
+    def _integrate(self, interval_s):
+        steps = max(1, math.ceil(interval_s / self.max_step_s - 1e-9))
+        dt = interval_s / steps
+        done, status = propagate(self.mechanics, self.pos_eci, self.vel_eci, self.nodal_force_eci,
+                                 dt, steps, self._work)
+        self.steps += done
+        if status != FINITE:
+            self.time_s += done * dt
+            quantity = "node position" if status == NON_FINITE_POSITION else "node velocity"
+            raise SimulationError(
+                f"a {quantity} turned non-finite in the step after t = {self.time_s:.6g} s "
+                f"(step {self.steps + 1}, dt = {dt:.3g} s); the state is kept at t = "
+                f"{self.time_s:.6g} s")
+        self.time_s += interval_s
+
+    # --- diagnostics of the present state -------------------------------------------------
+    def libration_angles(self):
+        """(paper angle, in-plane, out-of-plane), rad."""
+        return libration_angles(self.mechanics, self.pos_eci, self.vel_eci)
+
+    def energy_j(self):
+        return total_energy(self.mechanics, self.pos_eci, self.vel_eci)
+
+    def angular_momentum(self):
+        return angular_momentum(self.mechanics, self.pos_eci, self.vel_eci)
+
+    def linear_momentum(self):
+        return linear_momentum(self.mechanics, self.vel_eci)
+
+    def center_of_mass(self):
+        return center_of_mass(self.mechanics, self.pos_eci, self.vel_eci)
+
+    def tensions_n(self):
+        return tensions(self.mechanics, self.pos_eci, self.vel_eci, self.nodal_force_eci)

@@ -1,0 +1,20 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>edt_sim_ros</name>
+  <version>0.1.0</version>
+  <description>Electrodynamic tether simulator: a ROS-free numerical core (ANCF tether, dumbbell, IGRF-13, OML) and the ROS 2 sim node.</description>
+  <maintainer email="edt-sim@users.noreply.github.com">EDT simulator team</maintainer>
+  <license>Apache-2.0</license>
+
+
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

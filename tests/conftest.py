@@ -1,0 +1,27 @@
+"""Shared helpers of the test suite (the suite runs against the colcon install/ overlay)."""
+
+import numpy as np
+import pytest
+
+from edt_sim_ros.core.run import run
+from edt_sim_ros.core.simulation import Simulation
+from edt_sim_ros.scenarios import load
+
+
+def simulate(scenario="reference", overrides=(), duration_s=100.0, sample_s=1.0):
+    """Run a scenario; return the Simulation, the summary and the sampled rows (array)."""
+    sim = Simulation(load(scenario, overrides))
+    rows = []
+    summary = run(sim, duration_s, sample_s, rows.append)
+    return sim, summary, np.array(rows)
+
+
+def crossing_times(t, signal):
+    """Times of the upward zero crossings of ``signal``, linearly interpolated."""
+    idx = np.nonzero((signal[:-1] < 0) & (signal[1:] >= 0))[0]
+    return t[idx] - signal[idx] * (t[idx + 1] - t[idx]) / (signal[idx + 1] - signal[idx])
+
+
+@pytest.fixture
+def simulate_fn():
+    return simulate
