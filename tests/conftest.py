@@ -1,5 +1,7 @@
 """Shared helpers of the test suite (the suite runs against the colcon install/ overlay)."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -25,3 +27,6 @@ def crossing_times(t, signal):
 @pytest.fixture
 def simulate_fn():
     return simulate
+
+
+EDT = str(Path(__file__).resolve().parent.parent / "edt")  # the repository's front door

@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from edt_sim_ros.core.errors import SimulationError
+
 TRACE_COLUMNS = (
     "t_s", "libration_rad", "libration_in_plane_rad", "libration_out_of_plane_rad", "energy_j",
     "x_main_m", "y_main_m", "z_main_m", "vx_main_mps", "vy_main_mps", "vz_main_mps",
@@ -49,6 +51,13 @@ def sample_row(sim):
     return row
 
 
+def _check_finite(row):
+    bad = np.flatnonzero(~np.isfinite(row))
+    if bad.size:
+        raise SimulationError(f"{TRACE_COLUMNS[bad[0]]} turned non-finite at t = {row[0]:.6g} s "
+                              "(the state diverged); the run stops before writing it")
+
+
 def run(sim, duration_s, sample_s=1.0, on_sample=None):
     """Advance ``sim`` by ``duration_s`` seconds, sampling every ``sample_s`` seconds.
 
@@ -77,6 +86,7 @@ def run(sim, duration_s, sample_s=1.0, on_sample=None):
         if index:
             sim.advance(min(sample_s, end - sim.time_s))
         row = sample_row(sim)
+        _check_finite(row)
         extremes = np.maximum(extremes, np.abs(row[1:4]))
         if on_sample is not None:
             on_sample(row)

@@ -129,7 +129,7 @@ def _read_yaml(path):
 def _parse_override(text):
     key, sep, raw = text.partition("=")
     if not sep or not key.strip():
-        raise InputError(f"--set {text!r}: expected section.key=value, for example tether.length_m=5000")
+        raise InputError(f"--set {text}: expected section.key=value, for example tether.length_m=5000")
     try:
         value = yaml.safe_load(raw) if raw.strip() else ""
     except yaml.YAMLError:

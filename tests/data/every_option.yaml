@@ -1,0 +1,40 @@
+# Sets every key of the schema (tests/test_scenario.py checks that none is missing).
+description: "every option set"
+model: ancf
+earth:
+  gravitational_constant_m3_kg_s2: 6.674e-11
+  mass_kg: 5.972e+24
+  equatorial_radius_m: 6378137.0
+  rotation_rate_rad_s: 7.2921159e-5
+tether:
+  length_m: 5000.0
+  diameter_m: 0.001
+  density_kg_m3: 2700.0
+  youngs_modulus_pa: 70.0e+9
+  damping_s: 0.02
+  elements: 8
+  slack: false
+  gauss_points: 3
+main:
+  mass_kg: 2000.0
+sub:
+  mass_kg: 20.0
+orbit:
+  altitude_m: 600000.0
+  inclination_rad: 0.9
+initial:
+  in_plane_offset_rad: 0.1
+  out_of_plane_offset_rad: -0.05
+  prestretch: false
+integrator:
+  step_s: 0.05
+  stability_fraction: 0.7
+  dumbbell_step_s: 0.5
+  constraint_rate_rad_s: 0.02
+capture:
+  enabled: true
+  node: main
+  time_s: 5.0
+  mass_kg: 10.0
+  speed_mps: 1.0
+  speed_frame: relative

@@ -1,0 +1,67 @@
+"""./edt simulate: JSON summary, CSV trace, non-finite states (oracle: the issue's interface)."""
+
+import csv
+import json
+import math
+import subprocess
+
+import pytest
+
+from conftest import EDT
+from edt_sim_ros.core.errors import SimulationError
+from edt_sim_ros.core.simulation import Simulation
+from edt_sim_ros.scenarios import load
+
+JSON_KEYS = {"sim_time_s", "wall_time_s", "steps", "libration_deg_max", "energy_rel_drift"}
+TRACE_KEYS = {"t_s", "libration_rad", "libration_in_plane_rad", "libration_out_of_plane_rad",
+              "energy_j"} | {f"{axis}_{body}_m" for axis in "xyz" for body in ("main", "sub")} | {
+              f"v{axis}_{body}_mps" for axis in "xyz" for body in ("main", "sub")}
+
+
+def edt(*args):
+    return subprocess.run([EDT, *args], capture_output=True, text=True, timeout=300)
+
+
+def test_json_summary_and_trace(tmp_path):
+    trace = tmp_path / "trace.csv"
+    result = edt("simulate", "reference", "--model", "dumbbell", "--duration-s", "100",
+                 "--set", "initial.in_plane_offset_rad=0.1", "--trace", str(trace),
+                 "--sample-s", "10", "--json")
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.strip().splitlines()
+    assert len(lines) == 1
+    summary = json.loads(lines[0])
+    assert JSON_KEYS <= set(summary)
+    assert summary["sim_time_s"] == pytest.approx(100.0)
+    assert summary["steps"] == 100  # the dumbbell's 1 s automatic step
+    assert summary["libration_deg_max"] == pytest.approx(math.degrees(0.1), rel=1e-3)
+    with trace.open() as stream:
+        rows = list(csv.DictReader(stream))
+    assert TRACE_KEYS <= set(rows[0])
+    assert [float(r["t_s"]) for r in rows] == pytest.approx([10.0 * i for i in range(11)])
+    assert float(rows[0]["libration_in_plane_rad"]) == pytest.approx(0.1)
+
+
+def test_orbits_option_runs_that_many_periods():
+    result = edt("simulate", "reference", "--model", "dumbbell", "--orbits", "0.5", "--json")
+    summary = json.loads(result.stdout)
+    assert summary["sim_time_s"] == pytest.approx(summary["orbital_period_s"] / 2)
+
+
+def test_unstable_step_stops_with_time_and_quantity_and_keeps_a_finite_state():
+    sim = Simulation(load("reference", ["tether.elements=10", "integrator.step_s=2.0"]))
+    with pytest.raises(SimulationError, match=r"node (position|velocity) turned non-finite .* t = "):
+        sim.advance(2000.0)
+    assert math.isfinite(sim.pos_eci.sum()) and math.isfinite(sim.vel_eci.sum())
+    assert 0 < sim.time_s < 2000.0
+
+
+def test_unstable_run_exits_1_without_traceback_and_closes_the_trace(tmp_path):
+    trace = tmp_path / "trace.csv"
+    result = edt("simulate", "reference", "--set", "tether.elements=10", "--set",
+                 "integrator.step_s=2.0", "--duration-s", "2000", "--trace", str(trace))
+    assert result.returncode == 1
+    assert "Traceback" not in result.stderr and "non-finite" in result.stderr
+    rows = trace.read_text().strip().splitlines()
+    assert rows[0].startswith("t_s,") and len(rows) > 2
+    assert all("nan" not in row.lower() and "inf" not in row.lower() for row in rows[1:])
