@@ -32,7 +32,7 @@ demo: build
 	./edt simulate reference --orbits 1
 
 bench: build
-	$(ENV) python bench/run.py
+	$(ENV) python -m bench.run
 
 clean:
 	rm -rf build install log .cache

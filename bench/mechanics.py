@@ -154,5 +154,7 @@ def run(show=print):
 
 
 if __name__ == "__main__":
-    for target in run():
+    results = run()
+    print()
+    for target in results:
         print(target.line())

@@ -20,14 +20,12 @@ import sys
 import time
 import traceback
 
-if not __package__:  # run as a script (``python bench/run.py``): make ``bench`` importable
-    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
 # The benchmark modules, in the order they run: add a module here with one line.
 MODULES = (
     "mechanics",
     "igrf",
     "oml",
+    "convergence",
 )
 
 

@@ -7,16 +7,18 @@ element e (nodes e and e + 1; the dumbbell's rod is one element):
 * the midpoint r_e,mid = (r_e + r_(e+1))/2 and the midpoint velocity, the velocity relative to
   the co-rotating field and plasma v_rel = v - omega_E z_hat x r (MODEL.md), and the IGRF-13
   field B at the midpoint in ECI (:func:`edt_sim_ros.core.igrf.field_eci`, Earth rotation angle
-  theta = GMST(epoch) + omega_E t, MODEL.md "Frames and time");
+  theta = GMST(epoch) + omega_E t, MODEL.md "Frames and time"), by default linearised about the
+  tether's centre (4 IGRF evaluations instead of N, error ~3e-6 |B|; :data:`FIELD_LINEARISED`);
 * the unit tangent from the sub-satellite toward the main satellite,
   e_t = (r_e - r_(e+1)) / |r_e - r_(e+1)|, and the motional field E_m = (v_rel x B) . e_t (V/m);
 * the current-path length l_e = |r_(e+1) - r_e|, the *stretched* length: the wire that collects
   electrons and carries the current is the material line as it is now (an ANCF element is
-  stretched by about T/(E A) ~ 1e-4 in the reference system, so the choice moves the current by
+  stretched by about T/(E A) ~ 7e-5 in the reference system, so the choice moves the current by
   about that much; the dumbbell's rod length is held at L by its constraint).
 
 Then one OML solve over the elements (:func:`edt_sim_ros.core.oml.solve_oml`), warm-started from
-the anode potential of the previous call (kept in the workspace), gives I(s), and the Lorentz
+the anode potentials of the previous two calls extrapolated in time (kept in the workspace),
+gives I(s), and the Lorentz
 force per unit length f = I(s) e_t x B is put on the nodes:
 
 * ANCF (MODEL.md "(l_e/2) Int N^T f dxi", linear shape functions, e_t and B uniform on the
@@ -53,16 +55,19 @@ from edt_sim_ros.core.oml import (
 
 __all__ = [
     "DEFAULT_ELECTRON_DENSITY_M3", "DEFAULT_EPOCH", "DEFAULT_OML_STEPS", "Electrodynamics",
-    "FIELD_AT_MIDPOINTS", "FIELD_LINEARISED", "FIELD_MODELS", "LorentzState", "Workspace", "applied_force", "build_electrodynamics",
-    "closed_circuit_force", "element_fields", "lorentz_state", "workspace",
+    "FIELD_AT_MIDPOINTS", "FIELD_LINEARISED", "FIELD_MODELS", "LorentzState", "Workspace",
+    "applied_force", "build_electrodynamics", "closed_circuit_force", "element_fields",
+    "lorentz_state", "workspace",
 ]
 
 DEFAULT_EPOCH = "2024-01-01T00:00:00Z"  # MODEL.md "Frames and time" (choice)
 DEFAULT_ELECTRON_DENSITY_M3 = 1e11  # N_e, MODEL.md "Reference system" (choice)
 # RK4 steps of the OML shooting along the whole tether (oml.DEFAULT_STEPS is 160).  40 steps
-# (2 per element at N = 20) move the mean current of the reference state by 2e-5 and I(L) by
-# 1e-4 relative to 160 steps, and the total force by 2e-5 (tests/test_electrodynamics.py::
-# test_oml_steps_of_the_simulator_are_converged), for a quarter of the cost per shot.
+# (2 per element at N = 20), with the linearised field, against 2560 steps and the exact
+# field on the reference straight state: I_av 5e-7, I(L) 1.4e-4, total force 1.6e-6 (ideal
+# emitter); 1.4e-5, 1.3e-4, 1.3e-5 (V_CC = 50 V, Z_T = 100 ohm); <= 1.7e-5, 1.6e-4, 1.8e-5 at
+# d = 1.5 mm (tests/test_electrodynamics.py::test_oml_steps_of_the_simulator_are_converged),
+# for a quarter of the cost per shot of 160 steps.
 DEFAULT_OML_STEPS = 40
 
 # How B is evaluated at the element midpoints (Electrodynamics.field_model).

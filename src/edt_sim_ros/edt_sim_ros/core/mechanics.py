@@ -125,11 +125,16 @@ def solve_mass(mech, rhs, out):
     c = mech.mass_off
     for j in range(3):
         out[0, j] = rhs[0, j]
-        for k in range(1, n):
-            out[k, j] = rhs[k, j] - mech.tri_lower[k] * out[k - 1, j]
-        out[n - 1, j] = out[n - 1, j] * mech.tri_inv_pivot[n - 1]
-        for k in range(n - 2, -1, -1):
-            out[k, j] = (out[k, j] - c * out[k + 1, j]) * mech.tri_inv_pivot[k]
+    for k in range(1, n):
+        lower = mech.tri_lower[k]
+        for j in range(3):
+            out[k, j] = rhs[k, j] - lower * out[k - 1, j]
+    for j in range(3):
+        out[n - 1, j] *= mech.tri_inv_pivot[n - 1]
+    for k in range(n - 2, -1, -1):
+        inv_pivot = mech.tri_inv_pivot[k]
+        for j in range(3):
+            out[k, j] = (out[k, j] - c * out[k + 1, j]) * inv_pivot
 
 
 @kernel
