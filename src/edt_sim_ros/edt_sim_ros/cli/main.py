@@ -7,6 +7,7 @@ and exit status 2; a run that cannot go on (:class:`SimulationError`) exit statu
 
 import argparse
 import importlib
+import os
 import sys
 
 from edt_sim_ros.core.errors import InputError, SimulationError
@@ -42,6 +43,9 @@ def main(argv=None):
         return 1
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:  # the reader (e.g. `| head`) went away: nothing left to say
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":

@@ -67,9 +67,9 @@ def total_energy(mech, pos, vel):
 def libration_angles(mech, pos, vel):
     """The paper's libration angle and its signed in-plane and out-of-plane parts, rad.
 
-    theta = arccos(u_v . e_line) in [0, pi], u_v the unit local vertical at the main satellite
-    (toward Earth's centre), e_line the unit vector main -> sub (MODEL.md "Libration angle";
-    paper Figure 6).  In-plane (pitch) = atan2(e.a, e.u_v), positive when the sub-satellite
+    theta = arccos(u_v . e_line) in [0, pi] (computed as atan2(|e x u_v|, e . u_v)), u_v the
+    unit local vertical at the main satellite (toward Earth's centre), e_line the unit vector
+    main -> sub (MODEL.md "Libration angle"; paper Figure 6).  In-plane (pitch) = atan2(e.a, e.u_v), positive when the sub-satellite
     leads along-track; out-of-plane (roll) = asin(e.h), positive toward the orbit normal h of
     the centre of mass; (u_v, a, h) is the orthonormal triad built from the main satellite's
     radial direction and the centre of mass's orbit normal.
@@ -87,7 +87,8 @@ def libration_angles(mech, pos, vel):
     along = _unit(np.cross(np.cross(r_c, v_c), radial))
     normal = np.cross(radial, along)
     down = -np.dot(line, radial)
-    angle = math.acos(min(1.0, max(-1.0, down)))
+    across = np.cross(line, radial)
+    angle = math.atan2(math.sqrt(np.dot(across, across)), down)  # = arccos(down), accurate near 0
     in_plane = math.atan2(np.dot(line, along), down)
     out_of_plane = math.asin(min(1.0, max(-1.0, np.dot(line, normal))))
     return angle, in_plane, out_of_plane
