@@ -22,6 +22,9 @@ setup(
     entry_points={
         "console_scripts": [
             "edt = edt_sim_ros.cli.main:main",
+            "sim = edt_sim_ros.nodes.sim:main",
+            "record = edt_sim_ros.nodes.record:main",
+            "play = edt_sim_ros.nodes.play:main",
         ],
     },
 )

@@ -16,6 +16,9 @@ VERBS = {
     "simulate": "run the core in-process and print a summary",
     "field": "print the IGRF-13 magnetic field at a point",
     "oml": "print the OML current of a straight bare tether in a uniform field",
+    "run": "run the ROS 2 graph: the sim node and a controller node, optionally recorded",
+    "record": "record ROS 2 topics to an MCAP bag",
+    "play": "republish an MCAP bag, with /clock",
 }
 
 

@@ -1,0 +1,88 @@
+"""Run the ROS 2 graph: the sim node and a controller node, as separate processes.
+
+  ./edt run SCENARIO --controller NAME [--bag PATH] [--set key=value ...]
+            [--duration-s S | --orbits K] [--control-period-s S] [--free-run] [--json]
+
+Both executables are resolved through the ament index exactly as ``ros2 run`` does.  The command
+waits for the sim to finish, stops the controller cleanly and prints the run's summary (the
+keys of ``./edt simulate`` plus controller, commands, missed_commands, switch_on_fraction and
+real_time_factor).  On a terminal it shows the progress.
+"""
+
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from edt_sim_ros import launcher
+from edt_sim_ros.cli.options import add_scenario_options, positive_float, scenario_overrides
+from edt_sim_ros.cli.simulate import print_summary
+from edt_sim_ros.core.errors import InputError, SimulationError
+from edt_sim_ros.scenarios import resolve
+
+CONTROLLER_PACKAGE = "edt_controller_ros"
+
+
+def add_arguments(parser):
+    add_scenario_options(parser)
+    parser.add_argument("--controller", required=True, metavar="NAME",
+                        help="executable of edt_controller_ros: on_off, passive, always_on, "
+                             "libration_damper, or your own")
+    parser.add_argument("--bag", metavar="PATH", help="record the run to this MCAP file")
+    parser.add_argument("--control-period-s", type=positive_float, default=1.0, metavar="S",
+                        help="simulated time between two states / commands (default 1)")
+    parser.add_argument("--free-run", action="store_true",
+                        help="do not wait for each command (the default is lockstep)")
+    parser.add_argument("--json", action="store_true", help="print the summary as one JSON line")
+
+
+def ros_arguments(args, summary_path):
+    """The sim node's ``--ros-args`` for these options."""
+    params = {
+        "scenario": str(resolve(args.scenario)),
+        "control_period_s": args.control_period_s,
+        "lockstep": not args.free_run,
+        "summary_path": str(summary_path),
+        "progress": sys.stderr.isatty(),
+        "bag": str(Path(args.bag).resolve()) if args.bag else "",
+    }
+    if args.duration_s:
+        params["duration_s"] = args.duration_s
+    if args.orbits:
+        params["orbits"] = args.orbits
+    overrides = scenario_overrides(args)
+    ros_args = []
+    for name, value in params.items():
+        text = json.dumps(value) if isinstance(value, (bool, str)) else repr(value)
+        ros_args += ["-p", f"{name}:={text}"]
+    if overrides:
+        ros_args += ["-p", "overrides:=" + json.dumps(list(overrides))]
+    return ros_args
+
+
+def run(args):
+    if args.bag:
+        Path(args.bag).resolve().parent.mkdir(parents=True, exist_ok=True)
+    launcher.resolve(CONTROLLER_PACKAGE, args.controller)  # fail early, with the list
+    with tempfile.TemporaryDirectory(prefix="edt-run-") as scratch:
+        summary_path = Path(scratch) / "summary.json"
+        sim = launcher.start("edt_sim_ros", "sim", ros_arguments(args, summary_path))
+        controller = launcher.start(CONTROLLER_PACKAGE, args.controller,
+                                    stdout=subprocess.DEVNULL)
+        try:
+            status = sim.wait()
+        except KeyboardInterrupt:
+            status = launcher.stop(sim)
+        finally:
+            launcher.stop(controller)
+            launcher.stop(sim)
+        if status == 2:
+            raise InputError("the sim node rejected its input (see its message above)")
+        if not summary_path.exists():
+            raise SimulationError(f"the sim node exited with status {status} before finishing")
+        summary = json.loads(summary_path.read_text())
+    summary["controller"] = args.controller
+    print_summary(summary, args.json)
+    return 0 if status == 0 else 1
+

@@ -1,0 +1,41 @@
+"""The sim's state as the contract's messages, built once per control period.
+
+:func:`state_messages` turns a :class:`~edt_sim_ros.core.simulation.Simulation` into one
+message per published topic, all with the same ``header.stamp`` (the simulated time), in the
+contract's publication order (the unstamped topics first, so that a controller that answers on
+the stamped ones already holds the latest current).
+"""
+
+from edt_msgs_py import convert
+from edt_msgs_py.topics import (CLOCK, COM, CURRENT, LIBRATION, LIBRATION_ANGLE, LORENTZ_FORCE,
+                                SIM_PUBLISHES, SWITCH_STATE, TETHER_MARKER, TETHER_NODES)
+
+
+def state_messages(sim, switch_applied, with_marker=False):
+    """``[(topic, message), ...]`` describing the present state of ``sim``.
+
+    Parameters
+    ----------
+    sim : Simulation
+    switch_applied : bool
+        The switch state applied over the step just taken (published on /edt/switch_state).
+    with_marker : bool
+        Also the tether as a LINE_STRIP marker centred on the centre of mass.
+    """
+    stamp = convert.stamp_from_seconds(sim.time_s)
+    angle, in_plane, out_of_plane = sim.libration_angles()
+    r_com, v_com = sim.center_of_mass()
+    built = {
+        CLOCK: convert.clock(stamp),
+        CURRENT: convert.float64(sim.current_a),
+        LIBRATION_ANGLE: convert.float64(angle),
+        SWITCH_STATE: convert.boolean(bool(switch_applied)),
+        TETHER_NODES: convert.pose_array(sim.pos_eci, stamp),
+        COM: convert.odometry(r_com, v_com, stamp),
+        LORENTZ_FORCE: convert.vector3_stamped(sim.closed_total_force_eci, stamp),
+        LIBRATION: convert.libration(in_plane, out_of_plane, angle, stamp),
+    }
+    messages = [(topic, built[topic]) for topic in SIM_PUBLISHES]
+    if with_marker:
+        messages.append((TETHER_MARKER, convert.tether_marker(sim.pos_eci, r_com, stamp)))
+    return messages
