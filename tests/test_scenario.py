@@ -107,3 +107,54 @@ def test_command_line_reports_bad_input_in_one_line_with_exit_2():
     assert "Traceback" not in result.stderr
     assert result.stderr.strip().count("\n") == 0
     assert "tether.length_m = -5.0: must be > 0" in result.stderr
+
+
+def test_electro_defaults_are_model_md_choices_and_the_kernel_defaults():
+    """Oracle: MODEL.md's choices, as electrodynamics.py and oml.py also spell them."""
+    from edt_sim_ros.core import electrodynamics as ed
+    from edt_sim_ros.core import oml
+    from edt_sim_ros.core.scenario import FIELD_MODELS, Electro
+
+    electro = load("reference").electro
+    assert electro == Electro()
+    assert electro.enabled is False and electro.switch is True  # pure mechanics by default
+    assert electro.epoch == ed.DEFAULT_EPOCH == "2024-01-01T00:00:00Z"
+    assert electro.conductivity_s_m == oml.ALUMINIUM_CONDUCTIVITY_S_M == 3.5e7
+    assert electro.electron_density_m3 == ed.DEFAULT_ELECTRON_DENSITY_M3 == 1e11
+    assert electro.ion_mass_kg == oml.ION_MASS_O_PLUS_KG == 2.6567e-26
+    assert (electro.cathode_drop_v, electro.emitter_impedance_ohm) == (0.0, 0.0)
+    assert electro.update_period_s == 0.0
+    assert electro.oml_steps == ed.DEFAULT_OML_STEPS
+    assert set(FIELD_MODELS) == set(ed.FIELD_MODELS) and electro.field_model == "linearised"
+
+
+@pytest.mark.parametrize("override, words", [
+    ("electro.epoch=2024-13-01T00:00:00Z", ["electro.epoch", "ISO-8601", "time zone"]),
+    ("electro.epoch=2024-01-01T00:00:00", ["electro.epoch", "time zone"]),
+    ("electro.epoch=yesterday", ["electro.epoch", "'yesterday'", "ISO-8601"]),
+    ("electro.epoch=1850-01-01T00:00:00Z", ["electro.epoch", "IGRF-13", "1900.0 to 2025.0"]),
+    ("electro.update_period_s=-1", ["electro.update_period_s", "must be >= 0"]),
+    ("electro.electron_density_m3=0", ["electro.electron_density_m3", "must be > 0"]),
+    ("electro.field_model=dipole", ["electro.field_model", "linearised, midpoints"]),
+    ("electro.oml_steps=0", ["electro.oml_steps", "must be in [1, 100000]"]),
+    ("electro.switch=closed", ["electro.switch", "true or false"]),
+    ("electro.enable=true", ["unknown key 'electro.enable'", "enabled"]),
+])
+def test_bad_electro_values_name_the_key(override, words):
+    with pytest.raises(InputError) as error:
+        load("reference", [override])
+    for word in words:
+        assert word in str(error.value)
+
+
+def test_epoch_may_be_an_unquoted_yaml_timestamp_or_carry_an_offset(tmp_path):
+    """Oracle: frames.parse_epoch (an offset is converted to UTC by the electrodynamics)."""
+    path = tmp_path / "epoch.yaml"
+    path.write_text("electro:\n  enabled: true\n  epoch: 2024-06-01T12:00:00Z\n")
+    assert load_scenario(path).electro.epoch == "2024-06-01T12:00:00+00:00"
+    scenario = load("reference", ["electro.epoch=2024-06-01T14:00:00+02:00",
+                                  "electro.enabled=true", "model=dumbbell"])
+    from edt_sim_ros.core.frames import gmst_rad, parse_epoch
+    sim = Simulation(scenario)
+    assert sim.electrodynamics.gmst_epoch_rad == pytest.approx(
+        gmst_rad(parse_epoch("2024-06-01T12:00:00Z")), abs=1e-12)

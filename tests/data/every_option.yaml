@@ -38,3 +38,15 @@ capture:
   mass_kg: 10.0
   speed_mps: 1.0
   speed_frame: relative
+electro:
+  enabled: true
+  epoch: "2023-06-15T12:00:00+02:00"
+  conductivity_s_m: 3.0e+7
+  electron_density_m3: 2.0e+11
+  ion_mass_kg: 2.7e-26
+  cathode_drop_v: 10.0
+  emitter_impedance_ohm: 50.0
+  update_period_s: 0.5
+  switch: false
+  oml_steps: 60
+  field_model: midpoints

@@ -1,10 +1,12 @@
 """Run the core in-process (no ROS) and print a summary.
 
   ./edt simulate SCENARIO [--set key=value ...] [--model ancf|dumbbell]
-                 [--duration-s S | --orbits K] [--trace FILE.csv] [--sample-s S] [--json]
+                 [--duration-s S | --orbits K] [--switch on|off] [--trace FILE.csv]
+                 [--sample-s S] [--json]
 
 SCENARIO is a file path or the name of a shipped scenario (reference, case1, case2, case3).
-Without --duration-s or --orbits it runs one orbit.
+Without --duration-s or --orbits it runs one orbit.  --switch sets electro.switch (the
+tether's circuit closed or open; it matters with electro.enabled=true).
 """
 
 import csv
@@ -19,6 +21,9 @@ from edt_sim_ros.scenarios import load
 
 def add_arguments(parser):
     add_scenario_options(parser)
+    parser.add_argument("--switch", choices=("on", "off"),
+                        help="close (on) or open (off) the tether's circuit: overrides "
+                             "electro.switch")
     parser.add_argument("--trace", metavar="FILE.csv", help="write a time series to this CSV file")
     parser.add_argument("--sample-s", type=positive_float, default=1.0,
                         help="sampling period of the trace and of the extremes, s (default 1)")
@@ -27,7 +32,10 @@ def add_arguments(parser):
 
 
 def run(args):
-    scenario = load(args.scenario, scenario_overrides(args))
+    overrides = scenario_overrides(args)
+    if args.switch:
+        overrides.append(f"electro.switch={'true' if args.switch == 'on' else 'false'}")
+    scenario = load(args.scenario, overrides)
     sim = Simulation(scenario)
     duration = args.duration_s if args.duration_s else (args.orbits or 1.0) * sim.orbital_period_s
     if args.trace:

@@ -16,6 +16,9 @@ TRACE_COLUMNS = (
     "t_s", "libration_rad", "libration_in_plane_rad", "libration_out_of_plane_rad", "energy_j",
     "x_main_m", "y_main_m", "z_main_m", "vx_main_mps", "vy_main_mps", "vz_main_mps",
     "x_sub_m", "y_sub_m", "z_sub_m", "vx_sub_mps", "vy_sub_mps", "vz_sub_mps",
+    # electrodynamics (zeros without electro.enabled): I_av flowing and of the closed circuit,
+    # the applied total Lorentz force (ECI) held from the latest computation, switch 1 = closed
+    "current_a", "current_available_a", "force_x_n", "force_y_n", "force_z_n", "switch",
 )
 
 
@@ -36,6 +39,9 @@ class RunSummary:
     energy_rel_drift: float
     angular_momentum_rel_drift: float
     captured: bool
+    current_mean_a: float  # time mean of the tether's I_av actually flowing (0 while open), A
+    current_available_mean_a: float  # time mean of the closed-circuit I_av, A
+    force_mean_n: float  # time mean of |applied total Lorentz force|, N
 
 
 def sample_row(sim):
@@ -48,6 +54,10 @@ def sample_row(sim):
     row[8:11] = sim.vel_eci[0]
     row[11:14] = sim.pos_eci[-1]
     row[14:17] = sim.vel_eci[-1]
+    row[17] = sim.current_a
+    row[18] = sim.current_available_a
+    row[19:22] = sim.applied_total_force_eci
+    row[22] = 1.0 if sim.switch_closed else 0.0
     return row
 
 
@@ -79,6 +89,7 @@ def run(sim, duration_s, sample_s=1.0, on_sample=None):
     energy0 = sim.energy_j()
     momentum0 = sim.angular_momentum()
     steps0 = sim.steps
+    electro0 = sim.electro_integrals()
     end = sim.time_s + duration_s
     extremes = np.zeros(3)
     samples = max(1, math.ceil(duration_s / sample_s - 1e-9))
@@ -91,6 +102,12 @@ def run(sim, duration_s, sample_s=1.0, on_sample=None):
         if on_sample is not None:
             on_sample(row)
     energy = sim.energy_j()
+    electro = sim.electro_integrals()
+    elapsed = electro["time_s"] - electro0["time_s"]
+
+    def time_mean(key):
+        return float((electro[key] - electro0[key]) / elapsed) if elapsed > 0 else 0.0
+
     return RunSummary(
         model=sim.scenario.model,
         elements=sim.pos_eci.shape[0] - 1,
@@ -106,4 +123,7 @@ def run(sim, duration_s, sample_s=1.0, on_sample=None):
         angular_momentum_rel_drift=float(np.linalg.norm(sim.angular_momentum() - momentum0)
                                          / np.linalg.norm(momentum0)),
         captured=sim.scenario.capture.enabled and not sim.capture_pending,
+        current_mean_a=time_mean("current_as"),
+        current_available_mean_a=time_mean("current_available_as"),
+        force_mean_n=time_mean("force_ns"),
     )

@@ -11,6 +11,8 @@ from dataclasses import dataclass, field
 MODELS = ("ancf", "dumbbell")
 CAPTURE_NODES = ("main", "sub")
 SPEED_FRAMES = ("inertial", "relative")
+# How B is evaluated along the tether: names of electrodynamics.FIELD_MODELS (a test checks it)
+FIELD_MODELS = ("linearised", "midpoints")
 
 
 @dataclass(frozen=True)
@@ -89,6 +91,25 @@ class Capture:
 
 
 @dataclass(frozen=True)
+class Electro:
+    """Electrodynamics: OML current and Lorentz force (MODEL.md "Magnetic field" and "EMF,
+    current and Lorentz force"; paper Section 2).  Off by default: pure mechanics."""
+
+    enabled: bool = False  # compute the closed-circuit Lorentz force at every RK4 step
+    epoch: str = "2024-01-01T00:00:00Z"  # UTC of t = 0: IGRF-13 coefficients, GMST (MODEL.md)
+    conductivity_s_m: float = 3.5e7  # sigma_c, S/m, aluminium (MODEL.md Reference system, choice)
+    electron_density_m3: float = 1e11  # N_e, m^-3, uniform (MODEL.md Reference system, choice)
+    ion_mass_kg: float = 2.6567e-26  # m_i, kg, O+ = 16 u (MODEL.md Constants, choice)
+    cathode_drop_v: float = 0.0  # V_CC, V (MODEL.md: 0 = ideal emitter, choice)
+    emitter_impedance_ohm: float = 0.0  # Z_T, ohm (MODEL.md: 0 = ideal emitter, choice)
+    update_period_s: float = 0.0  # T_ed, s: recompute the force every T_ed (0 = every RK4 step)
+    switch: bool = True  # initial switch state: true = circuit closed, current flows
+    oml_steps: int = 40  # RK4 steps of the OML shooting (electrodynamics.DEFAULT_OML_STEPS)
+    field_model: str = "linearised"  # B linearised about the tether's centre, or IGRF at
+    #                                   every element midpoint (electrodynamics.FIELD_MODELS)
+
+
+@dataclass(frozen=True)
 class Scenario:
     """One simulation: what is simulated, from which state, with which numerics."""
 
@@ -102,3 +123,4 @@ class Scenario:
     initial: Initial = field(default_factory=Initial)
     integrator: Integrator = field(default_factory=Integrator)
     capture: Capture = field(default_factory=Capture)
+    electro: Electro = field(default_factory=Electro)

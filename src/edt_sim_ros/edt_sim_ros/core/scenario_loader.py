@@ -7,12 +7,16 @@ override), the field, the value and what is allowed.
 
 import dataclasses
 import math
+from datetime import datetime
 from pathlib import Path
 
 import yaml
 
 from edt_sim_ros.core.errors import InputError
-from edt_sim_ros.core.scenario import CAPTURE_NODES, MODELS, SPEED_FRAMES, Scenario
+from edt_sim_ros.core.frames import decimal_year, parse_epoch
+from edt_sim_ros.core.igrf import FIRST_YEAR, LAST_YEAR
+from edt_sim_ros.core.scenario import (CAPTURE_NODES, FIELD_MODELS, MODELS, SPEED_FRAMES,
+                                       Scenario)
 
 
 # --- small named validators: each returns None when the value is fine, else what is allowed ---
@@ -38,6 +42,18 @@ def one_of(choices):
     def check(value):
         return None if value in choices else "must be one of " + ", ".join(choices)
     return check
+
+
+def utc_epoch(value):
+    """An ISO-8601 date-time with its time zone (frames.parse_epoch), inside IGRF-13's span."""
+    try:
+        year = decimal_year(parse_epoch(value))
+    except InputError:
+        return ("must be an ISO-8601 UTC date-time with its time zone, such as "
+                "2024-01-01T00:00:00Z")
+    if not FIRST_YEAR <= year <= LAST_YEAR:
+        return f"must lie inside IGRF-13, {FIRST_YEAR:.1f} to {LAST_YEAR:.1f} (decimal year {year:.4f})"
+    return None
 
 
 HALF_PI = math.pi / 2
@@ -70,6 +86,15 @@ VALIDATORS = {
     "capture.mass_kg": positive,
     "capture.speed_mps": non_negative,
     "capture.speed_frame": one_of(SPEED_FRAMES),
+    "electro.epoch": utc_epoch,
+    "electro.conductivity_s_m": positive,
+    "electro.electron_density_m3": positive,
+    "electro.ion_mass_kg": positive,
+    "electro.cathode_drop_v": non_negative,
+    "electro.emitter_impedance_ohm": non_negative,
+    "electro.update_period_s": non_negative,
+    "electro.oml_steps": within(1, 100_000),
+    "electro.field_model": one_of(FIELD_MODELS),
 }
 
 
@@ -117,7 +142,7 @@ def _read_yaml(path):
         raise InputError(f"cannot read scenario file {path}: {error.strerror}") from None
     try:
         tree = yaml.safe_load(text)
-    except yaml.YAMLError as error:
+    except (yaml.YAMLError, ValueError) as error:  # ValueError: a timestamp like 2024-13-01
         raise InputError(f"{path}: not valid YAML: {error}") from None
     if tree is None:
         return {}
@@ -132,7 +157,7 @@ def _parse_override(text):
         raise InputError(f"--set {text}: expected section.key=value, for example tether.length_m=5000")
     try:
         value = yaml.safe_load(raw) if raw.strip() else ""
-    except yaml.YAMLError:
+    except (yaml.YAMLError, ValueError):  # ValueError: a timestamp like 2024-13-01T00:00:00Z
         value = raw
     return key.strip(), value
 
@@ -174,6 +199,8 @@ def _check_value(dotted, value, kind, source):
         value = float(value)
     if kind is float and isinstance(value, str):
         value = _number_or_text(value)  # YAML 1.1 reads 131e9 (no dot) as text
+    if kind is str and isinstance(value, datetime):
+        value = value.isoformat()  # YAML reads an unquoted 2024-01-01T00:00:00Z as a datetime
     if kind is int and isinstance(value, float) and value.is_integer():
         value = int(value)
     type_ok = isinstance(value, kind) and not (kind is not bool and isinstance(value, bool))

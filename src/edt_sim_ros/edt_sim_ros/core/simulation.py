@@ -1,20 +1,26 @@
 """One simulation: the model built from a scenario, its state, and stepping with events.
 
 :class:`Simulation` is what the command line and the ROS sim node drive.  ``nodal_force_eci``
-is the hook for generalised nodal forces (the electrodynamics plugs its Lorentz forces in
-here): an (n_nodes, 3) array in N, ECI, held constant through each RK4 step.
+is the hook for external generalised nodal forces: an (n_nodes, 3) array in N, ECI, held
+constant through each RK4 step.  With ``electro.enabled`` the closed-circuit Lorentz force is
+recomputed inside the numba loop (:mod:`edt_sim_ros.core.coupling`) and applied on top of the
+hook while ``switch_closed`` is true.
 """
 
 import math
 
 import numpy as np
 
+from edt_sim_ros.core import coupling as cp
 from edt_sim_ros.core.capture import apply_capture, debris_velocity
 from edt_sim_ros.core.diagnostics import (angular_momentum, center_of_mass, libration_angles,
                                           linear_momentum, tensions, total_energy)
+from edt_sim_ros.core.electrodynamics import build_electrodynamics
+from edt_sim_ros.core.electrodynamics import workspace as ed_workspace
 from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.initial_state import initial_state
 from edt_sim_ros.core.mechanics import build_ancf, build_dumbbell
+from edt_sim_ros.core.oml import raise_for_status
 from edt_sim_ros.core.rk4 import (FINITE, NON_FINITE_POSITION, propagate,
                                   stable_step_kelvin_voigt, workspace)
 
@@ -38,6 +44,19 @@ def build_mechanics(scenario):
                       tether.gauss_points)
 
 
+def build_electro(scenario, mechanics):
+    """The :class:`~edt_sim_ros.core.electrodynamics.Electrodynamics` record of a scenario."""
+    electro = scenario.electro
+    return build_electrodynamics(
+        mechanics.kind, scenario.tether.diameter_m, epoch=electro.epoch,
+        conductivity_s_m=electro.conductivity_s_m,
+        electron_density_m3=electro.electron_density_m3, ion_mass_kg=electro.ion_mass_kg,
+        cathode_drop_v=electro.cathode_drop_v,
+        emitter_impedance_ohm=electro.emitter_impedance_ohm, oml_steps=electro.oml_steps,
+        field_model=electro.field_model, earth_rotation_rad_s=scenario.earth.rotation_rate_rad_s,
+        where="electro")
+
+
 def max_step_s(scenario):
     """Largest step the integrator takes, s: the scenario's, or the automatic one.
 
@@ -58,7 +77,19 @@ def max_step_s(scenario):
 
 
 class Simulation:
-    """State and stepping of one scenario."""
+    """State and stepping of one scenario.
+
+    Attributes
+    ----------
+    nodal_force_eci : ndarray, shape (n_nodes, 3)
+        External generalised nodal force, N, ECI, added on top of the Lorentz force.
+    closed_force_eci : ndarray, shape (n_nodes, 3)
+        Nodal Lorentz force the closed circuit gives, N, ECI, as last computed (at the start
+        of the latest step, or at t = 0); zeros without ``electro.enabled``.
+    applied_force_eci : ndarray, shape (n_nodes, 3)
+        The Lorentz force the next step applies: ``closed_force_eci`` while ``switch_closed``,
+        zeros while it is open.
+    """
 
     def __init__(self, scenario):
         self.scenario = scenario
@@ -69,7 +100,73 @@ class Simulation:
         self.time_s = 0.0
         self.steps = 0
         self.capture_pending = scenario.capture.enabled
-        self._work = workspace(self.pos_eci.shape[0])
+        n_nodes = self.pos_eci.shape[0]
+        self._work = workspace(n_nodes)
+        self.electro_enabled = scenario.electro.enabled
+        self._coupling = cp.coupling(n_nodes)
+        self._switch_closed = bool(scenario.electro.switch)
+        self.electrodynamics = None
+        if self.electro_enabled:
+            self.electrodynamics = build_electro(scenario, self.mechanics)
+            self._ed_work = ed_workspace(n_nodes)
+            status = cp.update_force(self.electrodynamics, self.pos_eci, self.vel_eci, 0.0,
+                                     self._ed_work, self._coupling)
+            raise_for_status(status, "t = 0 s")
+            cp.refresh_applied(self._coupling, self._switch_closed)
+
+    # --- electrodynamics ------------------------------------------------------------------
+    @property
+    def closed_force_eci(self):
+        return self._coupling.closed_force_eci
+
+    @property
+    def applied_force_eci(self):
+        return self._coupling.applied_force_eci
+
+    @property
+    def switch_closed(self):
+        """Switch state: True lets the current flow.  Settable between steps."""
+        return self._switch_closed
+
+    @switch_closed.setter
+    def switch_closed(self, closed):
+        self._switch_closed = bool(closed)
+        cp.refresh_applied(self._coupling, self._switch_closed)
+
+    @property
+    def current_available_a(self):
+        """I_av = (1/L) Int I ds of the closed circuit, A, as last computed (0: no electro)."""
+        return float(self._coupling.scalars[cp.CURRENT_AVAILABLE_A])
+
+    @property
+    def current_a(self):
+        """I_av actually flowing, A: the closed-circuit value while the switch is closed."""
+        return self.current_available_a if self._switch_closed else 0.0
+
+    @property
+    def closed_total_force_eci(self):
+        """F_l, the sum of the closed-circuit nodal forces, N, ECI (MODEL.md "Control law")."""
+        return self._coupling.closed_total_eci.copy()
+
+    @property
+    def applied_total_force_eci(self):
+        """Sum of the applied nodal Lorentz forces, N, ECI."""
+        return self._coupling.applied_force_eci.sum(axis=0)
+
+    def electro_integrals(self):
+        """Time integrals over every step taken so far (left-point: exact for held values).
+
+        Returns
+        -------
+        dict
+            ``time_s`` (Int dt), ``current_available_as`` (Int I_av dt, closed circuit, A s),
+            ``current_as`` (of the current flowing), ``force_ns`` (Int |F_applied| dt, N s),
+            ``work_j`` (work of the applied Lorentz force, J), ``updates`` (OML solves).
+        """
+        s = self._coupling.scalars
+        return {"time_s": s[cp.INT_TIME_S], "current_available_as": s[cp.INT_CURRENT_AVAILABLE_AS],
+                "current_as": s[cp.INT_CURRENT_APPLIED_AS], "force_ns": s[cp.INT_FORCE_NS],
+                "work_j": s[cp.WORK_J], "updates": int(s[cp.UPDATES])}
 
     @property
     def orbital_period_s(self):
@@ -112,9 +209,21 @@ class Simulation:
     def _integrate(self, interval_s):
         steps = max(1, math.ceil(interval_s / self.max_step_s - 1e-9))
         dt = interval_s / steps
-        done, status = propagate(self.mechanics, self.pos_eci, self.vel_eci, self.nodal_force_eci,
-                                 dt, steps, self._work)
+        if self.electro_enabled:
+            done, status = cp.propagate_electrodynamic(
+                self.mechanics, self.electrodynamics, self.pos_eci, self.vel_eci,
+                self.nodal_force_eci, self.time_s, dt, steps,
+                self.scenario.electro.update_period_s, self._switch_closed, self._work,
+                self._ed_work, self._coupling)
+        else:
+            done, status = propagate(self.mechanics, self.pos_eci, self.vel_eci,
+                                     self.nodal_force_eci, dt, steps, self._work)
         self.steps += done
+        if status == cp.OML_FAILED:
+            self.time_s += done * dt
+            raise_for_status(int(self._coupling.scalars[cp.OML_STATUS]),
+                             f"t = {self.time_s:.6g} s (step {self.steps + 1}; the state is kept "
+                             "there)")
         if status != FINITE:
             self.time_s += done * dt
             quantity = "node position" if status == NON_FINITE_POSITION else "node velocity"
@@ -142,4 +251,5 @@ class Simulation:
         return center_of_mass(self.mechanics, self.pos_eci, self.vel_eci)
 
     def tensions_n(self):
-        return tensions(self.mechanics, self.pos_eci, self.vel_eci, self.nodal_force_eci)
+        return tensions(self.mechanics, self.pos_eci, self.vel_eci,
+                        self.nodal_force_eci + self.applied_force_eci)
