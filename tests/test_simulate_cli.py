@@ -65,3 +65,41 @@ def test_unstable_run_exits_1_without_traceback_and_closes_the_trace(tmp_path):
     rows = trace.read_text().strip().splitlines()
     assert rows[0].startswith("t_s,") and len(rows) > 2
     assert all("nan" not in row.lower() and "inf" not in row.lower() for row in rows[1:])
+
+
+ELECTRO_TRACE_KEYS = {"current_a", "current_available_a", "force_x_n", "force_y_n", "force_z_n",
+                      "switch"}
+ELECTRO_JSON_KEYS = {"current_mean_a", "current_available_mean_a", "force_mean_n"}
+
+
+@pytest.mark.parametrize("switch", ["on", "off"])
+def test_switch_option_overrides_the_scenario_and_reaches_summary_and_trace(tmp_path, switch):
+    """Oracle: the issue's interface; --switch wins over electro.switch set with --set."""
+    trace = tmp_path / "trace.csv"
+    opposite = "true" if switch == "off" else "false"
+    result = edt("simulate", "reference", "--model", "dumbbell", "--duration-s", "20",
+                 "--set", "electro.enabled=true", "--set", f"electro.switch={opposite}",
+                 "--switch", switch, "--trace", str(trace), "--sample-s", "5", "--json")
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout)
+    assert ELECTRO_JSON_KEYS <= set(summary)
+    assert summary["current_available_mean_a"] > 0.1
+    with trace.open() as stream:
+        rows = list(csv.DictReader(stream))
+    assert ELECTRO_TRACE_KEYS <= set(rows[0]) and len(rows) == 5
+    force = [float(rows[-1][f"force_{axis}_n"]) for axis in "xyz"]
+    if switch == "on":
+        assert summary["current_mean_a"] == summary["current_available_mean_a"]
+        assert summary["force_mean_n"] > 0.01
+        assert all(float(r["switch"]) == 1 for r in rows)
+        assert float(rows[-1]["current_a"]) == float(rows[-1]["current_available_a"]) > 0
+        assert math.hypot(*force) > 0.01
+    else:
+        assert summary["current_mean_a"] == 0 and summary["force_mean_n"] == 0
+        assert all(float(r["switch"]) == 0 for r in rows)
+        assert float(rows[-1]["current_a"]) == 0 and force == [0, 0, 0]
+
+
+def test_switch_option_rejects_other_values():
+    result = edt("simulate", "reference", "--switch", "closed")
+    assert result.returncode == 2 and "invalid choice: 'closed'" in result.stderr
