@@ -26,6 +26,7 @@ MODULES = (
     "igrf",
     "oml",
     "convergence",
+    "electrodynamics",
 )
 
 
