@@ -10,7 +10,7 @@ from edt_sim_ros.core.run import run as run_simulation
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
 
-CASE = ["capture.node=main"]
+CASE = ["electro.enabled=false", "capture.node=main"]  # the mechanics alone
 DURATION_S = 4000.0
 
 

@@ -53,9 +53,10 @@ class Row:
 
 
 def _overrides(model, elements):
+    mechanics = ["electro.enabled=false"]  # the shipped reference couples the Lorentz force
     if model == "dumbbell":
-        return ["model=dumbbell"]
-    return [f"model={model}", f"tether.elements={elements}"]
+        return mechanics + ["model=dumbbell"]
+    return mechanics + [f"model={model}", f"tether.elements={elements}"]
 
 
 def _warm_up():

@@ -10,6 +10,11 @@ from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
 
 
+# The shipped scenarios couple the Lorentz force (electro.enabled: true); a test whose oracle is
+# the mechanics alone (Kepler, libration periods, conservation, ...) turns it off explicitly.
+MECHANICS = ["electro.enabled=false"]
+
+
 def simulate(scenario="reference", overrides=(), duration_s=100.0, sample_s=1.0):
     """Run a scenario; return the Simulation, the summary and the sampled rows (array)."""
     sim = Simulation(load(scenario, overrides))

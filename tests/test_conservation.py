@@ -8,12 +8,12 @@ momentum about Earth's centre are constants of motion; RK4 is fourth order.
 import numpy as np
 import pytest
 
-from conftest import simulate
+from conftest import MECHANICS, simulate
 from edt_sim_ros.core.mechanics import ancf_forces, potential_energy
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
 
-CONSERVATIVE = ["tether.damping_s=0", "initial.in_plane_offset_rad=0.05",
+CONSERVATIVE = MECHANICS + ["tether.damping_s=0", "initial.in_plane_offset_rad=0.05",
                 "initial.out_of_plane_offset_rad=0.02", "initial.prestretch=false"]
 
 
@@ -43,7 +43,7 @@ def test_forces_are_the_exact_gradient_of_the_reported_potential(part):
     round-off: strain alone (mu = 0), and the tether's gravity alone (E A = 0, no point masses,
     whose -mu m r/|r|^3 is the textbook term).
     """
-    sim = Simulation(load("reference", ["tether.elements=5", "tether.gauss_points=3",
+    sim = Simulation(load("reference", MECHANICS + ["tether.elements=5", "tether.gauss_points=3",
                                         "initial.in_plane_offset_rad=0.3", "tether.slack=false"]))
     if part == "strain":
         mech, h, tolerance = sim.mechanics._replace(mu=0.0), 1e-4, 1e-7
@@ -80,7 +80,7 @@ def _final_state(overrides, step, duration, kick=False):
 
 @pytest.mark.parametrize("model, step, duration", [("ancf", 0.015, 20.0), ("dumbbell", 20.0, 2000.0)])
 def test_rk4_error_falls_sixteen_fold_when_the_step_halves(model, step, duration):
-    overrides = [f"model={model}", "tether.elements=4", "tether.slack=false",
+    overrides = MECHANICS + [f"model={model}", "tether.elements=4", "tether.slack=false",
                  "tether.damping_s=0", "initial.in_plane_offset_rad=0.2"]
     kick = model == "ancf"
     reference = _final_state(overrides, step / 16, duration, kick)

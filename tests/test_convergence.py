@@ -8,11 +8,11 @@ tumbling system is always ~180 degrees, which would make this test unable to fai
 
 import pytest
 
-from conftest import simulate
+from conftest import MECHANICS, simulate
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
 
-CASE = ["capture.node=main"]
+CASE = MECHANICS + ["capture.node=main"]
 DURATION_S = 4000.0  # more than one in-plane libration period (~3240 s)
 
 

@@ -18,6 +18,7 @@ from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
 
 ON = ["electro.enabled=true"]
+OFF = ["electro.enabled=false"]  # the mechanics alone (the shipped files turn it on)
 MODELS = ["ancf", "dumbbell"]
 
 
@@ -28,7 +29,7 @@ def sim_of(model, *overrides):
 @pytest.mark.parametrize("model", MODELS)
 def test_open_switch_gives_the_mechanics_only_orbit_exactly(model):
     """Oracle: the electrodynamics-off simulation; an open switch applies exactly zero."""
-    mechanics = sim_of(model)
+    mechanics = sim_of(model, *OFF)
     open_switch = sim_of(model, *ON, "electro.switch=false")
     for sim in (mechanics, open_switch):
         sim.advance(60.0)
@@ -85,7 +86,7 @@ def test_external_hook_is_added_on_top_of_the_lorentz_force():
     push = np.zeros((2, 3))
     push[:, 2] = 0.5  # N on each end, out of plane
     runs = {}
-    for name, extra in (("mechanics", []), ("open", ON + ["electro.switch=false"]),
+    for name, extra in (("mechanics", OFF), ("open", ON + ["electro.switch=false"]),
                         ("closed", ON)):
         sim = sim_of("dumbbell", *extra)
         sim.nodal_force_eci[:] = push

@@ -125,6 +125,6 @@ def test_summary_time_means_match_the_sampled_trace_and_the_switch():
     assert not open_rows[:, [COLUMN["current_a"], COLUMN["force_x_n"], COLUMN["switch"]]].any()
     assert (open_rows[:, COLUMN["current_available_a"]] > 0).all()
 
-    mechanics = run(Simulation(load("reference", ["model=dumbbell"])), 10.0)
+    mechanics = run(Simulation(load("reference", ["model=dumbbell", "electro.enabled=false"])), 10.0)
     assert (mechanics.current_mean_a, mechanics.current_available_mean_a,
             mechanics.force_mean_n) == (0.0, 0.0, 0.0)

@@ -9,14 +9,14 @@ import math
 import numpy as np
 import pytest
 
-from conftest import crossing_times, simulate
+from conftest import MECHANICS, crossing_times, simulate
 
 MODELS = ["ancf", "dumbbell"]
 
 
 @pytest.mark.parametrize("model", MODELS)
 def test_orbit_period_matches_kepler(model):
-    sim, summary, rows = simulate("reference", [f"model={model}"], duration_s=6000.0,
+    sim, summary, rows = simulate("reference", MECHANICS + [f"model={model}"], duration_s=6000.0,
                                   sample_s=10.0)
     n = sim.orbit_rate_rad_s
     # the main satellite's polar angle in the equatorial plane, unwrapped
@@ -35,7 +35,8 @@ def _period(t, signal):
 @pytest.mark.parametrize("model", MODELS)
 def test_small_in_plane_libration_period_is_2pi_over_sqrt3_n(model):
     offset = math.radians(2.0)
-    sim, _, rows = simulate("reference", [f"model={model}", f"initial.in_plane_offset_rad={offset}"],
+    sim, _, rows = simulate("reference",
+                            MECHANICS + [f"model={model}", f"initial.in_plane_offset_rad={offset}"],
                             duration_s=8000.0, sample_s=2.0)
     period = _period(rows[:, 0], rows[:, 2])
     assert period == pytest.approx(2 * math.pi / (math.sqrt(3) * sim.orbit_rate_rad_s), rel=0.01)
@@ -46,7 +47,8 @@ def test_small_in_plane_libration_period_is_2pi_over_sqrt3_n(model):
 def test_small_out_of_plane_libration_period_is_2pi_over_2n(model):
     offset = math.radians(2.0)
     sim, _, rows = simulate("reference",
-                            [f"model={model}", f"initial.out_of_plane_offset_rad={offset}"],
+                            MECHANICS + [f"model={model}",
+                                         f"initial.out_of_plane_offset_rad={offset}"],
                             duration_s=7000.0, sample_s=2.0)
     period = _period(rows[:, 0], rows[:, 3])
     assert period == pytest.approx(2 * math.pi / (2 * sim.orbit_rate_rad_s), rel=0.01)
@@ -57,8 +59,8 @@ def test_very_stiff_tether_librates_like_the_dumbbell():
     offset = f"initial.in_plane_offset_rad={math.radians(5.0)}"
     stiff = ["tether.elements=4", "tether.youngs_modulus_pa=131e12",
              offset]
-    _, _, ancf = simulate("reference", stiff, duration_s=3500.0, sample_s=5.0)
-    _, _, rigid = simulate("reference", ["model=dumbbell", offset], duration_s=3500.0,
+    _, _, ancf = simulate("reference", MECHANICS + stiff, duration_s=3500.0, sample_s=5.0)
+    _, _, rigid = simulate("reference", MECHANICS + ["model=dumbbell", offset], duration_s=3500.0,
                            sample_s=5.0)
     amplitude = np.max(np.abs(rigid[:, 2]))
     assert np.max(np.abs(ancf[:, 2] - rigid[:, 2])) < 0.01 * amplitude

@@ -50,6 +50,8 @@ def test_shipped_scenarios_load_and_step(name):
     sim = Simulation(load(name))
     sim.advance(5.0)
     assert sim.time_s == pytest.approx(5.0)
+    assert sim.electro_enabled and sim.switch_closed  # the paper's systems carry a current
+    assert sim.current_a > 0.1
 
 
 def test_shipped_cases_follow_the_paper_table_2():
@@ -115,9 +117,10 @@ def test_electro_defaults_are_model_md_choices_and_the_kernel_defaults():
     from edt_sim_ros.core import oml
     from edt_sim_ros.core.scenario import FIELD_MODELS, Electro
 
+    assert Scenario().electro == Electro() and Electro().enabled is False  # schema: mechanics
     electro = load("reference").electro
-    assert electro == Electro()
-    assert electro.enabled is False and electro.switch is True  # pure mechanics by default
+    assert electro == Electro(enabled=True)  # the paper's reference system couples it
+    assert electro.switch is True
     assert electro.epoch == ed.DEFAULT_EPOCH == "2024-01-01T00:00:00Z"
     assert electro.conductivity_s_m == oml.ALUMINIUM_CONDUCTIVITY_S_M == 3.5e7
     assert electro.electron_density_m3 == ed.DEFAULT_ELECTRON_DENSITY_M3 == 1e11

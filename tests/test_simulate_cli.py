@@ -7,7 +7,7 @@ import subprocess
 
 import pytest
 
-from conftest import EDT
+from conftest import EDT, MECHANICS
 from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
@@ -25,7 +25,7 @@ def edt(*args):
 def test_json_summary_and_trace(tmp_path):
     trace = tmp_path / "trace.csv"
     result = edt("simulate", "reference", "--model", "dumbbell", "--duration-s", "100",
-                 "--set", "initial.in_plane_offset_rad=0.1", "--trace", str(trace),
+                 "--set", "initial.in_plane_offset_rad=0.1", "--set", MECHANICS[0], "--trace", str(trace),
                  "--sample-s", "10", "--json")
     assert result.returncode == 0, result.stderr
     lines = result.stdout.strip().splitlines()
@@ -49,7 +49,7 @@ def test_orbits_option_runs_that_many_periods():
 
 
 def test_unstable_step_stops_with_time_and_quantity_and_keeps_a_finite_state():
-    sim = Simulation(load("reference", ["tether.elements=10", "integrator.step_s=2.0"]))
+    sim = Simulation(load("reference", MECHANICS + ["tether.elements=10", "integrator.step_s=2.0"]))
     with pytest.raises(SimulationError, match=r"node (position|velocity) turned non-finite .* t = "):
         sim.advance(2000.0)
     assert math.isfinite(sim.pos_eci.sum()) and math.isfinite(sim.vel_eci.sum())
@@ -58,8 +58,8 @@ def test_unstable_step_stops_with_time_and_quantity_and_keeps_a_finite_state():
 
 def test_unstable_run_exits_1_without_traceback_and_closes_the_trace(tmp_path):
     trace = tmp_path / "trace.csv"
-    result = edt("simulate", "reference", "--set", "tether.elements=10", "--set",
-                 "integrator.step_s=2.0", "--duration-s", "2000", "--trace", str(trace))
+    result = edt("simulate", "reference", "--set", MECHANICS[0], "--set", "tether.elements=10",
+                 "--set", "integrator.step_s=2.0", "--duration-s", "2000", "--trace", str(trace))
     assert result.returncode == 1
     assert "Traceback" not in result.stderr and "non-finite" in result.stderr
     rows = trace.read_text().strip().splitlines()

@@ -4,6 +4,7 @@ import math
 
 import pytest
 
+from conftest import MECHANICS
 from edt_sim_ros.core.rk4 import stable_step_kelvin_voigt
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
@@ -23,12 +24,13 @@ def test_heavily_damped_limit_is_rk4s_real_axis_bound():
 
 
 def test_automatic_step_is_stable_and_a_step_well_beyond_it_is_not():
-    sim = Simulation(load("reference", ["tether.elements=10", "integrator.stability_fraction=1"]))
+    sim = Simulation(load("reference", MECHANICS + ["tether.elements=10",
+                                                    "integrator.stability_fraction=1"]))
     sim.advance(300.0)
     assert sim.max_step_s == pytest.approx(stable_step_kelvin_voigt(
         math.sqrt(12 * 131e9 / 1450) / 1000.0, 0.01, 1.0))
     assert max(sim.tensions_n()) < 10.0
-    unstable = Simulation(load("reference", ["tether.elements=10",
-                                             f"integrator.step_s={1.5 * sim.max_step_s}"]))
+    unstable = Simulation(load("reference", MECHANICS + ["tether.elements=10",
+                                                         f"integrator.step_s={1.5 * sim.max_step_s}"]))
     with pytest.raises(Exception):
         unstable.advance(300.0)

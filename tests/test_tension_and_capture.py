@@ -9,13 +9,14 @@ import math
 import numpy as np
 import pytest
 
+from conftest import MECHANICS
 from edt_sim_ros.core.capture import debris_velocity
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
 
 
 def test_tension_next_to_the_sub_satellite_is_the_gravity_gradient_value():
-    sim = Simulation(load("reference"))
+    sim = Simulation(load("reference", MECHANICS))
     samples = []
     for _ in range(200):
         sim.advance(1.0)
@@ -28,7 +29,7 @@ def test_tension_next_to_the_sub_satellite_is_the_gravity_gradient_value():
 
 def test_without_prestretch_the_tether_oscillates_axially():
     """The prestretch option is what removes the axial oscillation (it is not a no-op)."""
-    sim = Simulation(load("reference", ["initial.prestretch=false"]))
+    sim = Simulation(load("reference", MECHANICS + ["initial.prestretch=false"]))
     samples = []
     for _ in range(60):
         sim.advance(1.0)
@@ -41,7 +42,7 @@ def test_without_prestretch_the_tether_oscillates_axially():
 @pytest.mark.parametrize("frame", ["inertial", "relative"])
 def test_capture_conserves_linear_momentum(model, node, frame):
     speed = 7800.0 if frame == "inertial" else 50.0
-    sim = Simulation(load("reference", [f"model={model}", "capture.enabled=true",
+    sim = Simulation(load("reference", MECHANICS + [f"model={model}", "capture.enabled=true",
                                         f"capture.node={node}", "capture.time_s=100",
                                         "capture.mass_kg=50", f"capture.speed_mps={speed}",
                                         f"capture.speed_frame={frame}",
@@ -62,7 +63,7 @@ def test_capture_conserves_linear_momentum(model, node, frame):
 
 
 def test_capture_happens_at_its_time_during_advance():
-    sim = Simulation(load("case1", ["capture.time_s=30", "model=dumbbell"]))
+    sim = Simulation(load("case1", MECHANICS + ["capture.time_s=30", "model=dumbbell"]))
     sim.advance(29.0)
     assert sim.capture_pending
     sim.advance(2.0)
@@ -72,7 +73,7 @@ def test_capture_happens_at_its_time_during_advance():
 
 def test_a_sub_satellite_capture_at_7800_mps_tumbles_the_dumbbell():
     """MODEL.md: ~80 m/s at the sub-satellite, far beyond sqrt(3) n L ~ 19 m/s."""
-    sim = Simulation(load("case1", ["model=dumbbell"]))
+    sim = Simulation(load("case1", MECHANICS + ["model=dumbbell"]))
     v_before = np.linalg.norm(sim.vel_eci[-1])
     sim.advance(1.0)
     n = sim.orbit_rate_rad_s

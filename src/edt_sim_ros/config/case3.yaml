@@ -18,3 +18,8 @@ capture:
   mass_kg: 50.0
   speed_mps: 7900.0
   speed_frame: inertial
+# The Lorentz force of the OML current, coupled into the motion (paper Section 2; MODEL.md's
+# plasma and emitter choices, every key's default in core/scenario.py).  The mechanics alone:
+# --set electro.enabled=false.
+electro:
+  enabled: true

@@ -16,3 +16,8 @@ sub:
 orbit:
   altitude_m: 450000.0
   inclination_rad: 0.0
+# The Lorentz force of the OML current, coupled into the motion (paper Section 2; MODEL.md's
+# plasma and emitter choices, every key's default in core/scenario.py).  The mechanics alone:
+# --set electro.enabled=false.
+electro:
+  enabled: true
