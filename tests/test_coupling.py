@@ -7,7 +7,11 @@ at the state a step starts from; the schedule of update_period_s counted.
 """
 
 import math
+import os
+import subprocess
+import sys
 
+import numba
 import numpy as np
 import pytest
 
@@ -124,3 +128,28 @@ def test_oml_failure_stops_the_run_and_names_the_time():
                                               r"\(NON_FINITE\)"):
         sim.advance(1.0)
     assert sim.time_s == pytest.approx(5.0)
+
+
+@pytest.mark.skipif(numba.config.DISABLE_JIT, reason="counts allocations of compiled kernels")
+def test_coupled_loop_allocates_nothing_per_step():
+    """Oracle: numba's runtime allocation counter (NUMBA_NRT_STATS=1, in a fresh process): a
+    call of the coupled loop allocates the same for 1 step as for 300 (only its arguments)."""
+    script = """
+from numba.core.runtime import rtsys
+from edt_sim_ros.core.scenario_loader import load_scenario
+from edt_sim_ros.core.simulation import Simulation
+sim = Simulation(load_scenario(None, ["electro.enabled=true"]))
+dt = sim.max_step_s
+sim.advance(dt)
+counts = []
+for steps in (1, 300, 1, 300):
+    before = rtsys.get_allocation_stats().alloc
+    sim.advance(steps * dt)
+    counts.append(rtsys.get_allocation_stats().alloc - before)
+print(*counts)
+"""
+    env = dict(os.environ, NUMBA_NRT_STATS="1")
+    done = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True,
+                          check=True, timeout=300)
+    counts = [int(word) for word in done.stdout.split()]
+    assert len(set(counts)) == 1, counts

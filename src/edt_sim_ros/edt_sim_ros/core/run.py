@@ -16,8 +16,9 @@ TRACE_COLUMNS = (
     "t_s", "libration_rad", "libration_in_plane_rad", "libration_out_of_plane_rad", "energy_j",
     "x_main_m", "y_main_m", "z_main_m", "vx_main_mps", "vy_main_mps", "vz_main_mps",
     "x_sub_m", "y_sub_m", "z_sub_m", "vx_sub_mps", "vy_sub_mps", "vz_sub_mps",
-    # electrodynamics (zeros without electro.enabled): I_av flowing and of the closed circuit,
-    # the applied total Lorentz force (ECI) held from the latest computation, switch 1 = closed
+    # electrodynamics: I_av flowing and of the closed circuit, the applied total Lorentz force
+    # (ECI) from the latest computation (currents and force are zero without electro.enabled),
+    # and the switch state (1 = closed)
     "current_a", "current_available_a", "force_x_n", "force_y_n", "force_z_n", "switch",
 )
 
