@@ -7,6 +7,11 @@
   <maintainer email="edt-sim@users.noreply.github.com">EDT simulator team</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>edt_msgs_py</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+
   <test_depend>python3-pytest</test_depend>
 
   <export>

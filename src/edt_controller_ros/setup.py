@@ -16,5 +16,12 @@ setup(
     maintainer_email="edt-sim@users.noreply.github.com",
     description="Swappable current controllers for the EDT simulator: pure laws behind one shared ROS 2 node wrapper.",
     license="Apache-2.0",
-    entry_points={"console_scripts": []},
+    entry_points={
+        "console_scripts": [
+            "on_off = edt_controller_ros.cli:on_off",
+            "passive = edt_controller_ros.cli:passive",
+            "always_on = edt_controller_ros.cli:always_on",
+            "libration_damper = edt_controller_ros.cli:libration_damper",
+        ],
+    },
 )

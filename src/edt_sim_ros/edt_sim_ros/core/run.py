@@ -69,6 +69,58 @@ def _check_finite(row):
                               "(the state diverged); the run stops before writing it")
 
 
+class RunTracker:
+    """Start values, extremes and time means of a run, fed one sample at a time.
+
+    Used by :func:`run` and by the ROS sim node, so both report the same summary.
+    """
+
+    def __init__(self, sim):
+        self._start_wall = time.perf_counter()
+        self._energy0 = sim.energy_j()
+        self._momentum0 = sim.angular_momentum()
+        self._steps0 = sim.steps
+        self._electro0 = sim.electro_integrals()
+        self._extremes = np.zeros(3)
+
+    def sample(self, sim):
+        """The trace row of the present state (checked finite); updates the extremes."""
+        row = sample_row(sim)
+        _check_finite(row)
+        self._extremes = np.maximum(self._extremes, np.abs(row[1:4]))
+        return row
+
+    def summary(self, sim):
+        """The :class:`RunSummary` from the start to the present state."""
+        electro = sim.electro_integrals()
+        elapsed = electro["time_s"] - self._electro0["time_s"]
+
+        def time_mean(key):
+            return float((electro[key] - self._electro0[key]) / elapsed) if elapsed > 0 else 0.0
+
+        extremes = np.degrees(self._extremes)
+        return RunSummary(
+            model=sim.scenario.model,
+            elements=sim.pos_eci.shape[0] - 1,
+            sim_time_s=sim.time_s,
+            wall_time_s=time.perf_counter() - self._start_wall,
+            steps=sim.steps - self._steps0,
+            max_step_s=sim.max_step_s,
+            orbital_period_s=sim.orbital_period_s,
+            libration_deg_max=float(extremes[0]),
+            libration_in_plane_deg_max=float(extremes[1]),
+            libration_out_of_plane_deg_max=float(extremes[2]),
+            energy_rel_drift=(sim.energy_j() - self._energy0) / abs(self._energy0),
+            angular_momentum_rel_drift=float(
+                np.linalg.norm(sim.angular_momentum() - self._momentum0)
+                / np.linalg.norm(self._momentum0)),
+            captured=sim.scenario.capture.enabled and not sim.capture_pending,
+            current_mean_a=time_mean("current_as"),
+            current_available_mean_a=time_mean("current_available_as"),
+            force_mean_n=time_mean("force_ns"),
+        )
+
+
 def run(sim, duration_s, sample_s=1.0, on_sample=None):
     """Advance ``sim`` by ``duration_s`` seconds, sampling every ``sample_s`` seconds.
 
@@ -86,45 +138,13 @@ def run(sim, duration_s, sample_s=1.0, on_sample=None):
     -------
     RunSummary
     """
-    start_wall = time.perf_counter()
-    energy0 = sim.energy_j()
-    momentum0 = sim.angular_momentum()
-    steps0 = sim.steps
-    electro0 = sim.electro_integrals()
+    tracker = RunTracker(sim)
     end = sim.time_s + duration_s
-    extremes = np.zeros(3)
     samples = max(1, math.ceil(duration_s / sample_s - 1e-9))
     for index in range(samples + 1):
         if index:
             sim.advance(min(sample_s, end - sim.time_s))
-        row = sample_row(sim)
-        _check_finite(row)
-        extremes = np.maximum(extremes, np.abs(row[1:4]))
+        row = tracker.sample(sim)
         if on_sample is not None:
             on_sample(row)
-    energy = sim.energy_j()
-    electro = sim.electro_integrals()
-    elapsed = electro["time_s"] - electro0["time_s"]
-
-    def time_mean(key):
-        return float((electro[key] - electro0[key]) / elapsed) if elapsed > 0 else 0.0
-
-    return RunSummary(
-        model=sim.scenario.model,
-        elements=sim.pos_eci.shape[0] - 1,
-        sim_time_s=sim.time_s,
-        wall_time_s=time.perf_counter() - start_wall,
-        steps=sim.steps - steps0,
-        max_step_s=sim.max_step_s,
-        orbital_period_s=sim.orbital_period_s,
-        libration_deg_max=math.degrees(extremes[0]),
-        libration_in_plane_deg_max=math.degrees(extremes[1]),
-        libration_out_of_plane_deg_max=math.degrees(extremes[2]),
-        energy_rel_drift=(energy - energy0) / abs(energy0),
-        angular_momentum_rel_drift=float(np.linalg.norm(sim.angular_momentum() - momentum0)
-                                         / np.linalg.norm(momentum0)),
-        captured=sim.scenario.capture.enabled and not sim.capture_pending,
-        current_mean_a=time_mean("current_as"),
-        current_available_mean_a=time_mean("current_available_as"),
-        force_mean_n=time_mean("force_ns"),
-    )
+    return tracker.summary(sim)

@@ -15,7 +15,7 @@ from edt_sim_ros.core import coupling as cp
 from edt_sim_ros.core.capture import apply_capture, debris_velocity
 from edt_sim_ros.core.diagnostics import (angular_momentum, center_of_mass, libration_angles,
                                           linear_momentum, tensions, total_energy)
-from edt_sim_ros.core.electrodynamics import build_electrodynamics
+from edt_sim_ros.core.electrodynamics import build_electrodynamics, closed_circuit_force
 from edt_sim_ros.core.electrodynamics import workspace as ed_workspace
 from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.initial_state import initial_state
@@ -147,6 +147,21 @@ class Simulation:
     def closed_total_force_eci(self):
         """F_l, the sum of the closed-circuit nodal forces, N, ECI (MODEL.md "Control law")."""
         return self._coupling.closed_total_eci.copy()
+
+    def closed_total_force_now_eci(self):
+        """F_l evaluated at the present state, N, ECI: what a controller needs at this instant.
+
+        :attr:`closed_total_force_eci` is the value held through the latest step (computed at
+        its start); this one is computed now, without changing what the next step applies.
+        Zeros without ``electro.enabled``.
+        """
+        total = np.zeros(3)
+        if self.electro_enabled:
+            status, *_ = closed_circuit_force(self.electrodynamics, self.pos_eci, self.vel_eci,
+                                              self.time_s, self._ed_work,
+                                              np.zeros_like(self.pos_eci), total)
+            raise_for_status(status, f"t = {self.time_s:g} s")
+        return total
 
     @property
     def applied_total_force_eci(self):

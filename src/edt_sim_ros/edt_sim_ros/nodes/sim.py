@@ -10,11 +10,13 @@ in-process (log_time = sim time): every state it publishes and every command it 
 Parameters: :class:`~edt_sim_ros.nodes.sim_settings.SimSettings`.
 """
 
+import dataclasses
 import json
 import sys
 import time
 
 import rclpy
+import yaml
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
@@ -38,8 +40,8 @@ class SimNode(Node):
     def __init__(self):
         super().__init__("edt_sim")
         self.settings = declare_and_read(self)
-        topics = SIM_PUBLISHES + (SIM_OPTIONAL if self.settings.publish_marker else ())
-        self.pubs = {t: self.create_publisher(t.msg_type, t.name, t.qos) for t in topics}
+        self.topics = SIM_PUBLISHES + (SIM_OPTIONAL if self.settings.publish_marker else ())
+        self.pubs = {t.name: self.create_publisher(t.msg_type, t.name, t.qos) for t in self.topics}
         self.commands = []  # received, not yet consumed
         self.create_subscription(CURRENT_CMD.msg_type, CURRENT_CMD.name,
                                  lambda msg: self.commands.append(bool(msg.data)), CURRENT_CMD.qos)
@@ -47,7 +49,8 @@ class SimNode(Node):
     def controller_connected(self):
         """A controller subscribes to every stamped state topic and publishes commands."""
         return (self.count_publishers(CURRENT_CMD.name) > 0
-                and all(self.pubs[t].get_subscription_count() > 0 for t in CONTROLLER_STATE_TOPICS))
+                and all(self.pubs[t.name].get_subscription_count() > 0
+                        for t in CONTROLLER_STATE_TOPICS))
 
 
 class SimRun:
@@ -64,7 +67,7 @@ class SimRun:
         self.missed = 0
         self.switch_on_s = 0.0
         if bag is not None:
-            for topic in node.pubs:
+            for topic in node.topics:
                 bag.add_topic(topic.name, topic.type_string, [topic.qos])
             bag.add_topic(CURRENT_CMD.name, CURRENT_CMD.type_string, [CURRENT_CMD.qos])
 
@@ -84,7 +87,7 @@ class SimRun:
     def publish(self, switch_applied):
         stamp_ns = seconds_to_ns(self.sim.time_s)
         for topic, msg in state_messages(self.sim, switch_applied, self.settings.publish_marker):
-            self.node.pubs[topic].publish(msg)
+            self.node.pubs[topic.name].publish(msg)
             if self.bag is not None:
                 self.bag.write(topic.name, msg, log_time_ns=stamp_ns)
 
@@ -140,7 +143,7 @@ class SimRun:
         if s.progress:
             print(file=sys.stderr)
         wall = time.monotonic() - start_wall
-        summary = self.tracker.summary(self.sim)
+        summary = dataclasses.asdict(self.tracker.summary(self.sim))
         summary.update(commands=self.commands, missed_commands=self.missed,
                        switch_on_fraction=self.switch_on_s / max(self.sim.time_s, 1e-12),
                        real_time_factor=self.sim.time_s / max(wall, 1e-9), wall_time_s=wall)
@@ -154,7 +157,7 @@ def run_node(node):
     sim = Simulation(scenario)
     if s.bag:
         with BagWriter(s.bag) as bag:
-            bag.add_metadata("scenario", {"yaml": json.dumps(scenario_to_dict(scenario)),
+            bag.add_metadata("scenario", {"yaml": yaml.safe_dump(scenario_to_dict(scenario)),
                                           "source": s.scenario})
             summary = SimRun(node, sim, bag).run()
             bag.add_metadata("summary", {k: json.dumps(v) for k, v in summary.items()})

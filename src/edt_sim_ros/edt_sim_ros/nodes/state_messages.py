@@ -26,16 +26,16 @@ def state_messages(sim, switch_applied, with_marker=False):
     angle, in_plane, out_of_plane = sim.libration_angles()
     r_com, v_com = sim.center_of_mass()
     built = {
-        CLOCK: convert.clock(stamp),
-        CURRENT: convert.float64(sim.current_a),
-        LIBRATION_ANGLE: convert.float64(angle),
-        SWITCH_STATE: convert.boolean(bool(switch_applied)),
-        TETHER_NODES: convert.pose_array(sim.pos_eci, stamp),
-        COM: convert.odometry(r_com, v_com, stamp),
-        LORENTZ_FORCE: convert.vector3_stamped(sim.closed_total_force_eci, stamp),
-        LIBRATION: convert.libration(in_plane, out_of_plane, angle, stamp),
+        CLOCK.name: convert.clock(stamp),
+        CURRENT.name: convert.float64(sim.current_a),
+        LIBRATION_ANGLE.name: convert.float64(angle),
+        SWITCH_STATE.name: convert.boolean(bool(switch_applied)),
+        TETHER_NODES.name: convert.pose_array(sim.pos_eci, stamp),
+        COM.name: convert.odometry(r_com, v_com, stamp),
+        LORENTZ_FORCE.name: convert.vector3_stamped(sim.closed_total_force_now_eci(), stamp),
+        LIBRATION.name: convert.libration(in_plane, out_of_plane, angle, stamp),
     }
-    messages = [(topic, built[topic]) for topic in SIM_PUBLISHES]
+    messages = [(topic, built[topic.name]) for topic in SIM_PUBLISHES]
     if with_marker:
         messages.append((TETHER_MARKER, convert.tether_marker(sim.pos_eci, r_com, stamp)))
     return messages

@@ -1,0 +1,36 @@
+"""The control laws: pure classes with ``command(state) -> bool`` (no ROS), and their registry.
+
+``LAWS`` maps the console-script name to the law class; ``make_law(name)`` builds one.
+"""
+
+from edt_controller_ros.laws.always_on import AlwaysOnLaw
+from edt_controller_ros.laws.base import ControlLaw
+from edt_controller_ros.laws.libration_damper import LibrationDamperLaw
+from edt_controller_ros.laws.on_off import OnOffLaw
+from edt_controller_ros.laws.passive import PassiveLaw
+
+#: name (= console script = ``./edt run --controller NAME``) -> law class
+LAWS = {
+    "on_off": OnOffLaw,
+    "passive": PassiveLaw,
+    "always_on": AlwaysOnLaw,
+    "libration_damper": LibrationDamperLaw,
+}
+
+
+def make_law(name):
+    """A new instance of the law registered as ``name``.
+
+    Raises
+    ------
+    KeyError
+        If no law has that name (the message lists the known ones).
+    """
+    try:
+        return LAWS[name]()
+    except KeyError:
+        raise KeyError(f"unknown controller {name!r}; known: {', '.join(LAWS)}") from None
+
+
+__all__ = ["LAWS", "AlwaysOnLaw", "ControlLaw", "LibrationDamperLaw", "OnOffLaw", "PassiveLaw",
+           "make_law"]

@@ -1,0 +1,72 @@
+"""The state a control law sees: SI values only, no ROS (the wrapper builds it from messages)."""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def _frozen_array(value, shape, what):
+    arr = np.array(value, dtype=np.float64)  # a copy: the state owns its data
+    if arr.ndim != len(shape) or any(s is not None and s != n for s, n in zip(shape, arr.shape)):
+        raise ValueError(f"{what} must have shape {shape}, got {arr.shape}")
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class ControllerState:
+    """One simulated state, as the sim published it (all arrays read-only float64).
+
+    Attributes
+    ----------
+    stamp_ns : int
+        header.stamp shared by the state's stamped topics, integer ns of sim time.
+    time_s : float
+        The same time in seconds.
+    r_nodes_eci_m : ndarray (n, 3)
+        Node positions, m, ECI; row 0 the main satellite, row -1 the sub-satellite.
+    r_com_eci_m, v_com_eci_mps : ndarray (3,)
+        Centre of mass position (m) and velocity (m/s), ECI.
+    f_lorentz_closed_eci_n : ndarray (3,)
+        Total Lorentz force the CLOSED circuit gives in this state, N, ECI (published whatever
+        the switch is).
+    libration_in_plane_rad, libration_out_of_plane_rad, libration_rad : float
+        Pitch, roll and the paper's angle, rad (MODEL.md "Libration angle").
+    current_a : float
+        The latest mean tether current received, A (unstamped topic: it may belong to the
+        previous state); NaN before the first one.
+    """
+
+    stamp_ns: int
+    time_s: float
+    r_nodes_eci_m: np.ndarray
+    r_com_eci_m: np.ndarray
+    v_com_eci_mps: np.ndarray
+    f_lorentz_closed_eci_n: np.ndarray
+    libration_in_plane_rad: float
+    libration_out_of_plane_rad: float
+    libration_rad: float
+    current_a: float = math.nan
+
+    def __post_init__(self):
+        nodes = _frozen_array(self.r_nodes_eci_m, (None, 3), "r_nodes_eci_m")
+        if nodes.shape[0] < 2:
+            raise ValueError(f"r_nodes_eci_m needs at least the two end nodes, got {nodes.shape}")
+        object.__setattr__(self, "r_nodes_eci_m", nodes)
+        for name in ("r_com_eci_m", "v_com_eci_mps", "f_lorentz_closed_eci_n"):
+            object.__setattr__(self, name, _frozen_array(getattr(self, name), (3,), name))
+        for name in ("time_s", "libration_in_plane_rad", "libration_out_of_plane_rad",
+                     "libration_rad", "current_a"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+        object.__setattr__(self, "stamp_ns", int(self.stamp_ns))
+
+    @property
+    def r_main_eci_m(self):
+        """Main satellite position (node 0), m, ECI."""
+        return self.r_nodes_eci_m[0]
+
+    @property
+    def r_sub_eci_m(self):
+        """Sub-satellite position (last node), m, ECI."""
+        return self.r_nodes_eci_m[-1]

@@ -1,0 +1,295 @@
+"""Conversions at the edge: contract messages <-> SI values (numpy arrays, floats, int ns).
+
+Every builder takes its stamp as a ``builtin_interfaces/msg/Time``: make it once per state with
+:func:`stamp_from_ns` (or :func:`stamp_from_seconds`) and pass the same object to every message
+of that state, so that all stamped topics of one state carry the same ``header.stamp``.
+
+Float values go into float64 message fields unchanged, so every ``x -> message -> x`` round trip
+is exact. Simulated time is best held as integer nanoseconds (:func:`seconds_to_ns`).
+"""
+
+from fractions import Fraction
+from typing import NamedTuple
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Point, Pose, PoseArray, Vector3Stamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Bool, Float64
+from visualization_msgs.msg import Marker
+
+from edt_msgs_py.frames import COM_FRAME, ECI_FRAME, LVLH_FRAME
+
+NS_PER_S = 1_000_000_000
+_INT32_MIN, _INT32_MAX = -(2**31), 2**31 - 1
+
+
+# --- validators -----------------------------------------------------------------------------
+
+def _check_int_ns(ns, what):
+    if isinstance(ns, bool) or not isinstance(ns, (int, np.integer)):
+        raise TypeError(f"{what} must be an integer number of nanoseconds, got {type(ns).__name__}"
+                        " (use seconds_to_ns for seconds)")
+    return int(ns)
+
+
+def _vector3(value, what):
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape != (3,):
+        raise ValueError(f"{what} must have shape (3,), got {arr.shape}")
+    return arr
+
+
+def _points(value, what):
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] < 1:
+        raise ValueError(f"{what} must have shape (n, 3) with n >= 1, got {arr.shape}")
+    return arr
+
+
+def _check_frame(msg_frame, expected, what):
+    if expected is not None and msg_frame != expected:
+        raise ValueError(f"{what} has frame_id {msg_frame!r}, the contract says {expected!r}")
+
+
+def _header(msg, stamp, frame_id):
+    if not isinstance(stamp, Time):
+        raise TypeError(f"stamp must be a builtin_interfaces.msg.Time, got {type(stamp).__name__}"
+                        " (use stamp_from_ns or stamp_from_seconds)")
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    return msg
+
+
+# --- time -------------------------------------------------------------------------------------
+
+def seconds_to_ns(t_s):
+    """Time in seconds (float) -> integer nanoseconds, rounded to the nearest ns.
+
+    Exact: the float's exact binary value is rounded (half to even), no ``t * 1e9`` rounding error,
+    so ``seconds_to_ns(ns_to_seconds(ns)) == ns`` for every |ns| < 2**52 (about 52 days).
+
+    Raises
+    ------
+    ValueError
+        If ``t_s`` is not finite.
+    """
+    t_s = float(t_s)
+    if not np.isfinite(t_s):
+        raise ValueError(f"time must be finite, got {t_s}")
+    return round(Fraction(t_s) * NS_PER_S)
+
+
+def ns_to_seconds(ns):
+    """Integer nanoseconds -> seconds, the float nearest to ns / 1e9 (correctly rounded)."""
+    return _check_int_ns(ns, "ns") / NS_PER_S
+
+
+def stamp_from_ns(ns):
+    """Integer nanoseconds -> ``builtin_interfaces/msg/Time`` (sec, nanosec in [0, 1e9)), exact.
+
+    Raises
+    ------
+    TypeError
+        If ``ns`` is not an integer.
+    ValueError
+        If the seconds do not fit the message's int32 ``sec``.
+    """
+    sec, nanosec = divmod(_check_int_ns(ns, "ns"), NS_PER_S)
+    if not _INT32_MIN <= sec <= _INT32_MAX:
+        raise ValueError(f"time {ns} ns is outside the int32 seconds of builtin_interfaces/Time")
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def ns_from_stamp(stamp):
+    """``builtin_interfaces/msg/Time`` -> integer nanoseconds, exact."""
+    return stamp.sec * NS_PER_S + stamp.nanosec
+
+
+def stamp_from_seconds(t_s):
+    """Seconds -> ``Time`` through :func:`seconds_to_ns` (exact to the nearest ns)."""
+    return stamp_from_ns(seconds_to_ns(t_s))
+
+
+def seconds_from_stamp(stamp):
+    """``Time`` -> seconds through :func:`ns_to_seconds`."""
+    return ns_to_seconds(ns_from_stamp(stamp))
+
+
+def clock(stamp):
+    """``rosgraph_msgs/msg/Clock`` for ``stamp``."""
+    if not isinstance(stamp, Time):
+        raise TypeError(f"stamp must be a builtin_interfaces.msg.Time, got {type(stamp).__name__}")
+    return Clock(clock=stamp)
+
+
+# --- scalars ----------------------------------------------------------------------------------
+
+def float64(value):
+    """``std_msgs/msg/Float64`` holding ``value`` (e.g. current A, angle rad)."""
+    return Float64(data=float(value))
+
+
+def boolean(value):
+    """``std_msgs/msg/Bool`` holding ``value`` (switch state or command, true = closed).
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not a bool (a numpy bool is accepted).
+    """
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"a switch value must be a bool, got {type(value).__name__}: {value!r}")
+    return Bool(data=bool(value))
+
+
+# --- tether nodes -----------------------------------------------------------------------------
+
+def pose_array(positions_eci_m, stamp, frame_id=ECI_FRAME):
+    """Node positions (n, 3), m, ECI -> ``PoseArray`` (orientations identity, unused).
+
+    poses[0] is the main satellite, poses[-1] the sub-satellite (the order of the rows).
+    """
+    rows = _points(positions_eci_m, "positions_eci_m").tolist()
+    msg = _header(PoseArray(), stamp, frame_id)
+    msg.poses = [Pose(position=Point(x=x, y=y, z=z)) for x, y, z in rows]
+    return msg
+
+
+def positions_from_pose_array(msg, expected_frame=ECI_FRAME):
+    """``PoseArray`` -> node positions, float64 array (n, 3), m.
+
+    Raises
+    ------
+    ValueError
+        If the message is empty, or its frame is not ``expected_frame`` (None: any frame).
+    """
+    _check_frame(msg.header.frame_id, expected_frame, "PoseArray")
+    if not msg.poses:
+        raise ValueError("PoseArray has no poses; the contract needs at least the two end nodes")
+    return np.array([(p.position.x, p.position.y, p.position.z) for p in msg.poses],
+                    dtype=np.float64)
+
+
+# --- centre of mass ---------------------------------------------------------------------------
+
+def odometry(position_eci_m, velocity_eci_mps, stamp):
+    """Centre-of-mass position (m) and velocity (m/s), ECI -> ``Odometry``.
+
+    header.frame_id = "eci", child_frame_id = "com" (axes parallel to ECI, so the twist, which
+    nav_msgs expresses in the child frame, holds the ECI velocity components). Orientation
+    identity, angular twist zero, covariances zero (the simulated state is known exactly).
+    """
+    r = _vector3(position_eci_m, "position_eci_m")
+    v = _vector3(velocity_eci_mps, "velocity_eci_mps")
+    msg = _header(Odometry(), stamp, ECI_FRAME)
+    msg.child_frame_id = COM_FRAME
+    p = msg.pose.pose.position
+    p.x, p.y, p.z = float(r[0]), float(r[1]), float(r[2])
+    lin = msg.twist.twist.linear
+    lin.x, lin.y, lin.z = float(v[0]), float(v[1]), float(v[2])
+    return msg
+
+
+def position_velocity_from_odometry(msg, expected_frame=ECI_FRAME):
+    """``Odometry`` -> (position (3,) m, velocity (3,) m/s), ECI.
+
+    Raises
+    ------
+    ValueError
+        If the frame is not ``expected_frame`` (None: any frame).
+    """
+    _check_frame(msg.header.frame_id, expected_frame, "Odometry")
+    p = msg.pose.pose.position
+    v = msg.twist.twist.linear
+    return (np.array((p.x, p.y, p.z), dtype=np.float64),
+            np.array((v.x, v.y, v.z), dtype=np.float64))
+
+
+# --- vectors ----------------------------------------------------------------------------------
+
+def vector3_stamped(vector, stamp, frame_id=ECI_FRAME):
+    """A 3-vector (e.g. the Lorentz force, N, ECI) -> ``Vector3Stamped``."""
+    v = _vector3(vector, "vector")
+    msg = _header(Vector3Stamped(), stamp, frame_id)
+    msg.vector.x, msg.vector.y, msg.vector.z = float(v[0]), float(v[1]), float(v[2])
+    return msg
+
+
+def vector_from_vector3_stamped(msg, expected_frame=ECI_FRAME):
+    """``Vector3Stamped`` -> float64 array (3,).
+
+    Raises
+    ------
+    ValueError
+        If the frame is not ``expected_frame`` (None: any frame).
+    """
+    _check_frame(msg.header.frame_id, expected_frame, "Vector3Stamped")
+    return np.array((msg.vector.x, msg.vector.y, msg.vector.z), dtype=np.float64)
+
+
+class LibrationAngles(NamedTuple):
+    """The three libration angles of MODEL.md "Libration angle", rad."""
+
+    in_plane_rad: float  #: pitch, positive when the sub-satellite leads along-track
+    out_of_plane_rad: float  #: roll, positive toward the orbit normal h
+    paper_rad: float  #: the paper's angle arccos(u_v . e_line), in [0, pi]
+
+
+def libration(in_plane_rad, out_of_plane_rad, paper_rad, stamp):
+    """The libration angles -> ``Vector3Stamped`` (x in-plane, y out-of-plane, z paper; "lvlh")."""
+    return vector3_stamped((in_plane_rad, out_of_plane_rad, paper_rad), stamp, LVLH_FRAME)
+
+
+def libration_from_vector3_stamped(msg):
+    """``Vector3Stamped`` of ``/edt/libration`` -> :class:`LibrationAngles`.
+
+    Raises
+    ------
+    ValueError
+        If the frame is not "lvlh".
+    """
+    _check_frame(msg.header.frame_id, LVLH_FRAME, "libration Vector3Stamped")
+    return LibrationAngles(msg.vector.x, msg.vector.y, msg.vector.z)
+
+
+# --- visualisation ----------------------------------------------------------------------------
+
+def tether_marker(positions_eci_m, com_eci_m, stamp, line_width_m=20.0,
+                  rgba=(1.0, 0.6, 0.1, 1.0), ns="edt_tether", marker_id=0):
+    """Tether as a ``Marker`` LINE_STRIP in the "com" frame (positions minus the centre of mass).
+
+    Parameters
+    ----------
+    positions_eci_m : array_like (n, 3)
+        Node positions, m, ECI.
+    com_eci_m : array_like (3,)
+        Centre of mass, m, ECI.
+    stamp : builtin_interfaces.msg.Time
+        Sim time of the state.
+    line_width_m : float
+        Line width (``scale.x``), m; a 10 km tether needs tens of metres to be seen.
+    rgba : tuple of 4 float
+        Colour, each in [0, 1].
+    ns, marker_id : str, int
+        Marker namespace and id (a new message with the same pair replaces the old one).
+    """
+    rel = _points(positions_eci_m, "positions_eci_m") - _vector3(com_eci_m, "com_eci_m")
+    if not line_width_m > 0.0:
+        raise ValueError(f"line_width_m must be > 0, got {line_width_m}")
+    msg = _header(Marker(), stamp, COM_FRAME)
+    msg.ns = ns
+    msg.id = int(marker_id)
+    msg.type = Marker.LINE_STRIP
+    msg.action = Marker.ADD
+    msg.pose.orientation.w = 1.0
+    msg.scale.x = float(line_width_m)
+    msg.color.r, msg.color.g, msg.color.b, msg.color.a = (float(c) for c in rgba)
+    msg.points = [Point(x=x, y=y, z=z) for x, y, z in rel.tolist()]
+    return msg
+
+
+def points_from_marker(msg):
+    """``Marker`` -> its points (n, 3), m, in the marker's frame ("com" for the tether marker)."""
+    return np.array([(p.x, p.y, p.z) for p in msg.points], dtype=np.float64).reshape(-1, 3)

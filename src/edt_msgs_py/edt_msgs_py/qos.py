@@ -1,0 +1,48 @@
+"""Named QoS profiles of the graph contract (no bare ``10`` anywhere in the project).
+
+Importing this module does not initialise rclpy: a ``QoSProfile`` is a plain value object.
+"""
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+#: History depth of the lockstep topics (states and commands).
+#: In lockstep the sim publishes one state and then waits for one command, so at most ONE sample
+#: per topic is ever in flight and a depth of 1 would already lose nothing. The margin covers
+#: the cases where nobody waits: free-run (``lockstep: false``), a command that timed out (the sim
+#: holds the last command and steps on) and ``play`` of a bag. With RELIABLE + KEEP_LAST a sample
+#: is lost only when a reader falls more than ``depth`` samples behind, so 100 lets a controller
+#: lag 100 control periods before anything is dropped; the memory cost is small (a PoseArray of 21
+#: nodes is ~1.2 kB, so 100 of them ~120 kB per topic).
+LOCKSTEP_DEPTH = 100
+
+#: States (sim -> controllers) and commands (controller -> sim): every sample must arrive.
+#: RELIABLE: lost samples are re-sent; VOLATILE: a late joiner gets no stale state of an earlier
+#: step (the sim waits for its controller to connect before publishing the first state).
+LOCKSTEP_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=LOCKSTEP_DEPTH,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
+#: ``/clock``. rclpy's ``TimeSource`` (``use_sim_time``) subscribes with BEST_EFFORT, VOLATILE,
+#: KEEP_LAST 1 (so is rclcpp's ``ClockQoS``). A RELIABLE publisher is compatible with BEST_EFFORT
+#: and with RELIABLE subscribers (a recorder), so the clock is offered RELIABLE; only the newest
+#: time matters to a clock, hence depth 1. Subscribers of our own tools use this profile too.
+CLOCK_DEPTH = 1
+CLOCK_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=CLOCK_DEPTH,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
+#: The optional RViz / Foxglove marker: only the newest picture matters, so depth 1; RELIABLE
+#: (RViz's default subscriber is RELIABLE, and BEST_EFFORT viewers still match).
+VISUALIZATION_DEPTH = 1
+VISUALIZATION_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=VISUALIZATION_DEPTH,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)

@@ -1,0 +1,117 @@
+"""The topics of the graph contract (issue 4's table): the only place a topic name is spelled.
+
+Every node, test and tool takes a topic's name, message class, ROS type string and QoS profile
+from here, e.g. ``node.create_publisher(CURRENT_CMD.msg_type, CURRENT_CMD.name, CURRENT_CMD.qos)``.
+"""
+
+import enum
+from dataclasses import dataclass
+
+from geometry_msgs.msg import PoseArray, Vector3Stamped
+from nav_msgs.msg import Odometry
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Bool, Float64
+from visualization_msgs.msg import Marker
+
+from edt_msgs_py.qos import CLOCK_QOS, LOCKSTEP_QOS, VISUALIZATION_QOS
+
+
+class Direction(enum.Enum):
+    """Who publishes a topic."""
+
+    FROM_SIM = "sim ->"  #: the sim node publishes it
+    TO_SIM = "-> sim"  #: a controller publishes it, the sim subscribes
+
+
+@dataclass(frozen=True)
+class Topic:
+    """One topic of the contract.
+
+    Attributes
+    ----------
+    name : str
+        Absolute topic name.
+    msg_type : type
+        The generated rclpy message class.
+    type_string : str
+        The ROS type name, ``pkg/msg/Type`` (as in bags and ``ros2 topic info``).
+    qos : rclpy.qos.QoSProfile
+        The profile both sides use.
+    direction : Direction
+        Who publishes it.
+    stamped : bool
+        True when the message has a ``header.stamp`` equal to the simulated time of the state.
+    content : str
+        What it carries, with units.
+    """
+
+    name: str
+    msg_type: type
+    type_string: str
+    qos: QoSProfile
+    direction: Direction
+    stamped: bool
+    content: str
+
+
+CLOCK = Topic("/clock", Clock, "rosgraph_msgs/msg/Clock", CLOCK_QOS, Direction.FROM_SIM, False,
+              "simulated time")
+TETHER_NODES = Topic(
+    "/edt/tether/nodes", PoseArray, "geometry_msgs/msg/PoseArray", LOCKSTEP_QOS,
+    Direction.FROM_SIM, True,
+    "node positions, ECI (frame 'eci'), m; poses[0] main satellite, poses[-1] sub-satellite; "
+    "header.stamp = sim time; orientations identity (unused)")
+CURRENT = Topic("/edt/current", Float64, "std_msgs/msg/Float64", LOCKSTEP_QOS, Direction.FROM_SIM,
+                False, "mean tether current actually flowing, A")
+LIBRATION_ANGLE = Topic("/edt/libration_angle", Float64, "std_msgs/msg/Float64", LOCKSTEP_QOS,
+                        Direction.FROM_SIM, False, "the paper's libration angle, rad")
+LIBRATION = Topic(
+    "/edt/libration", Vector3Stamped, "geometry_msgs/msg/Vector3Stamped", LOCKSTEP_QOS,
+    Direction.FROM_SIM, True,
+    "x in-plane (pitch), y out-of-plane (roll), z the paper's angle, rad (frame 'lvlh')")
+COM = Topic("/edt/com", Odometry, "nav_msgs/msg/Odometry", LOCKSTEP_QOS, Direction.FROM_SIM, True,
+            "centre of mass position (m) and velocity (m/s), ECI; frame 'eci', child frame 'com'")
+LORENTZ_FORCE = Topic(
+    "/edt/lorentz_force", Vector3Stamped, "geometry_msgs/msg/Vector3Stamped", LOCKSTEP_QOS,
+    Direction.FROM_SIM, True,
+    "total force the CLOSED circuit gives in this state (also while the switch is open), N, ECI")
+SWITCH_STATE = Topic("/edt/switch_state", Bool, "std_msgs/msg/Bool", LOCKSTEP_QOS,
+                     Direction.FROM_SIM, False,
+                     "the switch state applied over the step just taken, true = closed")
+CURRENT_CMD = Topic("/edt/current_cmd", Bool, "std_msgs/msg/Bool", LOCKSTEP_QOS, Direction.TO_SIM,
+                    False, "controller command, true = circuit closed")
+TETHER_MARKER = Topic(
+    "/edt/tether/marker", Marker, "visualization_msgs/msg/Marker", VISUALIZATION_QOS,
+    Direction.FROM_SIM, True,
+    "optional (sim parameter publish_marker): LINE_STRIP of the tether, frame 'com', m")
+
+#: Every topic the sim always publishes, in the order it publishes them each control period:
+#: the unstamped values first, then the four stamped topics a controller waits for.
+SIM_PUBLISHES = (CLOCK, CURRENT, LIBRATION_ANGLE, SWITCH_STATE, TETHER_NODES, COM, LORENTZ_FORCE,
+                 LIBRATION)
+#: Published by the sim only when its ``publish_marker`` parameter is true.
+SIM_OPTIONAL = (TETHER_MARKER,)
+#: What the sim subscribes to.
+SIM_SUBSCRIBES = (CURRENT_CMD,)
+#: The stamped topics that together make one controller state (all with the same header.stamp).
+CONTROLLER_STATE_TOPICS = (TETHER_NODES, COM, LORENTZ_FORCE, LIBRATION)
+#: Every topic of the contract.
+ALL_TOPICS = SIM_PUBLISHES + SIM_OPTIONAL + SIM_SUBSCRIBES
+
+_BY_NAME = {t.name: t for t in ALL_TOPICS}
+
+
+def topic_by_name(name):
+    """The contract's topic called ``name``.
+
+    Raises
+    ------
+    KeyError
+        If no topic of the contract has that name (the message lists the known names).
+    """
+    try:
+        return _BY_NAME[name]
+    except KeyError:
+        raise KeyError(f"{name!r} is not a topic of the contract; known: "
+                       f"{', '.join(sorted(_BY_NAME))}") from None

@@ -1,0 +1,241 @@
+"""The graph contract (edt_msgs_py) against issue 4's table, and its conversions round-trip exactly.
+
+Oracles: the table of issue 4 (restated below: the one place outside edt_msgs_py that spells the
+topic names, because it is the specification the contract is checked against), rclpy's own QoS
+compatibility check and the TimeSource subscriber profile, and exact integer / Fraction arithmetic
+for the stamps.
+"""
+
+import ast
+import subprocess
+import sys
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSCompatibility, QoSProfile,
+                       ReliabilityPolicy, qos_check_compatible)
+
+import edt_msgs_py
+from edt_msgs_py import convert, frames, topics
+from edt_msgs_py.topics import Direction
+
+REPO = Path(__file__).resolve().parent.parent
+
+# Issue 4, "The graph contract": topic, type, direction.
+ISSUE_4_TABLE = [
+    ("/clock", "rosgraph_msgs/msg/Clock", Direction.FROM_SIM),
+    ("/edt/tether/nodes", "geometry_msgs/msg/PoseArray", Direction.FROM_SIM),
+    ("/edt/current", "std_msgs/msg/Float64", Direction.FROM_SIM),
+    ("/edt/libration_angle", "std_msgs/msg/Float64", Direction.FROM_SIM),
+    ("/edt/libration", "geometry_msgs/msg/Vector3Stamped", Direction.FROM_SIM),
+    ("/edt/com", "nav_msgs/msg/Odometry", Direction.FROM_SIM),
+    ("/edt/lorentz_force", "geometry_msgs/msg/Vector3Stamped", Direction.FROM_SIM),
+    ("/edt/switch_state", "std_msgs/msg/Bool", Direction.FROM_SIM),
+    ("/edt/current_cmd", "std_msgs/msg/Bool", Direction.TO_SIM),
+]
+ISSUE_4_OPTIONAL = [("/edt/tether/marker", "visualization_msgs/msg/Marker", Direction.FROM_SIM)]
+ISSUE_4_STAMPED_STATE = {"/edt/tether/nodes", "/edt/com", "/edt/lorentz_force", "/edt/libration"}
+
+# rclpy's TimeSource subscribes to /clock with this profile (rclpy/time_source.py, Jazzy).
+TIME_SOURCE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+def ros_type_string(msg_type):
+    """'pkg/msg/Type' from a generated class (its module is pkg.msg._type)."""
+    return f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
+
+
+# --- the table --------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name, type_string, direction", ISSUE_4_TABLE + ISSUE_4_OPTIONAL)
+def test_every_topic_of_the_table_is_in_the_contract(name, type_string, direction):
+    topic = topics.topic_by_name(name)
+    assert topic.type_string == type_string
+    assert ros_type_string(topic.msg_type) == type_string
+    assert topic.direction is direction
+    assert topic.stamped == ("header" in topic.msg_type.get_fields_and_field_types())
+
+
+def test_the_contract_has_exactly_the_tables_topics_and_sets():
+    names = lambda ts: {t.name for t in ts}  # noqa: E731
+    assert names(topics.ALL_TOPICS) == {row[0] for row in ISSUE_4_TABLE + ISSUE_4_OPTIONAL}
+    assert len(topics.ALL_TOPICS) == len(names(topics.ALL_TOPICS))
+    assert names(topics.SIM_PUBLISHES) == {r[0] for r in ISSUE_4_TABLE
+                                           if r[2] is Direction.FROM_SIM}
+    assert names(topics.SIM_OPTIONAL) == {r[0] for r in ISSUE_4_OPTIONAL}
+    assert names(topics.SIM_SUBSCRIBES) == {r[0] for r in ISSUE_4_TABLE if r[2] is Direction.TO_SIM}
+    assert names(topics.CONTROLLER_STATE_TOPICS) == ISSUE_4_STAMPED_STATE
+    assert all(t.stamped for t in topics.CONTROLLER_STATE_TOPICS)
+    with pytest.raises(KeyError, match="not a topic of the contract"):
+        topics.topic_by_name("/edt/nope")
+
+
+def test_frames_and_package_exports():
+    assert frames.ECI_FRAME == "eci"
+    assert len({frames.ECI_FRAME, frames.COM_FRAME, frames.LVLH_FRAME}) == 3
+    for name in edt_msgs_py.__all__:
+        assert hasattr(edt_msgs_py, name), name
+
+
+# --- QoS --------------------------------------------------------------------------------------
+
+def test_lockstep_topics_are_reliable_volatile_keep_last():
+    lockstep = [t for t in topics.ALL_TOPICS if t not in (topics.CLOCK, topics.TETHER_MARKER)]
+    assert {t.name for t in lockstep} >= ISSUE_4_STAMPED_STATE | {topics.CURRENT_CMD.name}
+    for t in lockstep:
+        assert t.qos is edt_msgs_py.LOCKSTEP_QOS, t.name
+    qos = edt_msgs_py.LOCKSTEP_QOS
+    assert qos.reliability is ReliabilityPolicy.RELIABLE
+    assert qos.durability is DurabilityPolicy.VOLATILE
+    assert qos.history is HistoryPolicy.KEEP_LAST
+    assert qos.depth == edt_msgs_py.LOCKSTEP_DEPTH >= 1
+    compat, why = qos_check_compatible(qos, qos)
+    assert compat is not QoSCompatibility.ERROR, why
+
+
+def test_clock_qos_matches_rclpy_time_source_and_reliable_readers():
+    assert topics.CLOCK.qos is edt_msgs_py.CLOCK_QOS
+    for subscriber in (TIME_SOURCE_QOS, edt_msgs_py.CLOCK_QOS):
+        compat, why = qos_check_compatible(edt_msgs_py.CLOCK_QOS, subscriber)
+        assert compat is not QoSCompatibility.ERROR, why
+    assert edt_msgs_py.CLOCK_QOS.durability is DurabilityPolicy.VOLATILE
+
+
+# --- no topic name spelled outside the contract ------------------------------------------------
+
+def test_no_topic_name_literal_outside_edt_msgs_py():
+    spelled = {t.name for t in topics.ALL_TOPICS} | {t.name.lstrip("/") for t in topics.ALL_TOPICS}
+    contract = REPO / "src" / "edt_msgs_py"
+    offenders = []
+    for root in ("src", "tests", "bench", "tools"):
+        for path in sorted((REPO / root).rglob("*.py")):
+            if contract in path.parents or path == Path(__file__).resolve():
+                continue
+            for node in ast.walk(ast.parse(path.read_text(), str(path))):
+                if isinstance(node, ast.Constant) and node.value in spelled:
+                    offenders.append(f"{path.relative_to(REPO)}:{node.lineno}: {node.value!r}")
+    assert not offenders, "use edt_msgs_py.topics instead of:\n" + "\n".join(offenders)
+
+
+def test_importing_the_contract_does_not_initialise_rclpy():
+    code = ("import edt_msgs_py, edt_msgs_py.convert, rclpy; "
+            "print(rclpy.ok(), edt_msgs_py.TETHER_NODES.name)")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split()[0] == "False"
+
+
+# --- stamps: exact integer nanoseconds ---------------------------------------------------------
+
+@pytest.mark.parametrize("ns", [0, 1, 999_999_999, 1_000_000_000, 5_612_000_000_123,
+                                -1, -1_000_000_001, (2**31 - 1) * 10**9 + 999_999_999,
+                                -(2**31) * 10**9])
+def test_stamp_round_trips_exactly_in_ns(ns):
+    stamp = convert.stamp_from_ns(ns)
+    assert 0 <= stamp.nanosec < 10**9
+    assert stamp.sec * 10**9 + stamp.nanosec == ns  # oracle: the definition of Time
+    assert convert.ns_from_stamp(stamp) == ns
+
+
+def test_stamp_rejects_out_of_range_and_non_integers():
+    with pytest.raises(ValueError, match="int32"):
+        convert.stamp_from_ns(2**31 * 10**9)
+    with pytest.raises(TypeError, match="seconds_to_ns"):
+        convert.stamp_from_ns(1.5)
+    with pytest.raises(ValueError, match="finite"):
+        convert.seconds_to_ns(float("nan"))
+    with pytest.raises(TypeError, match="Time"):
+        convert.pose_array(np.zeros((2, 3)), 1.0)
+
+
+def test_seconds_to_ns_rounds_the_exact_float_value():
+    # 0.1 is 0.1000000000000000055511151231257827 s: 100000000 ns.
+    assert convert.seconds_to_ns(0.1) == 100_000_000
+    # 575258.7261741915 s is 575258.7261741914553567767143... s exactly, so 575258726174191 ns;
+    # the float product t * 1e9 rounds up to ...192 (it would be off by one ns).
+    assert convert.seconds_to_ns(575258.7261741915) == 575_258_726_174_191
+    assert round(575258.7261741915 * 1e9) == 575_258_726_174_192
+    rng = np.random.default_rng(4)
+    for t in rng.uniform(-1e6, 1e7, 200).tolist():
+        assert convert.seconds_to_ns(t) == round(Fraction(t) * 10**9)
+
+
+def test_ns_to_seconds_to_ns_is_exact_below_2_to_the_52():
+    rng = np.random.default_rng(5)
+    samples = [int(x) for x in rng.integers(-(2**52) + 1, 2**52, 500)]
+    samples += [0, 1, 2**52 - 1, -(2**52) + 1, 5_612 * 10**9 + 7]
+    for ns in samples:
+        t = convert.ns_to_seconds(ns)
+        assert t == float(Fraction(ns, 10**9))  # correctly rounded
+        assert convert.seconds_to_ns(t) == ns
+        assert convert.seconds_from_stamp(convert.stamp_from_seconds(t)) == t
+    assert convert.clock(convert.stamp_from_ns(42)).clock == Time(sec=0, nanosec=42)
+
+
+# --- message round trips ----------------------------------------------------------------------
+
+def awkward_floats(rng, shape):
+    """Random values over many magnitudes, with signed zero and subnormal/huge extremes."""
+    values = rng.standard_normal(shape) * 10.0 ** rng.integers(-12, 9, shape)
+    flat = values.reshape(-1)
+    extremes = (-0.0, 5e-324, 1.7976931348623157e308, 6.9e6 + 1e-9)[:flat.size]
+    flat[:len(extremes)] = extremes
+    return values
+
+
+def test_pose_array_round_trips_exactly():
+    rng = np.random.default_rng(1)
+    positions = awkward_floats(rng, (21, 3))
+    stamp = convert.stamp_from_ns(1_234_567_890_123)
+    msg = convert.pose_array(positions, stamp)
+    assert msg.header.frame_id == "eci" and msg.header.stamp == stamp
+    assert len(msg.poses) == 21 and msg.poses[0].orientation.w == 1.0
+    back = convert.positions_from_pose_array(msg)
+    assert back.dtype == np.float64
+    assert back.tobytes() == positions.tobytes()  # bit-exact, signed zero included
+    msg.header.frame_id = "ecef"
+    with pytest.raises(ValueError, match="frame_id 'ecef'"):
+        convert.positions_from_pose_array(msg)
+    with pytest.raises(ValueError, match=r"shape \(n, 3\)"):
+        convert.pose_array(np.zeros(3), stamp)
+
+
+def test_odometry_round_trips_exactly():
+    rng = np.random.default_rng(2)
+    r, v = awkward_floats(rng, (3,)), awkward_floats(rng, (3,))
+    msg = convert.odometry(r, v, convert.stamp_from_ns(7))
+    assert (msg.header.frame_id, msg.child_frame_id) == ("eci", "com")
+    r2, v2 = convert.position_velocity_from_odometry(msg)
+    assert r2.tobytes() == r.tobytes() and v2.tobytes() == v.tobytes()
+
+
+def test_vectors_libration_scalars_and_marker_round_trip_exactly():
+    rng = np.random.default_rng(3)
+    stamp = convert.stamp_from_ns(10**9)
+    force = awkward_floats(rng, (3,))
+    msg = convert.vector3_stamped(force, stamp)
+    assert msg.header.frame_id == "eci"
+    assert convert.vector_from_vector3_stamped(msg).tobytes() == force.tobytes()
+
+    angles = (0.125, -3e-7, np.pi)
+    lib = convert.libration(*angles, stamp)
+    assert lib.header.frame_id == "lvlh"
+    assert (lib.vector.x, lib.vector.y, lib.vector.z) == angles
+    assert tuple(convert.libration_from_vector3_stamped(lib)) == angles
+    with pytest.raises(ValueError, match="lvlh"):
+        convert.libration_from_vector3_stamped(msg)
+
+    assert convert.float64(np.float64(1.5e-3)).data == 1.5e-3
+    assert convert.boolean(np.bool_(True)).data is True
+    with pytest.raises(TypeError, match="bool"):
+        convert.boolean(1)
+
+    positions = awkward_floats(rng, (5, 3))[::-1] * 1e-3 + 7e6
+    com = positions.mean(axis=0)
+    marker = convert.tether_marker(positions, com, stamp)
+    assert marker.header.frame_id == "com" and marker.type == marker.LINE_STRIP
+    assert convert.points_from_marker(marker).tobytes() == (positions - com).tobytes()
