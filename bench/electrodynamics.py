@@ -67,8 +67,8 @@ def run():
     print()
     every, every_integrals = _orbit_summary(0.0)
     held, held_integrals = _orbit_summary(UPDATE_PERIOD_S)
-    print(f"| ANCF N = 20, one orbit | OML solves | mean current, A | mean force, N | "
-          f"libration amplitude, deg | wall, s |")
+    print("| ANCF N = 20, one orbit | OML solves | mean current, A | mean force, N | "
+          "libration amplitude, deg | wall, s |")
     print("|---|---|---|---|---|---|")
     for label, summary, integrals in (("every step", every, every_integrals),
                                       (f"every {UPDATE_PERIOD_S:g} s", held, held_integrals)):

@@ -8,7 +8,7 @@ momentum about Earth's centre are constants of motion; RK4 is fourth order.
 import numpy as np
 import pytest
 
-from conftest import MECHANICS, simulate
+from conftest import MECHANICS
 from edt_sim_ros.core.mechanics import ancf_forces, potential_energy
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load

@@ -17,8 +17,8 @@ VERBS = {
     "field": "print the IGRF-13 magnetic field at a point",
     "oml": "print the OML current of a straight bare tether in a uniform field",
     "run": "run the ROS 2 graph: the sim node and a controller node, optionally recorded",
-    "record": "record ROS 2 topics to an MCAP bag",
-    "play": "republish an MCAP bag, with /clock",
+    "record": "record topics of a running graph to an MCAP bag (rosbag2 layout)",
+    "play": "republish an MCAP bag with /clock (--rate 0: as fast as possible)",
 }
 
 

@@ -66,6 +66,7 @@ class SimRun:
         self.commands = 0
         self.missed = 0
         self.switch_on_s = 0.0
+        self.wall = {"physics": 0.0, "ros": 0.0, "recording": 0.0}  # where the wall time goes
         if bag is not None:
             for topic in node.topics:
                 bag.add_topic(topic.name, topic.type_string, [topic.qos])
@@ -86,19 +87,28 @@ class SimRun:
 
     def publish(self, switch_applied):
         stamp_ns = seconds_to_ns(self.sim.time_s)
-        for topic, msg in state_messages(self.sim, switch_applied, self.settings.publish_marker):
+        start = time.perf_counter()
+        messages = state_messages(self.sim, switch_applied, self.settings.publish_marker)
+        for topic, msg in messages:
             self.node.pubs[topic.name].publish(msg)
-            if self.bag is not None:
+        published = time.perf_counter()
+        self.wall["ros"] += published - start
+        if self.bag is not None:
+            for topic, msg in messages:
                 self.bag.write(topic.name, msg, log_time_ns=stamp_ns)
+            self.wall["recording"] += time.perf_counter() - published
 
     def take_command(self, wait_s):
         """Collect commands for up to ``wait_s`` (wall clock); True if one arrived."""
+        start = time.perf_counter()
         deadline = time.monotonic() + wait_s
         while not self.node.commands:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
+                self.wall["ros"] += time.perf_counter() - start
                 return False
             self.executor.spin_once(timeout_sec=remaining)
+        self.wall["ros"] += time.perf_counter() - start
         received = self.node.commands
         self.node.commands = []
         self.commands += len(received)
@@ -131,7 +141,9 @@ class SimRun:
                         time.sleep(ahead)
             step = min(s.control_period_s, end - self.sim.time_s)
             self.sim.switch_closed = self.command
+            start = time.perf_counter()
             self.sim.advance(step)
+            self.wall["physics"] += time.perf_counter() - start
             self.switch_on_s += step if self.command else 0.0
             self.tracker.sample(self.sim)
             self.publish(switch_applied=self.command)
@@ -146,7 +158,8 @@ class SimRun:
         summary = dataclasses.asdict(self.tracker.summary(self.sim))
         summary.update(commands=self.commands, missed_commands=self.missed,
                        switch_on_fraction=self.switch_on_s / max(self.sim.time_s, 1e-12),
-                       real_time_factor=self.sim.time_s / max(wall, 1e-9), wall_time_s=wall)
+                       real_time_factor=self.sim.time_s / max(wall, 1e-9), wall_time_s=wall,
+                       **{f"wall_{part}_s": seconds for part, seconds in self.wall.items()})
         return summary
 
 

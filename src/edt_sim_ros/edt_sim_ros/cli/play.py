@@ -1,0 +1,44 @@
+"""Republish an MCAP bag (ours or rosbag2's) with /clock, in log-time order, then exit.
+
+Each topic keeps the QoS its recorded publishers offered. /clock carries the log times (a bag
+with its own /clock has that republished). --rate 1 is real time, 0 as fast as possible.
+"""
+
+import argparse
+
+
+def non_negative_float(text):
+    """argparse type: a finite number >= 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    return value
+
+
+def add_arguments(parser):
+    """Add the options of ``edt play`` to ``parser``."""
+    parser.add_argument("bag", metavar="BAG", help="an .mcap bag")
+    parser.add_argument("--rate", type=non_negative_float, default=1.0, metavar="R",
+                        help="playback speed: 1 real time (default), 0 as fast as possible")
+    parser.add_argument("--wait-for-subscribers-s", type=non_negative_float, default=0.0,
+                        metavar="S", help="first wait up to S s for a subscriber on every topic")
+    parser.add_argument("--ack-timeout-s", type=non_negative_float, default=0.5, metavar="S",
+                        help="at the end, wait up to S s (default %(default)g) until reliable "
+                             "subscribers acknowledged everything")
+
+
+def run(args):
+    """Play the bag; return the exit status (0).
+
+    Raises
+    ------
+    InputError
+        If the bag cannot be read or holds a type that is not installed.
+    """
+    from edt_sim_ros.nodes.play import play
+    return play(args.bag, rate=args.rate, wait_for_subscribers_s=args.wait_for_subscribers_s,
+                ack_timeout_s=args.ack_timeout_s,
+                ros_args=getattr(args, "ros_args", None))
