@@ -29,7 +29,7 @@ test: build
 	$(ENV) python -m pytest -q tests
 
 demo: build
-	./edt simulate reference --orbits 1
+	./edt run case1 --controller on_off --orbits 2 --bag runs/demo.mcap
 
 bench: build
 	$(ENV) python -m bench.run

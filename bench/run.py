@@ -27,6 +27,7 @@ MODULES = (
     "oml",
     "convergence",
     "electrodynamics",
+    "closed_loop",
 )
 
 

@@ -19,6 +19,7 @@ import rclpy
 import yaml
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.serialization import serialize_message
 
 from edt_msgs_py.convert import seconds_to_ns
 from edt_msgs_py.topics import CONTROLLER_STATE_TOPICS, CURRENT_CMD, SIM_OPTIONAL, SIM_PUBLISHES
@@ -86,17 +87,24 @@ class SimRun:
             self.executor.spin_once(timeout_sec=0.05)
 
     def publish(self, switch_applied):
+        """Publish the present state; with a bag, serialize once and record the same bytes."""
         stamp_ns = seconds_to_ns(self.sim.time_s)
         start = time.perf_counter()
         messages = state_messages(self.sim, switch_applied, self.settings.publish_marker)
-        for topic, msg in messages:
-            self.node.pubs[topic.name].publish(msg)
-        published = time.perf_counter()
-        self.wall["ros"] += published - start
-        if self.bag is not None:
+        if self.bag is None:
             for topic, msg in messages:
-                self.bag.write(topic.name, msg, log_time_ns=stamp_ns)
-            self.wall["recording"] += time.perf_counter() - published
+                self.node.pubs[topic.name].publish(msg)
+            self.wall["ros"] += time.perf_counter() - start
+            return
+        for topic, msg in messages:
+            data = serialize_message(msg)  # once, for both the graph and the bag
+            self.node.pubs[topic.name].publish(data)
+            written = time.perf_counter()
+            self.bag.write(topic.name, data, log_time_ns=stamp_ns)
+            done = time.perf_counter()
+            self.wall["ros"] += written - start
+            self.wall["recording"] += done - written
+            start = done
 
     def take_command(self, wait_s):
         """Collect commands for up to ``wait_s`` (wall clock); True if one arrived."""

@@ -1,0 +1,186 @@
+"""The ROS 2 graph: sim and controller as processes, lockstep, the recorded bag, play.
+
+Oracles: the graph contract (edt_msgs_py), the controller's own law applied to the recorded
+states, and two independent bag readers (rosbags, mcap_ros2).  Each test has its own
+ROS_DOMAIN_ID.
+"""
+
+import json
+import os
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from mcap_ros2.reader import read_ros2_messages
+from rclpy.context import Context
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rosbags.highlevel import AnyReader
+
+from conftest import EDT
+from edt_msgs_py.topics import (COM, CONTROLLER_STATE_TOPICS, CURRENT, CURRENT_CMD,
+                                LORENTZ_FORCE, SIM_PUBLISHES, SWITCH_STATE, TETHER_NODES)
+from edt_sim_ros import launcher
+from edt_sim_ros.bag import BagReader, BagWriter
+from edt_sim_ros.core.errors import InputError
+from edt_sim_ros.core.scenario_loader import load_scenario
+from edt_sim_ros.scenarios import load
+
+DURATION_S = 20
+FAST = ["--set", "tether.elements=4"]
+TIMEOUT_S = 120
+
+
+def edt(domain_id, *args):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id))
+    result = subprocess.run([EDT, *args], capture_output=True, text=True, timeout=TIMEOUT_S,
+                            env=env)
+    assert result.returncode == 0, result.stderr
+    return result
+
+
+def run_graph(domain_id, controller, bag, duration_s=DURATION_S, extra=()):
+    result = edt(domain_id, "run", "reference", "--controller", controller, "--bag", str(bag),
+                 "--duration-s", str(duration_s), "--json", *FAST, *extra)
+    return json.loads(result.stdout.strip().splitlines()[-1])
+
+
+def by_topic(bag):
+    """{topic: [(log_time_ns, message), ...]} decoded by rosbags, with its own typestore."""
+    with AnyReader([bag]) as reader:
+        out = {}
+        for connection, timestamp, raw in reader.messages():
+            out.setdefault(connection.topic, []).append(
+                (timestamp, reader.deserialize(raw, connection.msgtype)))
+        return out
+
+
+@pytest.fixture(scope="module")
+def on_off_run(tmp_path_factory):
+    bag = tmp_path_factory.mktemp("graph") / "on_off.mcap"
+    return run_graph(81, "on_off", bag), bag
+
+
+def test_executables_resolve_through_the_ament_index_like_ros2_run():
+    path = launcher.resolve("edt_sim_ros", "sim")
+    assert path.parts[-3:] == ("lib", "edt_sim_ros", "sim")
+    for name in ("on_off", "passive", "always_on", "libration_damper"):
+        assert launcher.resolve("edt_controller_ros", name).name == name
+    with pytest.raises(InputError, match="has no executable 'nope'.*on_off"):
+        launcher.resolve("edt_controller_ros", "nope")
+    with pytest.raises(InputError, match="not in the ament index"):
+        launcher.resolve("no_such_package", "sim")
+
+
+def test_lockstep_run_answers_every_state_once(on_off_run):
+    summary, _ = on_off_run
+    assert summary["controller"] == "on_off"
+    assert summary["sim_time_s"] == pytest.approx(DURATION_S)
+    assert summary["commands"] == DURATION_S  # one per state but the last
+    assert summary["missed_commands"] == 0
+    for key in ("libration_deg_max", "energy_rel_drift", "current_mean_a", "switch_on_fraction",
+                "real_time_factor", "wall_physics_s", "wall_ros_s", "wall_recording_s"):
+        assert key in summary
+
+
+def test_bag_holds_every_contract_topic_and_both_readers_decode_it(on_off_run):
+    _, bag = on_off_run
+    messages = by_topic(bag)
+    for topic in SIM_PUBLISHES:
+        assert len(messages[topic.name]) == DURATION_S + 1, topic.name
+    assert len(messages[CURRENT_CMD.name]) == DURATION_S
+    stamps = [t for t, _ in messages[TETHER_NODES.name]]
+    assert stamps == [k * 10**9 for k in range(DURATION_S + 1)]  # log_time = sim time
+    for t, msg in messages[TETHER_NODES.name]:
+        assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == t
+        assert len(msg.poses) == 5 and msg.header.frame_id == "eci"
+    with open(bag, "rb") as stream:
+        decoded = sum(1 for _ in read_ros2_messages(stream))
+    assert decoded == sum(len(v) for v in messages.values())
+    with BagReader(bag) as reader:
+        assert reader.profile == "ros2"
+        text = reader.metadata["scenario"]["yaml"]
+    scenario_file = bag.with_suffix(".yaml")
+    scenario_file.write_text(text)
+    assert load_scenario(scenario_file) == load("reference", ["tether.elements=4"])
+
+
+def test_commands_follow_the_on_off_law_and_become_the_next_switch_state(on_off_run):
+    _, bag = on_off_run
+    messages = by_topic(bag)
+    forces = [np.array([m.vector.x, m.vector.y, m.vector.z]) for _, m in
+              messages[LORENTZ_FORCE.name]]
+    v_com = [np.array([m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z])
+             for _, m in messages[COM.name]]
+    commands = [m.data for _, m in messages[CURRENT_CMD.name]]
+    switch = [m.data for _, m in messages[SWITCH_STATE.name]]
+    assert commands == [bool(f @ v <= 0) for f, v in zip(forces, v_com)][:DURATION_S]
+    assert switch[1:] == commands  # lockstep: the command answering state k drives step k
+    assert switch[0] is False  # nothing commanded before the first state
+
+
+@pytest.mark.parametrize("domain_id, controller", [(82, "passive"), (83, "always_on")])
+def test_swapping_the_controller_changes_the_recorded_switch_and_current(tmp_path, domain_id,
+                                                                          controller):
+    bag = tmp_path / f"{controller}.mcap"
+    summary = run_graph(domain_id, controller, bag, duration_s=5)
+    messages = by_topic(bag)
+    switch = [m.data for _, m in messages[SWITCH_STATE.name]][1:]
+    current = np.array([m.data for _, m in messages[CURRENT.name]][1:])
+    if controller == "passive":
+        assert not any(switch) and np.all(current == 0.0)
+        assert summary["switch_on_fraction"] == 0.0
+    else:
+        assert all(switch) and np.all(current > 0.1)
+        assert summary["switch_on_fraction"] == 1.0
+
+
+def test_a_controller_fed_by_play_issues_the_recorded_commands(on_off_run, tmp_path):
+    _, bag = on_off_run
+    states = tmp_path / "states.mcap"
+    wanted = {t.name for t in CONTROLLER_STATE_TOPICS} | {CURRENT.name}
+    with BagReader(bag) as reader, BagWriter(states) as writer:
+        for name in wanted:
+            info = reader.topics[name]
+            writer.add_topic(name, info.type, info.offered_qos_profiles)
+        for message in reader.messages(sorted(wanted)):
+            writer.write(message.topic, message.data, log_time_ns=message.log_time_ns)
+        recorded = [m.deserialize().data for m in reader.messages([CURRENT_CMD.name])]
+    domain_id = 84
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id))
+    controller = launcher.start("edt_controller_ros", "on_off", env=env,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    context = Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    received = []
+    try:
+        node = Node("graph_test_listener", context=context)
+        node.create_subscription(CURRENT_CMD.msg_type, CURRENT_CMD.name,
+                                 lambda msg: received.append(msg.data), CURRENT_CMD.qos)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        def spin():
+            try:
+                while context.ok():
+                    executor.spin_once(timeout_sec=0.05)
+            except ExternalShutdownException:
+                pass
+
+        spinner = threading.Thread(target=spin, daemon=True)
+        spinner.start()
+        deadline = time.monotonic() + 30
+        while node.count_publishers(CURRENT_CMD.name) == 0 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        edt(domain_id, "play", str(states), "--rate", "0", "--wait-for-subscribers-s", "10")
+        deadline = time.monotonic() + 10
+        while len(received) < DURATION_S + 1 and time.monotonic() < deadline:
+            time.sleep(0.05)
+    finally:
+        launcher.stop(controller)
+        rclpy.try_shutdown(context=context)
+        spinner.join(timeout=5)
+    assert received[:DURATION_S] == recorded
+    assert len(received) == DURATION_S + 1  # it answers the last state too
