@@ -18,17 +18,17 @@ from datetime import datetime, timezone
 
 import numba
 import numpy as np
-import pyIGRF.calculate
 import pytest
 from scipy.integrate import solve_ivp, trapezoid
 from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 from scipy.spatial.transform import Rotation
 
+from oracles import pyigrf_b_eci
 from edt_sim_ros.core.electrodynamics import (
     DEFAULT_OML_STEPS, applied_force, build_electrodynamics, lorentz_state, workspace)
 from edt_sim_ros.core.errors import InputError
-from edt_sim_ros.core.frames import OMEGA_EARTH_RAD_S, decimal_year, gmst_rad
+from edt_sim_ros.core.frames import OMEGA_EARTH_RAD_S, gmst_rad
 from edt_sim_ros.core.mechanics import ANCF, DUMBBELL
 from edt_sim_ros.core.oml import (
     ELECTRON_MASS_KG, ELEMENTARY_CHARGE_C, ION_MASS_O_PLUS_KG, OmlStatus)
@@ -64,27 +64,6 @@ def centre_of_mass(pos, vel):
     """Of the two end masses (the 2.8 kg of tether moves it by < 2 m, along the tether)."""
     w = np.array([MAIN_KG, SUB_KG]) / (MAIN_KG + SUB_KG)
     return w @ pos[[0, -1]], w @ vel[[0, -1]]
-
-
-def pyigrf_b_eci(r_eci, theta_rad, epoch=EPOCH):
-    """IGRF-13 field (T) at ECI points (n, 3) from pyIGRF 0.3.3, rotated by scipy (oracle)."""
-    r_eci = np.atleast_2d(r_eci)
-    to_eci = Rotation.from_euler("z", theta_rad)
-    r_ecef = to_eci.inv().apply(r_eci)
-    x, y, z = r_ecef.T
-    radius = np.linalg.norm(r_ecef, axis=1)
-    colat = np.arccos(z / radius)
-    lon = np.arctan2(y, x)
-    north, east, down = np.array([
-        pyIGRF.calculate.igrf12syn(decimal_year(epoch), 2, r / 1e3, 90.0 - math.degrees(c),
-                                   math.degrees(p))[:3]
-        for r, c, p in zip(radius, colat, lon)]).T
-    e_r = np.column_stack([np.sin(colat) * np.cos(lon), np.sin(colat) * np.sin(lon), np.cos(colat)])
-    e_theta = np.column_stack([np.cos(colat) * np.cos(lon), np.cos(colat) * np.sin(lon),
-                               -np.sin(colat)])
-    e_phi = np.column_stack([-np.sin(lon), np.cos(lon), np.zeros_like(lon)])
-    b_ecef_nt = -down[:, None] * e_r - north[:, None] * e_theta + east[:, None] * e_phi
-    return to_eci.apply(b_ecef_nt) * 1e-9
 
 
 def theta_at(t_s):
@@ -135,7 +114,7 @@ def test_motional_field_matches_numpy_and_pyigrf(field_model):
     state = lorentz_state(build_electrodynamics(ANCF, DIAMETER_M, field_model=field_model),
                           pos, vel, t_s)
     mid = 0.5 * (pos[:-1] + pos[1:])
-    b = pyigrf_b_eci(mid, theta_at(t_s))
+    b = pyigrf_b_eci(mid, theta_at(t_s), EPOCH)
     v_rel = 0.5 * (vel[:-1] + vel[1:]) - np.cross([0.0, 0.0, OMEGA_EARTH_RAD_S], mid)
     chord = pos[:-1] - pos[1:]
     lengths = np.linalg.norm(chord, axis=1)
@@ -180,7 +159,7 @@ def _continuous_oracle(pos, vel, t_s, cathode_drop_v, emitter_impedance_ohm, sam
     r = pos[0] + s[:, None] * u
     v = vel[0] + s[:, None] * (vel[-1] - vel[0]) / LENGTH_M
     e_t = -u / np.linalg.norm(u)
-    b = pyigrf_b_eci(r, theta_at(t_s))
+    b = pyigrf_b_eci(r, theta_at(t_s), EPOCH)
     v_rel = v - np.cross([0.0, 0.0, OMEGA_EARTH_RAD_S], r)
     em = CubicSpline(s, np.cross(v_rel, b) @ e_t)
 

@@ -32,8 +32,8 @@ import pyIGRF.calculate
 import pyIGRF.loadCoeffs
 import pytest
 from ppigrf.ppigrf import shc_fn_igrf13
-from scipy.spatial.transform import Rotation
 
+from oracles import pyigrf_b_eci
 from edt_sim_ros.cli import field as field_cli
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.frames import decimal_year
@@ -197,20 +197,7 @@ def test_batched_eci_field_matches_pyigrf_rotated_by_scipy():
     b_eci = np.empty_like(r_eci)
     field_eci_batch(r_eci, theta, *coefficients(epoch), b_eci)
 
-    to_eci = Rotation.from_euler("z", theta)
-    r_ecef = to_eci.inv().apply(r_eci)
-    x, y, z = r_ecef.T
-    radius = np.linalg.norm(r_ecef, axis=1)
-    colat = np.arccos(z / radius)
-    lon = np.arctan2(y, x)
-    north, east, down = np.array([
-        pyIGRF.calculate.igrf12syn(decimal_year(epoch), 2, r / 1e3, 90.0 - math.degrees(c), math.degrees(p))[:3]
-        for r, c, p in zip(radius, colat, lon)]).T
-    e_r = np.column_stack([np.sin(colat) * np.cos(lon), np.sin(colat) * np.sin(lon), np.cos(colat)])
-    e_theta = np.column_stack([np.cos(colat) * np.cos(lon), np.cos(colat) * np.sin(lon), -np.sin(colat)])
-    e_phi = np.column_stack([-np.sin(lon), np.cos(lon), np.zeros_like(lon)])
-    b_ecef_nt = -down[:, None] * e_r - north[:, None] * e_theta + east[:, None] * e_phi
-    expected = to_eci.apply(b_ecef_nt)
+    expected = pyigrf_b_eci(r_eci, theta, epoch) * NT_PER_TESLA
     np.testing.assert_allclose(b_eci * NT_PER_TESLA, expected, rtol=0, atol=TOL_SAME_DATA_NT)
 
 

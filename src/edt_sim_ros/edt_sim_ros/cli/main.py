@@ -51,5 +51,24 @@ def main(argv=None):
         return 0
 
 
+def console_script(prog, command, argv=None):
+    """Run one verb module as its own console script (``record``, ``play``), with ROS args.
+
+    ``--ros-args ...`` are removed before parsing and handed to the verb as ``args.ros_args``.
+    """
+    from rclpy.utilities import remove_ros_args
+
+    argv = list(sys.argv if argv is None else argv)
+    parser = argparse.ArgumentParser(prog=prog, description=command.__doc__)
+    command.add_arguments(parser)
+    args = parser.parse_args(remove_ros_args(argv)[1:])
+    args.ros_args = argv
+    try:
+        return command.run(args)
+    except InputError as error:
+        print(f"{prog}: error: {error}", file=sys.stderr)
+        return 2
+
+
 if __name__ == "__main__":
     sys.exit(main())

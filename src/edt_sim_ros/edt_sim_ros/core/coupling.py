@@ -26,7 +26,7 @@ import numpy as np
 from edt_sim_ros.core.electrodynamics import closed_circuit_force
 from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.oml import OmlStatus
-from edt_sim_ros.core.rk4 import FINITE, NON_FINITE_POSITION, NON_FINITE_VELOCITY, rk4_step
+from edt_sim_ros.core.rk4 import FINITE, restore_if_non_finite, rk4_step
 
 __all__ = ["Coupling", "OML_FAILED", "coupling", "propagate_electrodynamic", "refresh_applied"]
 
@@ -165,21 +165,13 @@ def propagate_electrodynamic(mech, ed, pos, vel, f_ext, t0_s, dt, steps, update_
                 last_pos[k, j] = pos[k, j]
                 last_vel[k, j] = vel[k, j]
         rk4_step(mech, pos, vel, force, dt, work)
-        pos_sum = 0.0
-        vel_sum = 0.0
+        status = restore_if_non_finite(pos, vel, last_pos, last_vel)
+        if status != FINITE:
+            return step, status
         step_work = 0.0
         for k in range(n):
             for j in range(3):
-                pos_sum += pos[k, j]
-                vel_sum += vel[k, j]
                 step_work += applied[k, j] * (pos[k, j] - last_pos[k, j])
-        if not (math.isfinite(pos_sum) and math.isfinite(vel_sum)):
-            status = NON_FINITE_POSITION if not math.isfinite(pos_sum) else NON_FINITE_VELOCITY
-            for k in range(n):
-                for j in range(3):
-                    pos[k, j] = last_pos[k, j]
-                    vel[k, j] = last_vel[k, j]
-            return step, status
         scalars[INT_TIME_S] += dt
         scalars[INT_CURRENT_AVAILABLE_AS] += scalars[CURRENT_AVAILABLE_A] * dt
         scalars[INT_CURRENT_APPLIED_AS] += scale * scalars[CURRENT_AVAILABLE_A] * dt

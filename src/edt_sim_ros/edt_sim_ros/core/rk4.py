@@ -71,20 +71,28 @@ def propagate(mech, pos, vel, f_ext, dt, steps, work):
                 last_pos[k, j] = pos[k, j]
                 last_vel[k, j] = vel[k, j]
         rk4_step(mech, pos, vel, f_ext, dt, work)
-        pos_sum = 0.0
-        vel_sum = 0.0
-        for k in range(n):
-            for j in range(3):
-                pos_sum += pos[k, j]
-                vel_sum += vel[k, j]
-        if not (math.isfinite(pos_sum) and math.isfinite(vel_sum)):
-            status = NON_FINITE_POSITION if not math.isfinite(pos_sum) else NON_FINITE_VELOCITY
-            for k in range(n):
-                for j in range(3):
-                    pos[k, j] = last_pos[k, j]
-                    vel[k, j] = last_vel[k, j]
+        status = restore_if_non_finite(pos, vel, last_pos, last_vel)
+        if status != FINITE:
             return step, status
     return steps, FINITE
+
+
+@kernel
+def restore_if_non_finite(pos, vel, last_pos, last_vel):
+    """If a position or velocity is not finite, put back the last state; return the status."""
+    pos_sum = 0.0
+    vel_sum = 0.0
+    for k in range(pos.shape[0]):
+        for j in range(3):
+            pos_sum += pos[k, j]
+            vel_sum += vel[k, j]
+    if math.isfinite(pos_sum) and math.isfinite(vel_sum):
+        return FINITE
+    for k in range(pos.shape[0]):
+        for j in range(3):
+            pos[k, j] = last_pos[k, j]
+            vel[k, j] = last_vel[k, j]
+    return NON_FINITE_POSITION if not math.isfinite(pos_sum) else NON_FINITE_VELOCITY
 
 
 def rk4_amplification(z):

@@ -240,22 +240,10 @@ def play(bag_path, *, rate=1.0, wait_for_subscribers_s=0.0, ack_timeout_s=ACK_TI
 
 def main(argv=None):
     """Console script ``play`` (``install/edt_sim_ros/lib/edt_sim_ros/play``)."""
-    import argparse
-
-    from rclpy.utilities import remove_ros_args
-
     from edt_sim_ros.cli import play as command
+    from edt_sim_ros.cli.main import console_script
 
-    argv = list(sys.argv if argv is None else argv)
-    parser = argparse.ArgumentParser(prog="play", description=command.__doc__)
-    command.add_arguments(parser)
-    args = parser.parse_args(remove_ros_args(argv)[1:])
-    args.ros_args = argv
-    try:
-        return command.run(args)
-    except InputError as error:
-        print(f"play: error: {error}", file=sys.stderr)
-        return 2
+    return console_script("play", command, argv)
 
 
 if __name__ == "__main__":

@@ -289,22 +289,10 @@ def record(output, topics, *, duration_s=None, use_sim_time=False, overwrite=Fal
 
 def main(argv=None):
     """Console script ``record`` (``install/edt_sim_ros/lib/edt_sim_ros/record``)."""
-    import argparse
-
-    from rclpy.utilities import remove_ros_args
-
     from edt_sim_ros.cli import record as command
+    from edt_sim_ros.cli.main import console_script
 
-    argv = list(sys.argv if argv is None else argv)
-    parser = argparse.ArgumentParser(prog="record", description=command.__doc__)
-    command.add_arguments(parser)
-    args = parser.parse_args(remove_ros_args(argv)[1:])
-    args.ros_args = argv
-    try:
-        return command.run(args)
-    except InputError as error:
-        print(f"record: error: {error}", file=sys.stderr)
-        return 2
+    return console_script("record", command, argv)
 
 
 if __name__ == "__main__":
