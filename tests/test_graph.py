@@ -184,3 +184,18 @@ def test_a_controller_fed_by_play_issues_the_recorded_commands(on_off_run, tmp_p
         spinner.join(timeout=5)
     assert received[:DURATION_S] == recorded
     assert len(received) == DURATION_S + 1  # it answers the last state too
+
+
+@pytest.mark.parametrize("parameter, words", [
+    ("orbits:=-1.0", "parameter orbits = -1.0: must be a finite number > 0"),
+    ("lockstep:=3", "parameter lockstep = 3: must be true or false"),
+    ("scenario:=no_such_scenario", "neither a file nor a shipped scenario"),
+])
+def test_sim_node_rejects_bad_parameters_in_one_line(parameter, words):
+    env = dict(os.environ, ROS_DOMAIN_ID="85")
+    result = subprocess.run([str(launcher.resolve("edt_sim_ros", "sim")), "--ros-args", "-p",
+                             parameter], capture_output=True, text=True, timeout=TIMEOUT_S,
+                            env=env)
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr
+    assert words in result.stderr and result.stderr.strip().count("\n") == 0
