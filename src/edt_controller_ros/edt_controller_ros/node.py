@@ -52,6 +52,7 @@ from edt_msgs_py.convert import (boolean, libration_from_vector3_stamped, ns_fro
                                  position_velocity_from_odometry, positions_from_pose_array,
                                  vector_from_vector3_stamped)
 from edt_msgs_py.topics import COM, CURRENT, CURRENT_CMD, LIBRATION, LORENTZ_FORCE, TETHER_NODES
+from edt_msgs_py.waiting import SubscriptionWaiter
 
 #: part of a state -> (its topic, message -> SI value)
 PART_SOURCES = {
@@ -140,7 +141,7 @@ def run_controller(law, *, node_name="edt_controller", args=None):
     node = None
     try:
         node = ControllerNode(law, node_name)
-        rclpy.spin(node)
+        SubscriptionWaiter(node, node.subscriptions).spin()  # no executor: see its doc
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

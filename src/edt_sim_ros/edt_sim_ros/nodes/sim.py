@@ -17,12 +17,13 @@ import time
 
 import rclpy
 import yaml
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.serialization import serialize_message
 
 from edt_msgs_py.convert import seconds_to_ns
 from edt_msgs_py.topics import CONTROLLER_STATE_TOPICS, CURRENT_CMD, SIM_OPTIONAL, SIM_PUBLISHES
+from edt_msgs_py.waiting import SubscriptionWaiter
 from edt_sim_ros.bag.writer import BagWriter
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.core.run import RunTracker
@@ -43,9 +44,9 @@ class SimNode(Node):
         self.settings = declare_and_read(self)
         self.topics = SIM_PUBLISHES + (SIM_OPTIONAL if self.settings.publish_marker else ())
         self.pubs = {t.name: self.create_publisher(t.msg_type, t.name, t.qos) for t in self.topics}
-        self.commands = []  # received, not yet consumed
-        self.create_subscription(CURRENT_CMD.msg_type, CURRENT_CMD.name,
-                                 lambda msg: self.commands.append(bool(msg.data)), CURRENT_CMD.qos)
+        command_sub = self.create_subscription(CURRENT_CMD.msg_type, CURRENT_CMD.name,
+                                               lambda _msg: None, CURRENT_CMD.qos)
+        self.commands = SubscriptionWaiter(self, [command_sub])  # no executor: see its doc
 
     def controller_connected(self):
         """A controller subscribes to every stamped state topic and publishes commands."""
@@ -60,8 +61,6 @@ class SimRun:
     def __init__(self, node, sim, bag=None):
         self.node, self.sim, self.bag = node, sim, bag
         self.settings = node.settings
-        self.executor = SingleThreadedExecutor(context=node.context)
-        self.executor.add_node(node)
         self.tracker = RunTracker(sim)
         self.command = False  # the circuit stays open until a controller says otherwise
         self.commands = 0
@@ -84,7 +83,7 @@ class SimRun:
                 raise SimulationError(
                     f"no controller connected within {self.settings.connect_timeout_s:g} s "
                     "(lockstep needs one: start a controller, or set lockstep:=false)")
-            self.executor.spin_once(timeout_sec=0.05)
+            time.sleep(0.05)
 
     def publish(self, switch_applied):
         """Publish the present state; with a bag, serialize once and record the same bytes."""
@@ -96,29 +95,22 @@ class SimRun:
                 self.node.pubs[topic.name].publish(msg)
             self.wall["ros"] += time.perf_counter() - start
             return
-        for topic, msg in messages:
-            data = serialize_message(msg)  # once, for both the graph and the bag
+        serialized = [(topic, serialize_message(msg)) for topic, msg in messages]  # once for both
+        for topic, data in serialized:
             self.node.pubs[topic.name].publish(data)
-            written = time.perf_counter()
+        published = time.perf_counter()
+        for topic, data in serialized:  # while the controller works on the state
             self.bag.write(topic.name, data, log_time_ns=stamp_ns)
-            done = time.perf_counter()
-            self.wall["ros"] += written - start
-            self.wall["recording"] += done - written
-            start = done
+        self.wall["ros"] += published - start
+        self.wall["recording"] += time.perf_counter() - published
 
     def take_command(self, wait_s):
         """Collect commands for up to ``wait_s`` (wall clock); True if one arrived."""
         start = time.perf_counter()
-        deadline = time.monotonic() + wait_s
-        while not self.node.commands:
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                self.wall["ros"] += time.perf_counter() - start
-                return False
-            self.executor.spin_once(timeout_sec=remaining)
+        received = [bool(msg.data) for _, msg in self.node.commands.wait(wait_s)]
         self.wall["ros"] += time.perf_counter() - start
-        received = self.node.commands
-        self.node.commands = []
+        if not received:
+            return False
         self.commands += len(received)
         self.command = received[-1]
         if self.bag is not None:
@@ -153,8 +145,8 @@ class SimRun:
             self.sim.advance(step)
             self.wall["physics"] += time.perf_counter() - start
             self.switch_on_s += step if self.command else 0.0
-            self.tracker.sample(self.sim)
             self.publish(switch_applied=self.command)
+            self.tracker.sample(self.sim)  # while the controller works on the state
             if s.progress and time.monotonic() - last_progress > 0.5:
                 last_progress = time.monotonic()
                 rtf = self.sim.time_s / max(last_progress - start_wall, 1e-9)
