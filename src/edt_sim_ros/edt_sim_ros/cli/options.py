@@ -1,19 +1,29 @@
-"""Command-line options shared by the verbs that run a scenario."""
+"""Command-line options shared by the verbs."""
 
 import argparse
+import math
 
 from edt_sim_ros.core.scenario import MODELS
 
 
-def positive_float(text):
-    """argparse type: a number > 0."""
+def _number(text, allowed, what):
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
+    if not (math.isfinite(value) and allowed(value)):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number {what}")
     return value
+
+
+def positive_float(text):
+    """argparse type: a finite number > 0."""
+    return _number(text, lambda v: v > 0, "> 0")
+
+
+def non_negative_float(text):
+    """argparse type: a finite number >= 0."""
+    return _number(text, lambda v: v >= 0, ">= 0")
 
 
 def add_scenario_options(parser):

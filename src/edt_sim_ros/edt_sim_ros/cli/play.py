@@ -4,18 +4,7 @@ Each topic keeps the QoS its recorded publishers offered. /clock carries the log
 with its own /clock has that republished). --rate 1 is real time, 0 as fast as possible.
 """
 
-import argparse
-
-
-def non_negative_float(text):
-    """argparse type: a finite number >= 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0 <= value < float("inf"):
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
-    return value
+from edt_sim_ros.cli.options import non_negative_float
 
 
 def add_arguments(parser):
