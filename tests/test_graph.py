@@ -22,7 +22,8 @@ from rosbags.highlevel import AnyReader
 
 from conftest import EDT
 from edt_msgs_py.topics import (COM, CONTROLLER_STATE_TOPICS, CURRENT, CURRENT_CMD,
-                                LORENTZ_FORCE, SIM_PUBLISHES, SWITCH_STATE, TETHER_NODES)
+                                LORENTZ_FORCE, SIM_PUBLISHES, SWITCH_STATE, TETHER_MARKER,
+                                TETHER_NODES)
 from edt_sim_ros import launcher
 from edt_sim_ros.bag import BagReader, BagWriter
 from edt_sim_ros.core.errors import InputError
@@ -184,6 +185,19 @@ def test_a_controller_fed_by_play_issues_the_recorded_commands(on_off_run, tmp_p
         spinner.join(timeout=5)
     assert received[:DURATION_S] == recorded
     assert len(received) == DURATION_S + 1  # it answers the last state too
+
+
+def test_free_run_with_the_marker(tmp_path):
+    bag = tmp_path / "free.mcap"
+    summary = run_graph(86, "always_on", bag, duration_s=10,
+                        extra=("--free-run", "--publish-marker"))
+    assert summary["sim_time_s"] == pytest.approx(10)
+    messages = by_topic(bag)
+    markers = messages[TETHER_MARKER.name]
+    assert len(markers) == 11
+    _, last = markers[-1]
+    assert last.header.frame_id == "com" and len(last.points) == 5
+    assert summary["commands"] <= 10  # free-run takes what has arrived, never waits
 
 
 @pytest.mark.parametrize("parameter, words", [

@@ -1,7 +1,8 @@
 """Run the ROS 2 graph: the sim node and a controller node, as separate processes.
 
   ./edt run SCENARIO --controller NAME [--bag PATH] [--set key=value ...]
-            [--duration-s S | --orbits K] [--control-period-s S] [--free-run] [--json]
+            [--duration-s S | --orbits K] [--control-period-s S] [--free-run]
+            [--publish-marker] [--json]
 
 Both executables are resolved through the ament index exactly as ``ros2 run`` does.  The command
 waits for the sim to finish, stops the controller cleanly and prints the run's summary (the
@@ -34,6 +35,8 @@ def add_arguments(parser):
                         help="simulated time between two states / commands (default 1)")
     parser.add_argument("--free-run", action="store_true",
                         help="do not wait for each command (the default is lockstep)")
+    parser.add_argument("--publish-marker", action="store_true",
+                        help="also publish the tether as a Marker (RViz, Foxglove)")
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON line")
 
 
@@ -43,6 +46,7 @@ def ros_arguments(args, summary_path):
         "scenario": str(resolve(args.scenario)),
         "control_period_s": args.control_period_s,
         "lockstep": not args.free_run,
+        "publish_marker": args.publish_marker,
         "summary_path": str(summary_path),
         "progress": sys.stderr.isatty(),
         "bag": str(Path(args.bag).resolve()) if args.bag else "",
