@@ -157,6 +157,7 @@ def test_a_controller_fed_by_play_issues_the_recorded_commands(on_off_run, tmp_p
     context = Context()
     rclpy.init(context=context, domain_id=domain_id)
     received = []
+    spinner = None
     try:
         node = Node("graph_test_listener", context=context)
         node.create_subscription(CURRENT_CMD.msg_type, CURRENT_CMD.name,
@@ -182,7 +183,8 @@ def test_a_controller_fed_by_play_issues_the_recorded_commands(on_off_run, tmp_p
     finally:
         launcher.stop(controller)
         rclpy.try_shutdown(context=context)
-        spinner.join(timeout=5)
+        if spinner is not None:
+            spinner.join(timeout=5)
     assert received[:DURATION_S] == recorded
     assert len(received) == DURATION_S + 1  # it answers the last state too
 

@@ -48,6 +48,16 @@ def _points(value, what):
     return arr
 
 
+def _write_xyz(target, vector):
+    """Set ``target.x, .y, .z`` (a Point or Vector3) from a 3-vector, as Python floats."""
+    target.x, target.y, target.z = float(vector[0]), float(vector[1]), float(vector[2])
+
+
+def _read_xyz(source):
+    """A Point or Vector3 as a float64 array (3,)."""
+    return np.array((source.x, source.y, source.z), dtype=np.float64)
+
+
 def _check_frame(msg_frame, expected, what):
     if expected is not None and msg_frame != expected:
         raise ValueError(f"{what} has frame_id {msg_frame!r}, the contract says {expected!r}")
@@ -185,10 +195,8 @@ def odometry(position_eci_m, velocity_eci_mps, stamp):
     v = _vector3(velocity_eci_mps, "velocity_eci_mps")
     msg = _header(Odometry(), stamp, ECI_FRAME)
     msg.child_frame_id = COM_FRAME
-    p = msg.pose.pose.position
-    p.x, p.y, p.z = float(r[0]), float(r[1]), float(r[2])
-    lin = msg.twist.twist.linear
-    lin.x, lin.y, lin.z = float(v[0]), float(v[1]), float(v[2])
+    _write_xyz(msg.pose.pose.position, r)
+    _write_xyz(msg.twist.twist.linear, v)
     return msg
 
 
@@ -201,10 +209,7 @@ def position_velocity_from_odometry(msg, expected_frame=ECI_FRAME):
         If the frame is not ``expected_frame`` (None: any frame).
     """
     _check_frame(msg.header.frame_id, expected_frame, "Odometry")
-    p = msg.pose.pose.position
-    v = msg.twist.twist.linear
-    return (np.array((p.x, p.y, p.z), dtype=np.float64),
-            np.array((v.x, v.y, v.z), dtype=np.float64))
+    return _read_xyz(msg.pose.pose.position), _read_xyz(msg.twist.twist.linear)
 
 
 # --- vectors ----------------------------------------------------------------------------------
@@ -213,7 +218,7 @@ def vector3_stamped(vector, stamp, frame_id=ECI_FRAME):
     """A 3-vector (e.g. the Lorentz force, N, ECI) -> ``Vector3Stamped``."""
     v = _vector3(vector, "vector")
     msg = _header(Vector3Stamped(), stamp, frame_id)
-    msg.vector.x, msg.vector.y, msg.vector.z = float(v[0]), float(v[1]), float(v[2])
+    _write_xyz(msg.vector, v)
     return msg
 
 
@@ -226,7 +231,7 @@ def vector_from_vector3_stamped(msg, expected_frame=ECI_FRAME):
         If the frame is not ``expected_frame`` (None: any frame).
     """
     _check_frame(msg.header.frame_id, expected_frame, "Vector3Stamped")
-    return np.array((msg.vector.x, msg.vector.y, msg.vector.z), dtype=np.float64)
+    return _read_xyz(msg.vector)
 
 
 class LibrationAngles(NamedTuple):

@@ -15,34 +15,26 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 #: nodes is ~1.2 kB, so 100 of them ~120 kB per topic).
 LOCKSTEP_DEPTH = 100
 
+def _reliable_volatile(depth):
+    """RELIABLE, VOLATILE, KEEP_LAST ``depth``: the shape of every profile of the contract."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
 #: States (sim -> controllers) and commands (controller -> sim): every sample must arrive.
 #: RELIABLE: lost samples are re-sent; VOLATILE: a late joiner gets no stale state of an earlier
 #: step (the sim waits for its controller to connect before publishing the first state).
-LOCKSTEP_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=LOCKSTEP_DEPTH,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.VOLATILE,
-)
+LOCKSTEP_QOS = _reliable_volatile(LOCKSTEP_DEPTH)
 
 #: ``/clock``. rclpy's ``TimeSource`` (``use_sim_time``) subscribes with BEST_EFFORT, VOLATILE,
 #: KEEP_LAST 1 (so is rclcpp's ``ClockQoS``). A RELIABLE publisher is compatible with BEST_EFFORT
 #: and with RELIABLE subscribers (a recorder), so the clock is offered RELIABLE; only the newest
 #: time matters to a clock, hence depth 1. Subscribers of our own tools use this profile too.
 CLOCK_DEPTH = 1
-CLOCK_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=CLOCK_DEPTH,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.VOLATILE,
-)
+CLOCK_QOS = _reliable_volatile(CLOCK_DEPTH)
 
 #: The optional RViz / Foxglove marker: only the newest picture matters, so depth 1; RELIABLE
 #: (RViz's default subscriber is RELIABLE, and BEST_EFFORT viewers still match).
 VISUALIZATION_DEPTH = 1
-VISUALIZATION_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=VISUALIZATION_DEPTH,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.VOLATILE,
-)
+VISUALIZATION_QOS = _reliable_volatile(VISUALIZATION_DEPTH)

@@ -26,7 +26,7 @@ import numpy as np
 from edt_sim_ros.core.electrodynamics import closed_circuit_force
 from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.oml import OmlStatus
-from edt_sim_ros.core.rk4 import FINITE, restore_if_non_finite, rk4_step
+from edt_sim_ros.core.rk4 import FINITE, restore_if_non_finite, rk4_step, save_state
 
 __all__ = ["Coupling", "OML_FAILED", "coupling", "propagate_electrodynamic", "refresh_applied"]
 
@@ -162,8 +162,7 @@ def propagate_electrodynamic(mech, ed, pos, vel, f_ext, t0_s, dt, steps, update_
         for k in range(n):
             for j in range(3):
                 force[k, j] = f_ext[k, j] + applied[k, j]
-                last_pos[k, j] = pos[k, j]
-                last_vel[k, j] = vel[k, j]
+        save_state(pos, vel, last_pos, last_vel)
         rk4_step(mech, pos, vel, force, dt, work)
         status = restore_if_non_finite(pos, vel, last_pos, last_vel)
         if status != FINITE:

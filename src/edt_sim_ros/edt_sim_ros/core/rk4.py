@@ -63,18 +63,23 @@ def propagate(mech, pos, vel, f_ext, dt, steps, work):
     ``NON_FINITE_POSITION`` or ``NON_FINITE_VELOCITY``, and the state restored to the last
     finite one, so that no NaN ever reaches an output.
     """
-    n = pos.shape[0]
     last_pos, last_vel = work[9], work[10]
     for step in range(steps):
-        for k in range(n):
-            for j in range(3):
-                last_pos[k, j] = pos[k, j]
-                last_vel[k, j] = vel[k, j]
+        save_state(pos, vel, last_pos, last_vel)
         rk4_step(mech, pos, vel, f_ext, dt, work)
         status = restore_if_non_finite(pos, vel, last_pos, last_vel)
         if status != FINITE:
             return step, status
     return steps, FINITE
+
+
+@kernel
+def save_state(pos, vel, last_pos, last_vel):
+    """Copy the state into ``last_pos``, ``last_vel``, for :func:`restore_if_non_finite`."""
+    for k in range(pos.shape[0]):
+        for j in range(3):
+            last_pos[k, j] = pos[k, j]
+            last_vel[k, j] = vel[k, j]
 
 
 @kernel
