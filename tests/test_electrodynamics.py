@@ -90,10 +90,11 @@ def test_passive_tether_in_prograde_orbit_is_dragged(kind, n_nodes):
     assert cosine < -0.99
     np.testing.assert_allclose(force, state.force_eci.sum(axis=0), rtol=1e-14, atol=0)
     if kind == DUMBBELL:
-        # Oracle: MODEL.md "Dumbbell model": I_av L e_t x B, half on each end.
+        # Oracle: MODEL.md "Dumbbell model": the resultant is I_av L e_t x B (its split over the
+        # two ends: test_dumbbell_ends_carry_the_generalised_forces_of_the_current_profile)
         resultant = (state.current_mean_a * state.length_m[0]
                      * np.cross(state.tangent_eci[0], state.b_eci[0]))
-        np.testing.assert_allclose(state.force_eci, [resultant / 2, resultant / 2], rtol=1e-14)
+        np.testing.assert_allclose(state.total_force_eci, resultant, rtol=1e-14)
         assert state.length_m[0] == pytest.approx(LENGTH_M, rel=1e-14)
 
 
@@ -216,6 +217,89 @@ def test_nodal_forces_integrate_the_force_density(oml_steps, field_model, rel):
     assert np.linalg.norm(state.total_force_eci - force_ref) < rel * np.linalg.norm(force_ref)
     assert np.linalg.norm(moment - moment_ref) < rel * np.linalg.norm(moment_ref)
     assert state.current_mean_a == pytest.approx(mean_ref, rel=rel)
+
+
+def _uniform_rod_oracle(pos, vel, t_s, cathode_drop_v, emitter_impedance_ohm):
+    """The dumbbell's own model, from MODEL.md alone: one E_m = (v_rel x B) . e_t with v_rel of
+    the rod's centre and B (pyIGRF) at its midpoint, I(s) by solve_ivp (DOP853, rtol 1e-11) and
+    brentq, and the ends' generalised forces Int (1 - s/L) f ds and Int (s/L) f ds of
+    f = I(s) e_t x B by the ODE's own quadrature.  Returns (F_main, F_sub) in N.
+    """
+    mid = 0.5 * (pos[0] + pos[1])
+    e_t = (pos[0] - pos[1]) / np.linalg.norm(pos[0] - pos[1])
+    b = pyigrf_b_eci(mid, theta_at(t_s), EPOCH)[0]
+    v_rel = 0.5 * (vel[0] + vel[1]) - np.cross([0.0, 0.0, OMEGA_EARTH_RAD_S], mid)
+    em = float(np.cross(v_rel, b) @ e_t)
+    k_e = 1e11 * ELEMENTARY_CHARGE_C * DIAMETER_M * math.sqrt(
+        2 * ELEMENTARY_CHARGE_C / ELECTRON_MASS_KG)
+    k_i = k_e * math.sqrt(ELECTRON_MASS_KG / ION_MASS_O_PLUS_KG)
+    resistance_ohm_m = 1.0 / (3.5e7 * math.pi * DIAMETER_M**2 / 4)
+
+    def rhs(x, y):  # I, Phi, Int (1 - s/L) I ds, Int (s/L) I ds
+        rate = k_e * math.sqrt(y[1]) if y[1] > 0 else -k_i * math.sqrt(-y[1])
+        return [rate, resistance_ohm_m * y[0] - em, (1 - x / LENGTH_M) * y[0], x / LENGTH_M * y[0]]
+
+    def shoot(anode_v):
+        return solve_ivp(rhs, (0.0, LENGTH_M), [0.0, anode_v, 0.0, 0.0], method="DOP853",
+                         rtol=1e-11, atol=[1e-12, 1e-9, 1e-9, 1e-9]).y[:, -1]
+
+    def residual(anode_v):
+        end = shoot(anode_v)
+        return end[1] + cathode_drop_v + emitter_impedance_ohm * end[0]
+
+    anode_v = brentq(residual, 0.0, 2.0 * em * LENGTH_M + cathode_drop_v, xtol=1e-9, rtol=1e-13)
+    end = shoot(anode_v)
+    return end[2] * np.cross(e_t, b), end[3] * np.cross(e_t, b)
+
+
+@pytest.mark.parametrize("cathode_drop_v, emitter_impedance_ohm", [(0.0, 0.0), (30.0, 100.0)],
+                         ids=["ideal", "non_ideal"])
+def test_dumbbell_ends_carry_the_generalised_forces_of_the_current_profile(
+        cathode_drop_v, emitter_impedance_ohm):
+    """Oracle: _uniform_rod_oracle (scipy, MODEL.md "Dumbbell model"): the ends get
+    Int (1 - s/L) f ds and Int (s/L) f ds, so the force AND the moment of the distributed load
+    are exact; and the continuous load of the real tether (_continuous_oracle, E_m and B
+    varying along s): the rod's moment about the centre of mass agrees with it to the variation
+    of E_m along 10 km.
+
+    Mutation caught: half of the resultant on each end (the earlier model) gives a moment 21 %
+    too small (its moment is 20-21 % off the continuous load's) and fails both checks.
+    Measured: ends within 3e-7 (ideal) and 5e-5 (non-ideal, 40 OML steps) of the oracle, in
+    units of the resultant; moment within 1.3e-3 and 1.4e-3 of the continuous load's.  The
+    load's centroid sits at 0.633 L (ideal) and 0.622 L from the anode.
+    """
+    pos, vel = straight_state(2, inclination_rad=math.radians(30.0), tilt_rad=0.25)
+    t_s = 3000.0
+    ed = build_electrodynamics(DUMBBELL, DIAMETER_M, cathode_drop_v=cathode_drop_v,
+                               emitter_impedance_ohm=emitter_impedance_ohm)
+    state = lorentz_state(ed, pos, vel, t_s)
+    assert state.status is OmlStatus.OK
+    f_main, f_sub = _uniform_rod_oracle(pos, vel, t_s, cathode_drop_v, emitter_impedance_ohm)
+    scale = np.linalg.norm(f_main + f_sub)
+    assert np.linalg.norm(state.force_eci[0] - f_main) < 2e-4 * scale
+    assert np.linalg.norm(state.force_eci[1] - f_sub) < 2e-4 * scale
+    _, moment_ref, _ = _continuous_oracle(pos, vel, t_s, cathode_drop_v, emitter_impedance_ohm)
+    r_g, _ = centre_of_mass(pos, vel)
+    moment = np.cross(pos - r_g, state.force_eci).sum(axis=0)
+    assert np.linalg.norm(moment - moment_ref) < 1e-2 * np.linalg.norm(moment_ref)
+
+
+def test_ancf_and_dumbbell_lorentz_moments_agree():
+    """Oracle: physics: on the same straight state the ANCF tether and the dumbbell carry the
+    same distributed load up to the variation of E_m along the tether (0.29 % end to end), so
+    their moments about the centre of mass agree to a fraction of a percent.
+
+    Mutation caught: the dumbbell's half-and-half split makes the ANCF moment 1.27 times the
+    dumbbell's.  Measured: 1.4e-3.
+    """
+    pos, vel = straight_state(N_ELEM + 1)
+    r_g, _ = centre_of_mass(pos, vel)
+    ancf = lorentz_state(build_electrodynamics(ANCF, DIAMETER_M), pos, vel, 0.0)
+    rod_pos, rod_vel = straight_state(2)
+    rod = lorentz_state(build_electrodynamics(DUMBBELL, DIAMETER_M), rod_pos, rod_vel, 0.0)
+    moment_ancf = np.cross(pos - r_g, ancf.force_eci).sum(axis=0)
+    moment_rod = np.cross(rod_pos - r_g, rod.force_eci).sum(axis=0)
+    assert np.linalg.norm(moment_ancf - moment_rod) < 3e-3 * np.linalg.norm(moment_rod)
 
 
 def test_ancf_and_dumbbell_currents_agree():

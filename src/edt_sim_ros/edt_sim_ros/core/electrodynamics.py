@@ -21,13 +21,18 @@ the anode potentials of the previous two calls extrapolated in time (kept in the
 gives I(s), and the Lorentz
 force per unit length f = I(s) e_t x B is put on the nodes:
 
-* ANCF (MODEL.md "(l_e/2) Int N^T f dxi", linear shape functions, e_t and B uniform on the
-  element): node e gets l_e (i_mean - i_first) e_t x B, node e + 1 gets l_e i_first e_t x B,
-  with i_mean = (1/l_e) Int_e I ds and i_first = (1/l_e) Int_e I (s - s_e)/l_e ds.  This is the
-  exact resultant and the exact first moment of the element's force distribution.
-* Dumbbell (MODEL.md "Dumbbell model"): one E_m for the rod (v_rel of the rod's centre, B at
-  its midpoint), one OML solve on the whole rod, and the resultant I_av L e_t x B split half on
-  each end (the force and moment about the midpoint of a uniform load).
+* every element (MODEL.md "(l_e/2) Int N^T f dxi", linear shape functions, e_t and B uniform
+  on the element): node e gets l_e (i_mean - i_first) e_t x B, node e + 1 gets
+  l_e i_first e_t x B, with i_mean = (1/l_e) Int_e I ds and i_first =
+  (1/l_e) Int_e I (s - s_e)/l_e ds.  This is the exact resultant and the exact first moment of
+  the element's force distribution.
+* the dumbbell (MODEL.md "Dumbbell model") is one such element: one E_m for the rod (v_rel of
+  the rod's centre, B at its midpoint), one OML solve on the whole rod, and the ends get the
+  integrals of (1 - s/L) f(s) and (s/L) f(s).  The load follows the current profile, which rises
+  from zero at the anode, so its centroid sits near 0.63-0.64 L from the main satellite, not at
+  the midpoint: half of the resultant on each end (an earlier version did that) gets the force
+  right and the moment about the centre of mass about 22 % too small
+  (tests/test_electrodynamics.py, tests/test_dumbbell_lorentz.py).
 
 The result is the force the *closed* circuit would give (MODEL.md "Control law": a controller
 needs it even while the switch is open); :func:`applied_force` turns it into the force actually
@@ -402,12 +407,8 @@ def closed_circuit_force(ed, pos_eci, vel_eci, t_s, work, force_eci, total_force
         cx = t[1] * b[2] - t[2] * b[1]  # e_t x B, N/(A m)
         cy = t[2] * b[0] - t[0] * b[2]
         cz = t[0] * b[1] - t[1] * b[0]
-        if ed.kind == DUMBBELL:
-            first = 0.5 * work.length_m[e] * work.i_mean_a[e]
-            second = first
-        else:
-            second = work.length_m[e] * work.i_first_a[e]
-            first = work.length_m[e] * work.i_mean_a[e] - second
+        second = work.length_m[e] * work.i_first_a[e]  # Int f (s - s_e)/l_e ds / |e_t x B|
+        first = work.length_m[e] * work.i_mean_a[e] - second
         force_eci[e, 0] += first * cx
         force_eci[e, 1] += first * cy
         force_eci[e, 2] += first * cz

@@ -226,8 +226,8 @@ def dumbbell_accel(mech, pos, vel, f_ext, acc):
 
     The rod force is lambda d with d = r_1 - r_0 and lambda chosen so that the constraint
     g = (d.d - L^2)/2 obeys g'' + 2 beta g' + beta^2 g = 0 (Baumgarte).  External and gravity
-    forces act on the two masses; the Lorentz resultant, uniform along the rod, is passed as
-    half on each end (same force and moment).
+    forces act on the two masses; the distributed Lorentz load arrives as the generalised forces
+    of its two ends (``core/electrodynamics.py``: exact force and moment).
     """
     for k in range(2):
         for j in range(3):
