@@ -9,5 +9,10 @@ fi
 . "$_edt_root/.venv/bin/activate"
 export AMENT_PREFIX_PATH="$VIRTUAL_ENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
 COLCON_CURRENT_PREFIX="$_edt_root/install" . "$_edt_root/install/setup.sh"
-export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$_edt_root/.cache/numba}"
+# numba's cache is invalidated by the timestamp of a kernel's own file only, not of the kernels
+# it calls in other modules (a stale coupling kernel kept an edited electrodynamics kernel's old
+# code): one cache folder per version of the core's sources.
+_edt_core=$(cat "$_edt_root"/src/edt_sim_ros/edt_sim_ros/core/*.py 2>/dev/null | cksum | cut -d' ' -f1)
+export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$_edt_root/.cache/numba/$_edt_core}"
+unset _edt_core
 unset _edt_root
