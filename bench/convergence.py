@@ -1,8 +1,16 @@
-"""The convergence study behind the default N and step (README "Convergence").
+"""The convergence studies behind the defaults (README "Convergence").
 
 Case 1 captured at the main satellite (a libration of a few degrees; at the sub-satellite the
-system tumbles), 4000 s: the libration amplitude at N = 5, 10, 20, 40, 80 elements with the
-automatic step, and at the default N with half the step.  Run: ``python -m bench.convergence``.
+system tumbles), 4000 s (more than one in-plane libration period, ~3240 s):
+
+* mechanics alone: the libration amplitude at N = 5, 10, 20, 40, 80 elements with the automatic
+  step, and at the default N with half the step;
+* coupled (Lorentz force on, switch closed): the libration amplitude and the mean current when
+  one numerical setting at a time moves away from the defaults (N with the automatic step, the
+  OML shooting steps, the field model, the force's update period), against a reference with
+  every setting at its finest.
+
+Run: ``python -m bench.convergence``.
 """
 
 from bench.common import Target
@@ -10,29 +18,80 @@ from edt_sim_ros.core.run import run as run_simulation
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
 
-CASE = ["electro.enabled=false", "capture.node=main"]  # the mechanics alone
+CASE = ["capture.node=main"]
+MECHANICS = ["electro.enabled=false"]
+COUPLED = ["electro.enabled=true", "electro.switch=true"]
 DURATION_S = 4000.0
+# The coupled reference: every numerical setting at its finest value studied here.
+FINEST = ["tether.elements=40", "electro.oml_steps=160", "electro.field_model=midpoints",
+          "electro.update_period_s=0"]
+# One setting at a time away from the defaults (label, overrides).
+COUPLED_VARIANTS = [
+    ("defaults", []),
+    ("N = 5", ["tether.elements=5"]),
+    ("N = 10", ["tether.elements=10"]),
+    ("N = 40", ["tether.elements=40"]),
+    ("OML steps 10", ["electro.oml_steps=10"]),
+    ("OML steps 20", ["electro.oml_steps=20"]),
+    ("OML steps 160", ["electro.oml_steps=160"]),
+    ("field at every midpoint", ["electro.field_model=midpoints"]),
+    ("update period 1 s", ["electro.update_period_s=1"]),
+    ("update period 10 s", ["electro.update_period_s=10"]),
+    ("update period 100 s", ["electro.update_period_s=100"]),
+    ("update period 300 s", ["electro.update_period_s=300"]),
+]
 
 
-def amplitude_deg(overrides):
+def simulate(overrides):
+    """(libration amplitude deg, mean current A, step s) of Case 1 with these overrides."""
     sim = Simulation(load("case1", CASE + overrides))
-    return run_simulation(sim, DURATION_S, 2.0).libration_deg_max, sim.max_step_s
+    summary = run_simulation(sim, DURATION_S, 2.0)
+    return summary.libration_deg_max, summary.current_mean_a, sim.max_step_s
+
+
+def mechanics_table():
+    """The mechanics-only study; returns the change (%) at the default N when N doubles."""
+    default_n = Simulation(load("case1")).scenario.tether.elements
+    rows = [(n, *simulate(MECHANICS + [f"tether.elements={n}"])) for n in (5, 10, 20, 40, 80)]
+    finest = rows[-1][1]
+    print("Mechanics alone:")
+    print("| N | step (s) | libration amplitude (deg) | change vs N=80 |")
+    print("|---|---|---|---|")
+    for n, amplitude, _, step in rows:
+        print(f"| {n} | {step:.4f} | {amplitude:.5f} | {100 * (amplitude / finest - 1):+.3f}% |")
+    default = dict((n, a) for n, a, _, _ in rows)[default_n]
+    half_step = Simulation(load("case1", CASE + MECHANICS)).max_step_s / 2
+    doubled, _, _ = simulate(MECHANICS + [f"tether.elements={2 * default_n}",
+                                          f"integrator.step_s={half_step}"])
+    change = 100 * abs(doubled / default - 1)
+    print(f"default N={default_n}: doubling N and halving the step changes the amplitude by "
+          f"{change:.3f}%")
+    return change
+
+
+def coupled_table():
+    """The coupled study; returns the largest change (%) of the defaults against the finest."""
+    ref_amplitude, ref_current, _ = simulate(COUPLED + FINEST)
+    print(f"\nCoupled (switch closed), against N = 40, 160 OML steps, field at every midpoint, "
+          f"every step: amplitude {ref_amplitude:.5f} deg, mean current {ref_current:.6f} A")
+    print("| setting | libration amplitude (deg) | change | mean current (A) | change |")
+    print("|---|---|---|---|---|")
+    changes = {}
+    for label, overrides in COUPLED_VARIANTS:
+        amplitude, current, _ = simulate(COUPLED + overrides)
+        d_amp = 100 * (amplitude / ref_amplitude - 1)
+        d_cur = 100 * (current / ref_current - 1)
+        changes[label] = max(abs(d_amp), abs(d_cur))
+        print(f"| {label} | {amplitude:.5f} | {d_amp:+.3f}% | {current:.6f} | {d_cur:+.4f}% |")
+    return changes["defaults"]
 
 
 def run():
-    default_n = Simulation(load("case1")).scenario.tether.elements
-    rows = [(n, *amplitude_deg([f"tether.elements={n}"])) for n in (5, 10, 20, 40, 80)]
-    finest = rows[-1][1]
-    print("| N | step (s) | libration amplitude (deg) | change vs N=80 |")
-    print("|---|---|---|---|")
-    for n, amplitude, step in rows:
-        print(f"| {n} | {step:.4f} | {amplitude:.5f} | {100 * (amplitude / finest - 1):+.3f}% |")
-    default = dict((n, a) for n, a, _ in rows)[default_n]
-    half_step = Simulation(load("case1", CASE)).max_step_s / 2
-    doubled, _ = amplitude_deg([f"tether.elements={2 * default_n}", f"integrator.step_s={half_step}"])
-    change = 100 * abs(doubled / default - 1)
-    print(f"default N={default_n}: doubling N and halving the step changes the amplitude by {change:.3f}%")
-    return [Target(f"amplitude change, N={default_n} -> {2 * default_n} and step / 2", change, "%", 1.0)]
+    mechanics = mechanics_table()
+    coupled = coupled_table()
+    return [Target("mechanics: amplitude change, N -> 2 N and step / 2", mechanics, "%", 1.0),
+            Target("coupled: defaults against the finest settings (amplitude, current)", coupled,
+                   "%", 1.0)]
 
 
 if __name__ == "__main__":
