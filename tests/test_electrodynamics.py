@@ -284,6 +284,22 @@ def test_dumbbell_ends_carry_the_generalised_forces_of_the_current_profile(
     assert np.linalg.norm(moment - moment_ref) < 1e-2 * np.linalg.norm(moment_ref)
 
 
+def test_dumbbell_uniform_load_option_splits_the_resultant_in_half():
+    """Oracle: the definition of dumbbell_load="uniform" (the comparison option of
+    core/electrodynamics.py): I_av L e_t x B, half on each end; the resultant is the exact one."""
+    pos, vel = straight_state(2)
+    exact = lorentz_state(build_electrodynamics(DUMBBELL, DIAMETER_M), pos, vel, 0.0)
+    uniform = lorentz_state(build_electrodynamics(DUMBBELL, DIAMETER_M, dumbbell_load="uniform"),
+                            pos, vel, 0.0)
+    resultant = (uniform.current_mean_a * uniform.length_m[0]
+                 * np.cross(uniform.tangent_eci[0], uniform.b_eci[0]))
+    np.testing.assert_allclose(uniform.force_eci, [resultant / 2, resultant / 2], rtol=1e-14)
+    np.testing.assert_allclose(uniform.total_force_eci, exact.total_force_eci, rtol=1e-14)
+    with pytest.raises(InputError, match="dumbbell_load = 'middle': must be one of exact, "
+                                         "uniform"):
+        build_electrodynamics(DUMBBELL, DIAMETER_M, dumbbell_load="middle")
+
+
 def test_ancf_and_dumbbell_lorentz_moments_agree():
     """Oracle: physics: on the same straight state the ANCF tether and the dumbbell carry the
     same distributed load up to the variation of E_m along the tether (0.29 % end to end), so

@@ -3,9 +3,11 @@
 Oracles, named per test: the drag of a passive tether in a prograde orbit (MODEL.md: "this
 force opposes the motion"); the work-energy theorem dE/dt = Sum_k F_k . v_k (the mechanics
 with alpha = 0 is conservative, tests/test_conservation.py, so the applied Lorentz force is
-the only source of energy change); the paper's Figure 5 (ANCF and dumbbell mean currents agree
-over an orbit) and Figures 9 and 11 (mean current grows with tether length and diameter, the
-Lorentz force with length, faster than the current since F ~ I L).
+the only source of energy change); self-consistency of the two models (ANCF and dumbbell run
+the same OML solver on nearly the same straight tether, so their orbit-mean currents agree, as
+the paper's Figure 5 also shows); trends (mean current and force increase with tether length,
+the force faster since F ~ I_av L, and with diameter: the direction of the paper's Figure 9
+and 11 sweeps, not their values).  None of these compares with the paper's numbers.
 """
 
 import numpy as np
@@ -63,9 +65,11 @@ def test_energy_falls_at_the_rate_of_the_lorentz_power(model, extra):
     assert sim.electro_integrals()["work_j"] == pytest.approx(change, rel=1e-5)
 
 
-def test_ancf_and_dumbbell_mean_currents_agree_over_one_orbit():
-    """Oracle: paper Figure 5 (similar mean current over one orbit); the issue allows 10 %.
-    Measured 2e-6 (0.5507 A both; one orbit of ANCF N = 20 takes about 1.6 s)."""
+def test_ancf_and_dumbbell_share_the_mean_current_of_one_oml_solver():
+    """Oracle: self-consistency, not the paper.  Both models solve the same OML problem on a
+    nearly straight tether in the same orbit, so their orbit-mean currents must agree (the
+    paper's Figure 5 shows the same agreement; its values are not checked here).  Issue 3
+    allowed 10 %; measured 2e-6 (0.5507 A both; one orbit of ANCF N = 20 takes about 1.6 s)."""
     means = {}
     for model in ("ancf", "dumbbell"):
         sim = sim_of(f"model={model}")
@@ -81,9 +85,10 @@ def _short_run(*overrides):
     return run(sim, 300.0, sample_s=10.0)
 
 
-def test_mean_current_and_force_grow_with_tether_length():
-    """Oracle: paper Figure 9 (300 s runs, not the paper's full orbit): longer tethers collect
-    more current, and the force grows faster than the current (F ~ I_av L)."""
+def test_mean_current_and_force_increase_with_tether_length_the_force_faster():
+    """Oracle: a trend, over 5, 10 and 20 km in 300 s runs (the direction of the paper's
+    Figure 9 sweep, not its values): longer tethers collect more current, and the force grows
+    faster than the current (F ~ I_av L)."""
     runs = [_short_run(f"tether.length_m={length}") for length in (5_000, 10_000, 20_000)]
     currents = np.array([r.current_mean_a for r in runs])
     forces = np.array([r.force_mean_n for r in runs])
@@ -92,8 +97,9 @@ def test_mean_current_and_force_grow_with_tether_length():
     assert np.all(forces[1:] / forces[:-1] > 1.5 * currents[1:] / currents[:-1])
 
 
-def test_mean_current_grows_with_tether_diameter():
-    """Oracle: paper Figure 11 (300 s runs): a thicker tether collects and conducts more."""
+def test_mean_current_and_force_increase_with_tether_diameter():
+    """Oracle: a trend, over 0.5, 1 and 1.5 mm in 300 s runs (the direction of the paper's
+    Figure 11 sweep, not its values): a thicker tether collects and conducts more."""
     runs = [_short_run(f"tether.diameter_m={d}") for d in (0.5e-3, 1.0e-3, 1.5e-3)]
     currents = np.array([r.current_mean_a for r in runs])
     forces = np.array([r.force_mean_n for r in runs])

@@ -1,16 +1,20 @@
 """Scenario files: strict loading, overrides, clear errors, shipped files (oracle: the schema)."""
 
 import dataclasses
+import math
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
 from conftest import EDT
+from edt_sim_ros.core.electrodynamics import lorentz_state
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.scenario import Scenario
-from edt_sim_ros.core.scenario_loader import load_scenario
+from edt_sim_ros.core.run import run
+from edt_sim_ros.core.scenario_loader import load_scenario, scenario_to_dict
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load, shipped_names
 
@@ -115,11 +119,11 @@ def test_electro_defaults_are_model_md_choices_and_the_kernel_defaults():
     """Oracle: MODEL.md's choices, as electrodynamics.py and oml.py also spell them."""
     from edt_sim_ros.core import electrodynamics as ed
     from edt_sim_ros.core import oml
-    from edt_sim_ros.core.scenario import FIELD_MODELS, Electro
+    from edt_sim_ros.core.scenario import DUMBBELL_LOADS, FIELD_MODELS, Electro
 
-    assert Scenario().electro == Electro() and Electro().enabled is False  # schema: mechanics
+    assert Scenario().electro == Electro() and Electro().enabled is True  # an EDT simulator
     electro = load("reference").electro
-    assert electro == Electro(enabled=True)  # the paper's reference system couples it
+    assert electro == Electro()  # the paper's reference system: every default
     assert electro.switch is True
     assert electro.epoch == ed.DEFAULT_EPOCH == "2024-01-01T00:00:00Z"
     assert electro.conductivity_s_m == oml.ALUMINIUM_CONDUCTIVITY_S_M == 3.5e7
@@ -129,6 +133,7 @@ def test_electro_defaults_are_model_md_choices_and_the_kernel_defaults():
     assert electro.update_period_s == 0.0
     assert electro.oml_steps == ed.DEFAULT_OML_STEPS
     assert set(FIELD_MODELS) == set(ed.FIELD_MODELS) and electro.field_model == "linearised"
+    assert set(DUMBBELL_LOADS) == set(ed.DUMBBELL_LOADS) and electro.dumbbell_load == "exact"
 
 
 @pytest.mark.parametrize("override, words", [
@@ -161,3 +166,66 @@ def test_epoch_may_be_an_unquoted_yaml_timestamp_or_carry_an_offset(tmp_path):
     sim = Simulation(scenario)
     assert sim.electrodynamics.gmst_epoch_rad == pytest.approx(
         gmst_rad(parse_epoch("2024-06-01T12:00:00Z")), abs=1e-12)
+
+
+def test_electrodynamics_is_on_by_default_and_every_summary_says_whether_it_was():
+    """Oracle: the schema (Electro.enabled defaults to true) and RunSummary.electro_enabled."""
+    assert load_scenario(None).electro.enabled is True
+    shipped = {name: load(name).electro.enabled for name in shipped_names()}
+    assert all(shipped.values()), shipped
+    coupled = run(Simulation(load_scenario(None, ["model=dumbbell"])), 5.0)
+    assert coupled.electro_enabled is True and coupled.current_mean_a > 0.1
+    alone = run(Simulation(load_scenario(None, ["model=dumbbell", "electro.enabled=false"])), 5.0)
+    assert alone.electro_enabled is False and alone.current_mean_a == 0.0
+    assert dataclasses.asdict(alone)["electro_enabled"] is False  # what --json and the node print
+
+
+@pytest.mark.parametrize("how", ["--set inf", "--set .inf", "file .inf"])
+def test_ion_mass_may_be_inf_and_then_no_ions_are_collected(tmp_path, how):
+    """Oracle: OML with mu_i = 0 (MODEL.md, oml.py): where Phi < 0 the tether collects ions,
+    dI/ds = -mu_i k_e sqrt|Phi| < 0 for O+; with m_i = inf, dI/ds = 0 there exactly.
+
+    A cathode drop of 300 V pulls Phi below zero on the lower third of the reference tether
+    (s_B near 6.6 km at t = 0); with O+ the current falls there by about 1e-4 A per element.
+    """
+    emitter = ["electro.cathode_drop_v=300"]
+    if how == "file .inf":
+        path = tmp_path / "no_ions.yaml"
+        path.write_text("electro:\n  enabled: true\n  ion_mass_kg: .inf\n  cathode_drop_v: 300.0\n")
+        scenario = load_scenario(path)
+    else:
+        scenario = load("reference", emitter + [f"electro.ion_mass_kg={how.split()[1]}"])
+    assert scenario.electro.ion_mass_kg == math.inf
+    dumped = tmp_path / "dumped.yaml"  # as a bag's metadata stores the scenario
+    dumped.write_text(yaml.safe_dump(scenario_to_dict(scenario)))
+    assert load_scenario(dumped) == scenario
+
+    def profile(sim):
+        state = lorentz_state(sim.electrodynamics, sim.pos_eci, sim.vel_eci, sim.time_s)
+        negative = (state.phi_node_v[:-1] < 0) & (state.phi_node_v[1:] < 0)
+        assert negative.sum() >= 4 and state.current_mean_a > 0.1
+        return np.diff(state.i_node_a)[negative]
+
+    with_ions = Simulation(load("reference", emitter))
+    assert (profile(with_ions) < -1e-5).all()  # O+: ion collection lowers the current
+    without = Simulation(scenario)
+    np.testing.assert_array_equal(profile(without), 0.0)
+    without.advance(5.0)
+    np.testing.assert_array_equal(profile(without), 0.0)
+    assert without.current_a > 0.1
+
+
+@pytest.mark.parametrize("override, words", [
+    ("electro.ion_mass_kg=-inf", ["electro.ion_mass_kg", "-inf", "finite number or +inf"]),
+    ("electro.ion_mass_kg=nan", ["electro.ion_mass_kg", "nan", "finite number or +inf"]),
+    ("electro.ion_mass_kg=0", ["electro.ion_mass_kg", "must be > 0"]),
+    ("electro.conductivity_s_m=inf", ["electro.conductivity_s_m", "inf", "a finite number"]),
+    ("tether.length_m=.inf", ["tether.length_m", "inf", "a finite number"]),
+])
+def test_only_the_ion_mass_may_be_infinite(override, words):
+    with pytest.raises(InputError) as error:
+        load("reference", [override])
+    for word in words:
+        assert word in str(error.value)
+    if not override.startswith("electro.ion_mass_kg"):
+        assert "+inf" not in str(error.value)

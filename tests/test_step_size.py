@@ -5,6 +5,7 @@ import math
 import pytest
 
 from conftest import MECHANICS
+from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.rk4 import stable_step_kelvin_voigt
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
@@ -32,5 +33,6 @@ def test_automatic_step_is_stable_and_a_step_well_beyond_it_is_not():
     assert max(sim.tensions_n()) < 10.0
     unstable = Simulation(load("reference", MECHANICS + ["tether.elements=10",
                                                          f"integrator.step_s={1.5 * sim.max_step_s}"]))
-    with pytest.raises(Exception):
+    with pytest.raises(SimulationError, match=r"a node (position|velocity) turned non-finite"):
         unstable.advance(300.0)
+    assert 0 < unstable.time_s < 300.0  # the state is kept at the last finite one

@@ -50,3 +50,4 @@ electro:
   switch: false
   oml_steps: 60
   field_model: midpoints
+  dumbbell_load: uniform

@@ -32,7 +32,10 @@ force per unit length f = I(s) e_t x B is put on the nodes:
   from zero at the anode, so its centroid sits near 0.63-0.64 L from the main satellite, not at
   the midpoint: half of the resultant on each end (an earlier version did that) gets the force
   right and the moment about the centre of mass about 22 % too small
-  (tests/test_electrodynamics.py, tests/test_dumbbell_lorentz.py).
+  (tests/test_electrodynamics.py, tests/test_dumbbell_lorentz.py).  That split stays available
+  as ``dumbbell_load="uniform"`` (:data:`DUMBBELL_LOADS`) for one purpose: to show what a
+  dumbbell with a uniform load gives against the flexible tether (the paper's Figure 7
+  comparison, reproduction/REPORT.md); it is not a model to study the dumbbell with.
 
 The result is the force the *closed* circuit would give (MODEL.md "Control law": a controller
 needs it even while the switch is open); :func:`applied_force` turns it into the force actually
@@ -59,7 +62,8 @@ from edt_sim_ros.core.oml import (
     check_positive, solve_oml)
 
 __all__ = [
-    "DEFAULT_ELECTRON_DENSITY_M3", "DEFAULT_EPOCH", "DEFAULT_OML_STEPS", "Electrodynamics",
+    "DEFAULT_ELECTRON_DENSITY_M3", "DEFAULT_EPOCH", "DEFAULT_OML_STEPS", "DUMBBELL_LOADS",
+    "DUMBBELL_LOAD_EXACT", "DUMBBELL_LOAD_UNIFORM", "Electrodynamics",
     "FIELD_AT_MIDPOINTS", "FIELD_LINEARISED", "FIELD_MODELS", "LorentzState", "Workspace",
     "applied_force", "build_electrodynamics", "closed_circuit_force", "element_fields",
     "lorentz_state", "workspace",
@@ -85,6 +89,10 @@ FIELD_AT_MIDPOINTS = 0  # IGRF-13 at every midpoint: n_elem series evaluations p
 # Used only when n_elem > 4 (below that it costs as much as FIELD_AT_MIDPOINTS).
 FIELD_LINEARISED = 1
 FIELD_MODELS = {"midpoints": FIELD_AT_MIDPOINTS, "linearised": FIELD_LINEARISED}
+# How the dumbbell's ends share its distributed load (Electrodynamics.dumbbell_load).
+DUMBBELL_LOAD_EXACT = 0  # Int (1 - s/L) f ds and Int (s/L) f ds: exact force and moment
+DUMBBELL_LOAD_UNIFORM = 1  # half the resultant on each end: the moment ~22 % too small
+DUMBBELL_LOADS = {"exact": DUMBBELL_LOAD_EXACT, "uniform": DUMBBELL_LOAD_UNIFORM}
 _GRADIENT_STEP_M = 100.0  # forward-difference step of grad B, m (error O(h D) << O(D^2))
 
 _TWO_PI = 2.0 * math.pi
@@ -102,6 +110,7 @@ class Electrodynamics(NamedTuple):
     emitter_impedance_ohm: float  # Z_T, ohm
     oml_steps: int  # RK4 steps of the OML shooting along the whole tether
     field_model: int  # FIELD_AT_MIDPOINTS or FIELD_LINEARISED
+    dumbbell_load: int  # DUMBBELL_LOAD_EXACT or DUMBBELL_LOAD_UNIFORM (the dumbbell only)
     earth_rotation_rad_s: float  # omega_E, rad/s (field and plasma co-rotate with the Earth)
     gmst_epoch_rad: float  # GMST at the epoch (t = 0), rad
     igrf_g: np.ndarray  # (14, 14) IGRF-13 g_n^m at the epoch, T
@@ -156,8 +165,8 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
                           electron_density_m3=DEFAULT_ELECTRON_DENSITY_M3,
                           ion_mass_kg=ION_MASS_O_PLUS_KG, cathode_drop_v=0.0,
                           emitter_impedance_ohm=0.0, oml_steps=DEFAULT_OML_STEPS,
-                          field_model="linearised", earth_rotation_rad_s=OMEGA_EARTH_RAD_S,
-                          where="electrodynamics"):
+                          field_model="linearised", dumbbell_load="exact",
+                          earth_rotation_rad_s=OMEGA_EARTH_RAD_S, where="electrodynamics"):
     """The :class:`Electrodynamics` record of a tether (defaults: MODEL.md's choices).
 
     Parameters
@@ -181,6 +190,8 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
         RK4 steps of the OML shooting along the whole tether (:data:`DEFAULT_OML_STEPS`).
     field_model : str
         ``"linearised"`` (default) or ``"midpoints"``: see :data:`FIELD_LINEARISED`.
+    dumbbell_load : str
+        ``"exact"`` (default) or ``"uniform"``: see :data:`DUMBBELL_LOADS` (module docstring).
     earth_rotation_rad_s : float
         omega_E, rad/s, used for both theta(t) and v_rel.
     where : str
@@ -202,6 +213,9 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
     if field_model not in FIELD_MODELS:
         raise InputError(f"{where}.field_model = {field_model!r}: must be one of "
                          f"{', '.join(FIELD_MODELS)}")
+    if dumbbell_load not in DUMBBELL_LOADS:
+        raise InputError(f"{where}.dumbbell_load = {dumbbell_load!r}: must be one of "
+                         f"{', '.join(DUMBBELL_LOADS)}")
     if not isinstance(epoch, datetime):
         epoch = parse_epoch(epoch, f"{where}.epoch")
     g, h = coefficients(epoch, f"{where}.epoch")
@@ -215,7 +229,7 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
         emitter_impedance_ohm=check_non_negative(f"{where}.emitter_impedance_ohm",
                                                  emitter_impedance_ohm),
         oml_steps=check_count(f"{where}.oml_steps", oml_steps),
-        field_model=FIELD_MODELS[field_model],
+        field_model=FIELD_MODELS[field_model], dumbbell_load=DUMBBELL_LOADS[dumbbell_load],
         earth_rotation_rad_s=check_non_negative(f"{where}.earth_rotation_rad_s",
                                                 earth_rotation_rad_s),
         gmst_epoch_rad=gmst_rad(epoch), igrf_g=g, igrf_h=h)
@@ -409,6 +423,9 @@ def closed_circuit_force(ed, pos_eci, vel_eci, t_s, work, force_eci, total_force
         cz = t[0] * b[1] - t[1] * b[0]
         second = work.length_m[e] * work.i_first_a[e]  # Int f (s - s_e)/l_e ds / |e_t x B|
         first = work.length_m[e] * work.i_mean_a[e] - second
+        if ed.kind == DUMBBELL and ed.dumbbell_load == DUMBBELL_LOAD_UNIFORM:
+            first = 0.5 * work.length_m[e] * work.i_mean_a[e]
+            second = first
         force_eci[e, 0] += first * cx
         force_eci[e, 1] += first * cy
         force_eci[e, 2] += first * cz

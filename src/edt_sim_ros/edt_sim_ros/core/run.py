@@ -40,6 +40,7 @@ class RunSummary:
     energy_rel_drift: float
     angular_momentum_rel_drift: float
     captured: bool
+    electro_enabled: bool  # the Lorentz force was coupled (electro.enabled); else mechanics alone
     current_mean_a: float  # time mean of the tether's I_av actually flowing (0 while open), A
     current_available_mean_a: float  # time mean of the closed-circuit I_av, A
     force_mean_n: float  # time mean of |applied total Lorentz force|, N
@@ -115,6 +116,7 @@ class RunTracker:
                 np.linalg.norm(sim.angular_momentum() - self._momentum0)
                 / np.linalg.norm(self._momentum0)),
             captured=sim.scenario.capture.enabled and not sim.capture_pending,
+            electro_enabled=bool(sim.electro_enabled),
             current_mean_a=time_mean("current_as"),
             current_available_mean_a=time_mean("current_available_as"),
             force_mean_n=time_mean("force_ns"),

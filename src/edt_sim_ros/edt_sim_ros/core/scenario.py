@@ -13,6 +13,8 @@ CAPTURE_NODES = ("main", "sub")
 SPEED_FRAMES = ("inertial", "relative")
 # How B is evaluated along the tether: names of electrodynamics.FIELD_MODELS (a test checks it)
 FIELD_MODELS = ("linearised", "midpoints")
+# How the dumbbell's ends share its Lorentz load: names of electrodynamics.DUMBBELL_LOADS
+DUMBBELL_LOADS = ("exact", "uniform")
 
 
 @dataclass(frozen=True)
@@ -93,13 +95,16 @@ class Capture:
 @dataclass(frozen=True)
 class Electro:
     """Electrodynamics: OML current and Lorentz force (MODEL.md "Magnetic field" and "EMF,
-    current and Lorentz force"; paper Section 2).  Off by default: pure mechanics."""
+    current and Lorentz force"; paper Section 2).  On by default, as in every shipped scenario
+    (this is an electrodynamic-tether simulator); ``enabled: false`` gives the mechanics alone,
+    and every run summary says which (``electro_enabled``)."""
 
-    enabled: bool = False  # compute the closed-circuit Lorentz force at every RK4 step
+    enabled: bool = True  # compute the closed-circuit Lorentz force at every RK4 step (choice)
     epoch: str = "2024-01-01T00:00:00Z"  # UTC of t = 0: IGRF-13 coefficients, GMST (MODEL.md)
     conductivity_s_m: float = 3.5e7  # sigma_c, S/m, aluminium (MODEL.md Reference system, choice)
     electron_density_m3: float = 1e11  # N_e, m^-3, uniform (MODEL.md Reference system, choice)
-    ion_mass_kg: float = 2.6567e-26  # m_i, kg, O+ = 16 u (MODEL.md Constants, choice)
+    ion_mass_kg: float = 2.6567e-26  # m_i, kg, O+ = 16 u (MODEL.md Constants, choice);
+    #                                   inf (YAML .inf, --set ...=inf) = no ion collection
     cathode_drop_v: float = 0.0  # V_CC, V (MODEL.md: 0 = ideal emitter, choice)
     emitter_impedance_ohm: float = 0.0  # Z_T, ohm (MODEL.md: 0 = ideal emitter, choice)
     update_period_s: float = 0.0  # T_ed, s: recompute the force every T_ed (0 = every RK4 step)
@@ -107,6 +112,9 @@ class Electro:
     oml_steps: int = 40  # RK4 steps of the OML shooting (electrodynamics.DEFAULT_OML_STEPS)
     field_model: str = "linearised"  # B linearised about the tether's centre, or IGRF at
     #                                   every element midpoint (electrodynamics.FIELD_MODELS)
+    dumbbell_load: str = "exact"  # the dumbbell's ends: exact generalised forces of the load,
+    #                               or "uniform" (half the resultant each: only to compare, see
+    #                               electrodynamics.DUMBBELL_LOADS)
 
 
 @dataclass(frozen=True)

@@ -15,8 +15,8 @@ import yaml
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.frames import decimal_year, parse_epoch
 from edt_sim_ros.core.igrf import FIRST_YEAR, LAST_YEAR
-from edt_sim_ros.core.scenario import (CAPTURE_NODES, FIELD_MODELS, MODELS, SPEED_FRAMES,
-                                       Scenario)
+from edt_sim_ros.core.scenario import (CAPTURE_NODES, DUMBBELL_LOADS, FIELD_MODELS, MODELS,
+                                       SPEED_FRAMES, Scenario)
 
 
 # --- small named validators: each returns None when the value is fine, else what is allowed ---
@@ -58,6 +58,10 @@ def utc_epoch(value):
 
 HALF_PI = math.pi / 2
 
+# The float keys that may be +inf (YAML .inf, or --set key=inf); every other float must be finite.
+# electro.ion_mass_kg = inf: mu_i = sqrt(m_e / m_i) = 0, no ion collection (oml.solve_oml).
+INFINITE_ALLOWED = frozenset({"electro.ion_mass_kg"})
+
 VALIDATORS = {
     "model": one_of(MODELS),
     "earth.gravitational_constant_m3_kg_s2": positive,
@@ -95,6 +99,7 @@ VALIDATORS = {
     "electro.update_period_s": non_negative,
     "electro.oml_steps": within(1, 100_000),
     "electro.field_model": one_of(FIELD_MODELS),
+    "electro.dumbbell_load": one_of(DUMBBELL_LOADS),
 }
 
 
@@ -206,8 +211,10 @@ def _check_value(dotted, value, kind, source):
     type_ok = isinstance(value, kind) and not (kind is not bool and isinstance(value, bool))
     if not type_ok:
         raise InputError(f"{source}: {dotted} = {value!r}: must be {_kind_name(kind)}")
-    if kind is float and not math.isfinite(value):
-        raise InputError(f"{source}: {dotted} = {value!r}: must be a finite number")
+    if kind is float and not math.isfinite(value) and not (
+            dotted in INFINITE_ALLOWED and value == math.inf):
+        allowed = "a finite number or +inf" if dotted in INFINITE_ALLOWED else "a finite number"
+        raise InputError(f"{source}: {dotted} = {value!r}: must be {allowed}")
     validator = VALIDATORS.get(dotted)
     problem = validator(value) if validator else None
     if problem:

@@ -8,6 +8,7 @@ hook while ``switch_closed`` is true.
 """
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -25,6 +26,13 @@ from edt_sim_ros.core.rk4 import (FINITE, NON_FINITE_POSITION, propagate,
                                   stable_step_kelvin_voigt, workspace)
 
 _TIME_TOLERANCE_S = 1e-9
+
+
+class ClosedLorentz(NamedTuple):
+    """The closed circuit's load now (:meth:`Simulation.closed_lorentz_now_eci`)."""
+
+    force_n: np.ndarray  #: (3,) total closed-circuit Lorentz force F_l, N, ECI
+    moment_nm: np.ndarray  #: (3,) its moment about the centre of mass, N m, ECI
 
 
 def build_mechanics(scenario):
@@ -53,7 +61,8 @@ def build_electro(scenario, mechanics):
         electron_density_m3=electro.electron_density_m3, ion_mass_kg=electro.ion_mass_kg,
         cathode_drop_v=electro.cathode_drop_v,
         emitter_impedance_ohm=electro.emitter_impedance_ohm, oml_steps=electro.oml_steps,
-        field_model=electro.field_model, earth_rotation_rad_s=scenario.earth.rotation_rate_rad_s,
+        field_model=electro.field_model, dumbbell_load=electro.dumbbell_load,
+        earth_rotation_rad_s=scenario.earth.rotation_rate_rad_s,
         where="electro")
 
 
@@ -149,19 +158,51 @@ class Simulation:
         return self._coupling.closed_total_eci.copy()
 
     def closed_total_force_now_eci(self):
-        """F_l evaluated at the present state, N, ECI: what a controller needs at this instant.
+        """F_l evaluated at the present state, N, ECI (:meth:`closed_lorentz_now_eci`'s force).
+
+        Each call is one closed-circuit evaluation (it advances the OML warm start): a caller
+        that also needs the moment takes both from one :meth:`closed_lorentz_now_eci`.
+        """
+        return self.closed_lorentz_now_eci().force_n
+
+    def closed_lorentz_now_eci(self):
+        """Closed-circuit Lorentz force and its moment about G at the present state, ECI.
+
+        One evaluation of the closed-circuit nodal forces F_k (one OML solve, which advances the
+        warm start once) gives both what a controller needs at this instant (MODEL.md "Control
+        law", "Libration energy and energy-rate switching"):
+
+        * F_l = sum_k F_k, N;
+        * tau_G = sum_k (r_k - r_G) x F_k, N m, about the centre of mass r_G.  For linear shape
+          functions the nodal forces carry the exact first moment of the distributed load
+          f(s) = I(s) e_t x B (:mod:`~edt_sim_ros.core.electrodynamics`), so this is the exact
+          moment Int (r(s) - r_G) x f(s) ds of the current profile I(s), not that of a uniform
+          load.
 
         :attr:`closed_total_force_eci` is the value held through the latest step (computed at
         its start); this one is computed now, without changing what the next step applies.
         Zeros without ``electro.enabled``.
+
+        Returns
+        -------
+        ClosedLorentz
+            ``force_n`` (3,), N, and ``moment_nm`` (3,), N m, both ECI.
+
+        Raises
+        ------
+        SimulationError
+            The OML solve failed (:func:`~edt_sim_ros.core.oml.raise_for_status`).
         """
         total = np.zeros(3)
+        moment = np.zeros(3)
         if self.electro_enabled:
+            nodal = np.zeros_like(self.pos_eci)
             status, *_ = closed_circuit_force(self.electrodynamics, self.pos_eci, self.vel_eci,
-                                              self.time_s, self._ed_work,
-                                              np.zeros_like(self.pos_eci), total)
+                                              self.time_s, self._ed_work, nodal, total)
             raise_for_status(status, f"t = {self.time_s:g} s")
-        return total
+            r_com, _ = self.center_of_mass()
+            moment = np.cross(self.pos_eci - r_com, nodal).sum(axis=0)
+        return ClosedLorentz(total, moment)
 
     @property
     def applied_total_force_eci(self):
