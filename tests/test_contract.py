@@ -24,7 +24,7 @@ from edt_msgs_py.topics import Direction
 
 REPO = Path(__file__).resolve().parent.parent
 
-# Issue 4, "The graph contract": topic, type, direction.
+# Issue 4, "The graph contract": topic, type, direction (plus issue 8's lorentz_torque).
 ISSUE_4_TABLE = [
     ("/clock", "rosgraph_msgs/msg/Clock", Direction.FROM_SIM),
     ("/edt/tether/nodes", "geometry_msgs/msg/PoseArray", Direction.FROM_SIM),
@@ -33,11 +33,14 @@ ISSUE_4_TABLE = [
     ("/edt/libration", "geometry_msgs/msg/Vector3Stamped", Direction.FROM_SIM),
     ("/edt/com", "nav_msgs/msg/Odometry", Direction.FROM_SIM),
     ("/edt/lorentz_force", "geometry_msgs/msg/Vector3Stamped", Direction.FROM_SIM),
+    # issue 8 (the energy-rate law needs the closed circuit's moment about the centre of mass)
+    ("/edt/lorentz_torque", "geometry_msgs/msg/Vector3Stamped", Direction.FROM_SIM),
     ("/edt/switch_state", "std_msgs/msg/Bool", Direction.FROM_SIM),
     ("/edt/current_cmd", "std_msgs/msg/Bool", Direction.TO_SIM),
 ]
 ISSUE_4_OPTIONAL = [("/edt/tether/marker", "visualization_msgs/msg/Marker", Direction.FROM_SIM)]
-ISSUE_4_STAMPED_STATE = {"/edt/tether/nodes", "/edt/com", "/edt/lorentz_force", "/edt/libration"}
+ISSUE_4_STAMPED_STATE = {"/edt/tether/nodes", "/edt/com", "/edt/lorentz_force",
+                         "/edt/lorentz_torque", "/edt/libration"}
 
 # rclpy's TimeSource subscribes to /clock with this profile (rclpy/time_source.py, Jazzy).
 TIME_SOURCE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)

@@ -1,9 +1,10 @@
 """The control laws against hand-built states, and the shared wrapper in a real ROS 2 graph.
 
-Oracles: each law's definition (MODEL.md "Control law" for on_off; the docstring of
-edt_controller_ros.laws.libration_damper for ours) evaluated on states whose libration rate is
-known analytically (a rigidly rotating straight tether), and, for the wrapper, the value the law
-must give for each synthetic state published by a test node.
+Oracles: each law's definition (MODEL.md "Control law" for on_off; the docstrings of
+edt_controller_ros.laws.libration_damper and .energy_rate for ours) evaluated on states whose
+libration rate is known analytically (a rigidly rotating straight tether), MODEL.md's libration
+energy of a tether at rest at a known tilt, and, for the wrapper, the value the law must give for
+each synthetic state published by a test node.
 """
 
 import ast
@@ -21,8 +22,8 @@ import pytest
 
 from edt_controller_ros import laws as laws_pkg
 from edt_controller_ros.assembler import Offer, Part, StateAssembler
-from edt_controller_ros.laws import (LAWS, AlwaysOnLaw, LibrationDamperLaw, OnOffLaw, PassiveLaw,
-                                     make_law)
+from edt_controller_ros.laws import (LAWS, AlwaysOnLaw, EnergyRateLaw, LibrationDamperLaw,
+                                     OnOffLaw, PassiveLaw, make_law)
 from edt_controller_ros.state import ControllerState
 
 REPO = Path(__file__).resolve().parent.parent
@@ -39,12 +40,13 @@ D_G_M = LENGTH_M * 50.0 / 10050.0  # main satellite -> centre of mass along the 
 
 
 def make_state(force=(0.0, 0.0, 0.0), v_com=(0.0, 7600.0, 0.0), time_s=0.0, nodes=None,
-               r_com=(R_C, 0.0, 0.0), libration=(0.0, 0.0, 0.0), current_a=math.nan):
+               r_com=(R_C, 0.0, 0.0), libration=(0.0, 0.0, 0.0), current_a=math.nan,
+               torque=(0.0, 0.0, 0.0)):
     nodes = np.array([[R_C + D_G_M, 0, 0], [R_C + D_G_M - LENGTH_M, 0, 0]]) if nodes is None \
         else nodes
     return ControllerState(stamp_ns=round(time_s * 1e9), time_s=time_s, r_nodes_eci_m=nodes,
                            r_com_eci_m=r_com, v_com_eci_mps=v_com, f_lorentz_closed_eci_n=force,
-                           libration_in_plane_rad=libration[0],
+                           tau_lorentz_closed_eci_nm=torque, libration_in_plane_rad=libration[0],
                            libration_out_of_plane_rad=libration[1], libration_rad=libration[2],
                            current_a=current_a)
 
@@ -90,7 +92,7 @@ def test_passive_and_always_on_ignore_the_state():
 
 
 def test_registry_and_console_scripts_agree():
-    assert set(LAWS) == {"on_off", "passive", "always_on", "libration_damper"}
+    assert set(LAWS) == {"on_off", "passive", "always_on", "libration_damper", "energy_rate"}
     assert isinstance(make_law("on_off"), OnOffLaw)
     assert all(isinstance(make_law(n), laws_pkg.ControlLaw) for n in LAWS)
     with pytest.raises(KeyError, match="known: on_off"):
@@ -138,6 +140,8 @@ def line_in_lvlh(pitch, roll):
 def tether_state(t, pitch0, pitch_rate, roll0, roll_rate, force, n_nodes=11):
     """Straight tether whose pitch and roll change at constant rates, G on a circular orbit.
 
+    ``force`` is the closed-circuit total force, applied at the tether's midpoint for the
+    published moment (any moment normal to the line would do: the laws only use the moment).
     Returns the state and the analytic libration rate omega_lib = e x (de/dt seen in LVLH).
     """
     r_hat, a_hat, h_hat = lvlh(t)
@@ -152,36 +156,39 @@ def tether_state(t, pitch0, pitch_rate, roll0, roll_rate, force, n_nodes=11):
     r_com = R_C * r_hat
     s = np.linspace(0.0, LENGTH_M, n_nodes) - D_G_M  # arc length from G, main at -D_G
     nodes = r_com + s[:, None] * e
-    state = make_state(force, R_C * N_ORBIT * a_hat, t, nodes, r_com)
+    torque = np.cross(0.5 * (nodes[0] + nodes[-1]) - r_com, force)
+    state = make_state(force, R_C * N_ORBIT * a_hat, t, nodes, r_com, torque=torque)
     return state, omega_lib
 
 
 def oracle_closed(state, omega_lib):
-    """The definition: closed iff ((r_mid - r_G) x F) . omega_lib < 0, r_mid the midpoint."""
-    r_mid = 0.5 * (state.r_nodes_eci_m[0] + state.r_nodes_eci_m[-1])
-    tau = np.cross(r_mid - state.r_com_eci_m, state.f_lorentz_closed_eci_n)
+    """The definition: closed iff tau . omega_lib < 0, tau the published closed-circuit moment."""
+    tau = state.tau_lorentz_closed_eci_nm
     power = float(np.dot(tau, omega_lib))
     scale = np.linalg.norm(tau) * np.linalg.norm(omega_lib)
     return power < 0.0, abs(power) / scale if scale else 0.0
 
 
-def damper_decision(t1, dt, *args):
-    law = LibrationDamperLaw()
+def damper_decision(t1, dt, *args, law_class=LibrationDamperLaw):
+    law = law_class()
     first, _ = tether_state(t1 - dt, *args)
     assert law.command(first) is False  # first state: open by definition (no rate known yet)
     second, omega_lib = tether_state(t1, *args)
     return law.command(second), second, omega_lib
 
 
-def test_damper_in_plane_libration_matches_the_definition_exactly():
-    """In-plane: the line turns about h at the constant rate n - pitch_rate: the rate is exact."""
+@pytest.mark.parametrize("law_class", [LibrationDamperLaw, EnergyRateLaw])
+def test_damper_in_plane_libration_matches_the_definition_exactly(law_class):
+    """In-plane: the line turns about h at the constant rate n - pitch_rate: the mean rotation
+    rate of the nodes is exact (to (d angle)^2 / 12); energy_rate's defaults decide the same."""
     rng = np.random.default_rng(11)
     decided = set()
     for _ in range(200):
         pitch0, pitch_rate = rng.uniform(-0.5, 0.5), rng.uniform(-2e-3, 2e-3)
         force = rng.standard_normal(3) * 0.5
         closed, state, omega_lib = damper_decision(rng.uniform(1.0, 6000.0), 1.0, pitch0,
-                                                   pitch_rate, 0.0, 0.0, force)
+                                                   pitch_rate, 0.0, 0.0, force,
+                                                   law_class=law_class)
         expected, margin = oracle_closed(state, omega_lib)
         if margin > 1e-6:
             assert closed is expected
@@ -224,21 +231,116 @@ def test_damper_is_open_when_time_does_not_advance_and_then_restarts():
     assert law.command(tether_state(11.0, 0.1, 1e-3, 0.0, 0.0, (0.0, -0.2, 0.0))[0]) is False
 
 
+# --- energy_rate: the energy, the dwell, the floor, the held period ----------------------------
+
+def energy_rate_after(law, t1, *args):
+    """Feed ``law`` the states at t1 - 1 and t1 of tether_state(*args); its second answer."""
+    law.command(tether_state(t1 - 1.0, *args)[0])
+    return law.command(tether_state(t1, *args)[0])
+
+
+@pytest.mark.parametrize("pitch, pitch_rate, roll", [(0.3, 0.0, 0.0), (-0.2, 0.0, 0.25),
+                                                      (0.1, 1.5e-3, 0.0), (0.0, -8e-4, 0.0)])
+def test_energy_rate_estimates_the_libration_energy_of_model_md(pitch, pitch_rate, roll):
+    """MODEL.md's H for a straight tether at a known pitch, roll and (in-plane) pitch rate."""
+    law = EnergyRateLaw()
+    t1 = 500.0
+    energy_rate_after(law, t1, pitch, pitch_rate, roll, 0.0, (0.0, 0.1, 0.0))
+    est = law.last_estimate
+    theta = pitch + pitch_rate * t1
+    assert est.theta_rad == pytest.approx(theta, abs=1e-9)
+    assert est.phi_rad == pytest.approx(roll, abs=1e-9)
+    assert est.n_rad_s == pytest.approx(N_ORBIT, rel=1e-12)
+    assert est.theta_dot_rad_s == pytest.approx(pitch_rate, abs=1e-9)
+    assert abs(est.phi_dot_rad_s) < 1e-9
+    n2 = N_ORBIT ** 2
+    expected = (0.5 * pitch_rate ** 2 * math.cos(roll) ** 2 + 0.5 * n2 * math.sin(roll) ** 2
+                + 1.5 * n2 * (1.0 - math.cos(theta) ** 2 * math.cos(roll) ** 2))
+    assert est.energy_s2 == pytest.approx(expected, rel=1e-6)
+
+
+def test_energy_rate_dwell_holds_each_switch_change():
+    """sigma alternates sign every second; with a 5 s dwell the switch changes at most every 5 s,
+    and follows sigma again once the dwell has passed."""
+    law, free = EnergyRateLaw(dwell_s=5.0), EnergyRateLaw()
+    drag = 0.2 * np.array([0.0, -1.0, 0.0])
+    answers, wanted = [], []
+    for k in range(40):
+        force = drag if k % 2 else -drag
+        state = tether_state(100.0 + k, 0.1, 1e-3, 0.0, 0.0, force)[0]
+        answers.append(law.command(state))
+        wanted.append(free.command(state))
+    changes = [k for k in range(1, 40) if answers[k] != answers[k - 1]]
+    assert len(changes) >= 5 and min(np.diff(changes)) >= 5
+    assert all(answers[k] == wanted[k] for k in changes)  # a change goes where sigma says
+    assert wanted[1:] != answers[1:]
+
+
+def test_energy_rate_floor_keeps_the_circuit_closed_below_it():
+    """Below the floor the circuit stays closed even while the moment adds energy (sigma > 0)."""
+    args = (0.05, 1e-4, 0.0, 0.0, (0.0, 0.2, 0.0))  # a thrust-like force on the forward swing
+    assert energy_rate_after(EnergyRateLaw(), 300.0, *args) is False
+    law = EnergyRateLaw(energy_floor_s2=1.0)
+    assert energy_rate_after(law, 300.0, *args) is True
+    assert law.last_estimate.power_w > 0.0
+    low = EnergyRateLaw(energy_floor_s2=law.last_estimate.energy_s2 * 0.5)
+    assert energy_rate_after(low, 300.0, *args) is False
+
+
+def test_energy_rate_held_period_term_opens_when_the_kick_outweighs_sigma():
+    """With an inertia, closed only if sigma + |tau_perp|^2 dt / (2 I) < 0."""
+    args = (0.1, 1e-3, 0.0, 0.0, (0.0, -0.2, 0.0))
+    plain = EnergyRateLaw()
+    assert energy_rate_after(plain, 200.0, *args) is True
+    est = plain.last_estimate
+    state = tether_state(200.0, *args)[0]
+    tau = state.tau_lorentz_closed_eci_nm
+    kick = float(np.dot(tau, tau)) / 2.0  # |tau_perp|^2 dt / 2 with dt = 1 s (tau normal to e)
+    big, small = kick / (-est.power_w) * 2.0, kick / (-est.power_w) * 0.5  # I above, below
+    assert energy_rate_after(EnergyRateLaw(inertia_kg_m2=small), 200.0, *args) is False
+    law = EnergyRateLaw(inertia_kg_m2=big)
+    assert energy_rate_after(law, 200.0, *args) is True
+    assert law.last_estimate.held_power_w == pytest.approx(est.power_w + kick / big, rel=1e-9)
+
+
+@pytest.mark.parametrize("options", [dict(dwell_s=-1.0), dict(dwell_s=math.inf),
+                                     dict(energy_floor_s2=math.nan), dict(inertia_kg_m2=0.0),
+                                     dict(inertia_kg_m2=-5.0)])
+def test_energy_rate_rejects_bad_options(options):
+    with pytest.raises(ValueError, match=next(iter(options))):
+        EnergyRateLaw(**options)
+
+
+def test_energy_rate_first_state_and_stalled_time_are_open_and_restart():
+    law = EnergyRateLaw(energy_floor_s2=1.0)  # would be closed whenever it acts
+    s0 = tether_state(10.0, 0.1, 1e-3, 0.0, 0.0, (0.0, -0.2, 0.0))[0]
+    assert law.command(s0) is False and law.last_estimate is None
+    assert law.command(s0) is False  # same time: no rate, open, memory restarts
+    assert law.command(tether_state(11.0, 0.1, 1e-3, 0.0, 0.0, (0.0, -0.2, 0.0))[0]) is True
+    law.reset()
+    assert law.command(tether_state(12.0, 0.1, 1e-3, 0.0, 0.0, (0.0, -0.2, 0.0))[0]) is False
+
+
 # --- the assembler (the wrapper's logic, no ROS) ----------------------------------------------
 
 def parts_of(state_value=0.0):
     return {Part.NODES: np.zeros((2, 3)) + [[1.0, 0, 0], [2.0, 0, 0]],
             Part.COM: (np.ones(3), np.full(3, state_value)),
-            Part.LORENTZ_FORCE: np.full(3, -1.0), Part.LIBRATION: (0.1, 0.2, 0.3)}
+            Part.LORENTZ_FORCE: np.full(3, -1.0), Part.LORENTZ_TORQUE: np.full(3, 0.5),
+            Part.LIBRATION: (0.1, 0.2, 0.3)}
 
 
 def test_assembler_completes_each_stamp_once_in_any_arrival_order():
     asm = StateAssembler()
     asm.set_current(1.25)
     a, b = parts_of(1.0), parts_of(2.0)
-    order = [(p, 10, a[p]) for p in Part] + [(p, 20, b[p]) for p in Part]
-    random.Random(3).shuffle(order)
-    order.sort(key=lambda item: item[0].value)  # interleave: each topic in stamp order
+    queues = {p: [(p, 10, a[p]), (p, 20, b[p])] for p in Part}  # each topic in stamp order
+    rng, order = random.Random(3), []
+    while queues:  # a random interleaving of the topics
+        part = rng.choice(sorted(queues, key=lambda q: q.value))
+        order.append(queues[part].pop(0))
+        if not queues[part]:
+            del queues[part]
     done = [state for outcome, state in (asm.offer(*item) for item in order) if state]
     assert [s.stamp_ns for s in done] == [10, 20]
     assert done[0].time_s == 10e-9 and done[0].current_a == 1.25
@@ -246,7 +348,8 @@ def test_assembler_completes_each_stamp_once_in_any_arrival_order():
     for p in Part:  # a repeated topic never answers twice
         assert asm.offer(p, 20, b[p]) == (Offer.STALE, None)
         assert asm.offer(p, 10, a[p]) == (Offer.STALE, None)
-    assert asm.completed == 2 and asm.stale == 8
+    assert np.array_equal(done[1].tau_lorentz_closed_eci_nm, np.full(3, 0.5))
+    assert asm.completed == 2 and asm.stale == 2 * len(Part)
 
 
 def test_assembler_drops_older_incomplete_stamps_and_duplicates():
@@ -307,7 +410,7 @@ def test_on_off_node_answers_each_state_exactly_once(monkeypatch):
 
     from edt_msgs_py import convert
     from edt_msgs_py.topics import (COM, CONTROLLER_STATE_TOPICS, CURRENT, CURRENT_CMD, LIBRATION,
-                                    LORENTZ_FORCE, TETHER_NODES)
+                                    LORENTZ_FORCE, LORENTZ_TORQUE, TETHER_NODES)
 
     monkeypatch.setenv("ROS_DOMAIN_ID", str(DOMAIN_ID))
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -344,6 +447,7 @@ def test_on_off_node_answers_each_state_exactly_once(monkeypatch):
                                                           stamp),
                     COM.name: convert.odometry((R_C, 0, 0), (0, 7600.0, 0), stamp),
                     LORENTZ_FORCE.name: convert.vector3_stamped(force, stamp),
+                    LORENTZ_TORQUE.name: convert.vector3_stamped((0.0, 0.0, 1.0), stamp),
                     LIBRATION.name: convert.libration(0.01, 0.0, 0.01, stamp)}
             pubs[CURRENT.name].publish(convert.float64(0.5))
             for name in order or msgs:
@@ -352,7 +456,8 @@ def test_on_off_node_answers_each_state_exactly_once(monkeypatch):
         # (stamp ns, Lorentz force N, the law's answer: closed iff F . v_G <= 0, v_G = 7600 y)
         states = [(1_000_000_000, (0.0, -0.2, 0.0), True), (2_000_000_000, (0.0, 0.2, 0.0), False),
                   (3_000_000_000, (0.3, 0.0, 0.0), True), (4_000_000_000, (0.0, 1e-6, 0.1), False)]
-        reverse = [LIBRATION.name, LORENTZ_FORCE.name, COM.name, TETHER_NODES.name]
+        reverse = [LIBRATION.name, LORENTZ_TORQUE.name, LORENTZ_FORCE.name, COM.name,
+                   TETHER_NODES.name]
         for k, (ns, force, _) in enumerate(states):
             publish_state(ns, force, reverse if k % 2 else None)
             assert spin_until(lambda: len(commands) == k + 1, 5.0), f"no answer to state {k}"

@@ -22,6 +22,7 @@ setup(
             "passive = edt_controller_ros.cli:passive",
             "always_on = edt_controller_ros.cli:always_on",
             "libration_damper = edt_controller_ros.cli:libration_damper",
+            "energy_rate = edt_controller_ros.cli:energy_rate",
         ],
     },
 )

@@ -1,9 +1,9 @@
-"""Assemble one controller state from the four stamped topics (pure Python, no ROS).
+"""Assemble one controller state from the stamped topics (pure Python, no ROS).
 
-The sim publishes each state on four stamped topics (nodes, com, lorentz_force, libration) with
-the same header.stamp. They arrive independently; the assembler keeps the parts per stamp and
-hands out a :class:`~edt_controller_ros.state.ControllerState` once, when the last part of a stamp
-arrives. Rules:
+The sim publishes each state on five stamped topics (nodes, com, lorentz_force, lorentz_torque,
+libration) with the same header.stamp. They arrive independently; the assembler keeps the parts
+per stamp and hands out a :class:`~edt_controller_ros.state.ControllerState` once, when the last
+part of a stamp arrives. Rules:
 
 - each stamp completes at most once; a part repeated before completion keeps the first copy;
 - stamps are answered in increasing order: a part whose stamp is not newer than the last
@@ -28,6 +28,7 @@ class Part(enum.Enum):
     NODES = "nodes"  #: (n, 3) node positions, m, ECI
     COM = "com"  #: (r (3,), v (3,)) centre of mass, m and m/s, ECI
     LORENTZ_FORCE = "lorentz_force"  #: (3,) closed-circuit force, N, ECI
+    LORENTZ_TORQUE = "lorentz_torque"  #: (3,) its moment about the centre of mass, N m, ECI
     LIBRATION = "libration"  #: (in-plane, out-of-plane, paper) angles, rad
 
 
@@ -95,6 +96,7 @@ class StateAssembler:
         return ControllerState(
             stamp_ns=stamp_ns, time_s=stamp_ns / NS_PER_S, r_nodes_eci_m=parts[Part.NODES],
             r_com_eci_m=r_com, v_com_eci_mps=v_com,
-            f_lorentz_closed_eci_n=parts[Part.LORENTZ_FORCE], libration_in_plane_rad=in_plane,
+            f_lorentz_closed_eci_n=parts[Part.LORENTZ_FORCE],
+            tau_lorentz_closed_eci_nm=parts[Part.LORENTZ_TORQUE], libration_in_plane_rad=in_plane,
             libration_out_of_plane_rad=out_of_plane, libration_rad=paper,
             current_a=self.current_a)

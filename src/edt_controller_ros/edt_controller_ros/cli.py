@@ -1,8 +1,8 @@
 """Entry points: one console script per registered law, and ``python -m edt_controller_ros.cli``.
 
-``on_off``, ``passive``, ``always_on`` and ``libration_damper`` are installed by colcon at
-``install/edt_controller_ros/lib/edt_controller_ros/<name>``; each runs its law in the shared
-wrapper. ``python -m edt_controller_ros.cli NAME [--ros-args ...]`` does the same by name.
+``on_off``, ``passive``, ``always_on``, ``libration_damper`` and ``energy_rate`` are installed by
+colcon at ``install/edt_controller_ros/lib/edt_controller_ros/<name>``; each runs its law in the
+shared wrapper. ``python -m edt_controller_ros.cli NAME [--ros-args ...]`` does the same by name.
 """
 
 import argparse
@@ -48,6 +48,11 @@ def always_on():
 def libration_damper():
     """Console script ``libration_damper``: closed when the torque damps the libration."""
     run_named("libration_damper")
+
+
+def energy_rate():
+    """Console script ``energy_rate``: closed while the moment takes energy out of the libration."""
+    run_named("energy_rate")
 
 
 if __name__ == "__main__":

@@ -1,8 +1,8 @@
 """The one ROS 2 node every controller shares, and :func:`run_controller` to run a law in it.
 
-The wrapper subscribes to the sim's four stamped state topics (``CONTROLLER_STATE_TOPICS`` of
-``edt_msgs_py``: nodes, com, lorentz_force, libration) and to ``/edt/current`` (the latest value
-is kept). When all four parts of one ``header.stamp`` have arrived it builds a
+The wrapper subscribes to the sim's stamped state topics (``CONTROLLER_STATE_TOPICS`` of
+``edt_msgs_py``: nodes, com, lorentz_force, lorentz_torque, libration) and to ``/edt/current``
+(the latest value is kept). When all parts of one ``header.stamp`` have arrived it builds a
 :class:`~edt_controller_ros.state.ControllerState`, calls the law's ``command(state)`` once and
 publishes exactly one ``std_msgs/Bool`` on ``/edt/current_cmd`` (true = circuit closed). It is
 event-driven (no timer, no clock); each stamp is answered once, in increasing stamp order
@@ -51,7 +51,8 @@ from edt_controller_ros.assembler import Offer, Part, StateAssembler
 from edt_msgs_py.convert import (boolean, libration_from_vector3_stamped, ns_from_stamp,
                                  position_velocity_from_odometry, positions_from_pose_array,
                                  vector_from_vector3_stamped)
-from edt_msgs_py.topics import COM, CURRENT, CURRENT_CMD, LIBRATION, LORENTZ_FORCE, TETHER_NODES
+from edt_msgs_py.topics import (COM, CURRENT, CURRENT_CMD, LIBRATION, LORENTZ_FORCE,
+                                LORENTZ_TORQUE, TETHER_NODES)
 from edt_msgs_py.waiting import SubscriptionWaiter
 
 #: part of a state -> (its topic, message -> SI value)
@@ -59,6 +60,7 @@ PART_SOURCES = {
     Part.NODES: (TETHER_NODES, positions_from_pose_array),
     Part.COM: (COM, position_velocity_from_odometry),
     Part.LORENTZ_FORCE: (LORENTZ_FORCE, vector_from_vector3_stamped),
+    Part.LORENTZ_TORQUE: (LORENTZ_TORQUE, vector_from_vector3_stamped),
     Part.LIBRATION: (LIBRATION, libration_from_vector3_stamped),
 }
 

@@ -31,6 +31,10 @@ class ControllerState:
     f_lorentz_closed_eci_n : ndarray (3,)
         Total Lorentz force the CLOSED circuit gives in this state, N, ECI (published whatever
         the switch is).
+    tau_lorentz_closed_eci_nm : ndarray (3,)
+        Moment of the CLOSED circuit's nodal Lorentz forces about the centre of mass,
+        sum_k (r_k - r_G) x F_k, N m, ECI: the real current profile's moment (the load is not
+        uniform; MODEL.md "Dumbbell model"), published whatever the switch is.
     libration_in_plane_rad, libration_out_of_plane_rad, libration_rad : float
         Pitch, roll and the paper's angle, rad (MODEL.md "Libration angle").
     current_a : float
@@ -44,6 +48,7 @@ class ControllerState:
     r_com_eci_m: np.ndarray
     v_com_eci_mps: np.ndarray
     f_lorentz_closed_eci_n: np.ndarray
+    tau_lorentz_closed_eci_nm: np.ndarray
     libration_in_plane_rad: float
     libration_out_of_plane_rad: float
     libration_rad: float
@@ -54,7 +59,8 @@ class ControllerState:
         if nodes.shape[0] < 2:
             raise ValueError(f"r_nodes_eci_m needs at least the two end nodes, got {nodes.shape}")
         object.__setattr__(self, "r_nodes_eci_m", nodes)
-        for name in ("r_com_eci_m", "v_com_eci_mps", "f_lorentz_closed_eci_n"):
+        for name in ("r_com_eci_m", "v_com_eci_mps", "f_lorentz_closed_eci_n",
+                     "tau_lorentz_closed_eci_nm"):
             object.__setattr__(self, name, _frozen_array(getattr(self, name), (3,), name))
         for name in ("time_s", "libration_in_plane_rad", "libration_out_of_plane_rad",
                      "libration_rad", "current_a"):

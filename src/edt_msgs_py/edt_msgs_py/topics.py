@@ -76,6 +76,12 @@ LORENTZ_FORCE = Topic(
     "/edt/lorentz_force", Vector3Stamped, "geometry_msgs/msg/Vector3Stamped", LOCKSTEP_QOS,
     Direction.FROM_SIM, True,
     "total force the CLOSED circuit gives in this state (also while the switch is open), N, ECI")
+LORENTZ_TORQUE = Topic(
+    "/edt/lorentz_torque", Vector3Stamped, "geometry_msgs/msg/Vector3Stamped", LOCKSTEP_QOS,
+    Direction.FROM_SIM, True,
+    "moment about the centre of mass of the CLOSED circuit's nodal Lorentz forces, "
+    "sum_k (r_k - r_G) x F_k (exact for linear shape functions; also while the switch is open), "
+    "N m, ECI")
 SWITCH_STATE = Topic("/edt/switch_state", Bool, "std_msgs/msg/Bool", LOCKSTEP_QOS,
                      Direction.FROM_SIM, False,
                      "the switch state applied over the step just taken, true = closed")
@@ -87,15 +93,15 @@ TETHER_MARKER = Topic(
     "optional (sim parameter publish_marker): LINE_STRIP of the tether, frame 'com', m")
 
 #: Every topic the sim always publishes, in the order it publishes them each control period:
-#: the unstamped values first, then the four stamped topics a controller waits for.
+#: the unstamped values first, then the stamped topics a controller waits for (LIBRATION last).
 SIM_PUBLISHES = (CLOCK, CURRENT, LIBRATION_ANGLE, SWITCH_STATE, TETHER_NODES, COM, LORENTZ_FORCE,
-                 LIBRATION)
+                 LORENTZ_TORQUE, LIBRATION)
 #: Published by the sim only when its ``publish_marker`` parameter is true.
 SIM_OPTIONAL = (TETHER_MARKER,)
 #: What the sim subscribes to.
 SIM_SUBSCRIBES = (CURRENT_CMD,)
 #: The stamped topics that together make one controller state (all with the same header.stamp).
-CONTROLLER_STATE_TOPICS = (TETHER_NODES, COM, LORENTZ_FORCE, LIBRATION)
+CONTROLLER_STATE_TOPICS = (TETHER_NODES, COM, LORENTZ_FORCE, LORENTZ_TORQUE, LIBRATION)
 #: Every topic of the contract.
 ALL_TOPICS = SIM_PUBLISHES + SIM_OPTIONAL + SIM_SUBSCRIBES
 

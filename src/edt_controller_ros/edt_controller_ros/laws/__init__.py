@@ -5,6 +5,7 @@
 
 from edt_controller_ros.laws.always_on import AlwaysOnLaw
 from edt_controller_ros.laws.base import ControlLaw
+from edt_controller_ros.laws.energy_rate import EnergyRateLaw
 from edt_controller_ros.laws.libration_damper import LibrationDamperLaw
 from edt_controller_ros.laws.on_off import OnOffLaw
 from edt_controller_ros.laws.passive import PassiveLaw
@@ -15,6 +16,7 @@ LAWS = {
     "passive": PassiveLaw,
     "always_on": AlwaysOnLaw,
     "libration_damper": LibrationDamperLaw,
+    "energy_rate": EnergyRateLaw,
 }
 
 
@@ -32,5 +34,5 @@ def make_law(name):
         raise KeyError(f"unknown controller {name!r}; known: {', '.join(LAWS)}") from None
 
 
-__all__ = ["LAWS", "AlwaysOnLaw", "ControlLaw", "LibrationDamperLaw", "OnOffLaw", "PassiveLaw",
-           "make_law"]
+__all__ = ["LAWS", "AlwaysOnLaw", "ControlLaw", "EnergyRateLaw", "LibrationDamperLaw", "OnOffLaw",
+           "PassiveLaw", "make_law"]

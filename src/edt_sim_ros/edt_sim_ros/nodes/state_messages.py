@@ -8,7 +8,8 @@ the stamped ones already holds the latest current).
 
 from edt_msgs_py import convert
 from edt_msgs_py.topics import (CLOCK, COM, CURRENT, LIBRATION, LIBRATION_ANGLE, LORENTZ_FORCE,
-                                SIM_PUBLISHES, SWITCH_STATE, TETHER_MARKER, TETHER_NODES)
+                                LORENTZ_TORQUE, SIM_PUBLISHES, SWITCH_STATE, TETHER_MARKER,
+                                TETHER_NODES)
 
 
 def state_messages(sim, switch_applied, with_marker=False):
@@ -25,6 +26,7 @@ def state_messages(sim, switch_applied, with_marker=False):
     stamp = convert.stamp_from_seconds(sim.time_s)
     angle, in_plane, out_of_plane = sim.libration_angles()
     r_com, v_com = sim.center_of_mass()
+    lorentz = sim.closed_lorentz_now_eci()  # one closed-circuit evaluation per state
     built = {
         CLOCK.name: convert.clock(stamp),
         CURRENT.name: convert.float64(sim.current_a),
@@ -32,7 +34,8 @@ def state_messages(sim, switch_applied, with_marker=False):
         SWITCH_STATE.name: convert.boolean(bool(switch_applied)),
         TETHER_NODES.name: convert.pose_array(sim.pos_eci, stamp),
         COM.name: convert.odometry(r_com, v_com, stamp),
-        LORENTZ_FORCE.name: convert.vector3_stamped(sim.closed_total_force_now_eci(), stamp),
+        LORENTZ_FORCE.name: convert.vector3_stamped(lorentz.force_n, stamp),
+        LORENTZ_TORQUE.name: convert.vector3_stamped(lorentz.moment_nm, stamp),
         LIBRATION.name: convert.libration(in_plane, out_of_plane, angle, stamp),
     }
     messages = [(topic, built[topic.name]) for topic in SIM_PUBLISHES]
