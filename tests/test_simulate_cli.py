@@ -103,3 +103,17 @@ def test_switch_option_overrides_the_scenario_and_reaches_summary_and_trace(tmp_
 def test_switch_option_rejects_other_values():
     result = edt("simulate", "reference", "--switch", "closed")
     assert result.returncode == 2 and "invalid choice: 'closed'" in result.stderr
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--controller", "nope"],
+     "edt simulate: error: controller 'nope' is not a built-in law; known: on_off, passive"),
+    (["--bag", "x.mcap"], "edt simulate: error: --bag needs --controller NAME"),
+    (["--controller", "passive", "--switch", "on"],
+     "edt simulate: error: --switch does not apply with --controller"),
+])
+def test_closed_loop_options_reject_bad_input_in_one_line(args, words):
+    """Oracle: the issue's interface (an InputError is one line and exit status 2)."""
+    result = edt("simulate", "reference", *args)
+    assert result.returncode == 2
+    assert result.stderr.startswith(words) and result.stderr.strip().count("\n") == 0

@@ -7,16 +7,26 @@
 SCENARIO is a file path or the name of a shipped scenario (reference, case1, case2, case3).
 Without --duration-s or --orbits it runs one orbit.  --switch sets electro.switch (the
 tether's circuit closed or open; it matters with electro.enabled=true).
+
+  ./edt simulate SCENARIO --controller NAME [--control-period-s S] [--bag PATH] [...]
+
+With --controller the built-in law NAME (on_off, passive, always_on, libration_damper, ...)
+switches the current every control period, in this process and in lockstep, exactly as
+``./edt run`` does through the ROS graph (:func:`edt_sim_ros.closed_loop.run_in_process`); the
+summary has the keys of ``./edt run``, and --bag records the sim node's topics and metadata.
 """
 
 import csv
 import dataclasses
 import json
+import sys
+from pathlib import Path
 
 from edt_sim_ros.cli.options import add_scenario_options, positive_float, scenario_overrides
+from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.run import TRACE_COLUMNS, run as run_simulation
 from edt_sim_ros.core.simulation import Simulation
-from edt_sim_ros.scenarios import load
+from edt_sim_ros.scenarios import load, resolve
 
 
 def add_arguments(parser):
@@ -29,9 +39,23 @@ def add_arguments(parser):
                         help="sampling period of the trace and of the extremes, s (default 1)")
     parser.add_argument("--json", action="store_true",
                         help="print the summary as one JSON object on one line")
+    loop = parser.add_argument_group("closed loop (in-process, no ROS graph)")
+    loop.add_argument("--controller", metavar="NAME",
+                      help="run this built-in law every control period: on_off, passive, "
+                           "always_on, libration_damper, ...")
+    loop.add_argument("--control-period-s", type=positive_float, metavar="S",
+                      help="with --controller: simulated time between two commands (default 1)")
+    loop.add_argument("--bag", metavar="PATH",
+                      help="with --controller: record the run to this MCAP file")
 
 
 def run(args):
+    if args.controller:
+        return run_closed_loop(args)
+    for option, value in (("--control-period-s", args.control_period_s), ("--bag", args.bag)):
+        if value is not None:
+            raise InputError(f"{option} needs --controller NAME (the law that switches the "
+                             "current)")
     overrides = scenario_overrides(args)
     if args.switch:
         overrides.append(f"electro.switch={'true' if args.switch == 'on' else 'false'}")
@@ -47,6 +71,25 @@ def run(args):
     else:
         summary = run_simulation(sim, duration, args.sample_s)
     print_summary(dataclasses.asdict(summary), args.json)
+    return 0
+
+
+def run_closed_loop(args):
+    """``--controller``: the law in lockstep in this process (the sample options do not apply)."""
+    from edt_sim_ros.closed_loop import run_in_process  # rclpy and the laws: only when needed
+
+    for option, value in (("--switch", args.switch), ("--trace", args.trace)):
+        if value:
+            raise InputError(f"{option} does not apply with --controller (the law sets the "
+                             "switch; record the run with --bag)")
+    overrides = scenario_overrides(args)
+    scenario = load(args.scenario, overrides)
+    if args.bag:
+        Path(args.bag).resolve().parent.mkdir(parents=True, exist_ok=True)
+    summary = run_in_process(scenario, args.controller, args.duration_s,
+                             args.control_period_s or 1.0, args.bag, orbits=args.orbits or 1.0,
+                             source=resolve(args.scenario), progress=sys.stderr.isatty())
+    print_summary(summary, args.json)
     return 0
 
 
