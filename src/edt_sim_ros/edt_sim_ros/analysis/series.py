@@ -1,0 +1,230 @@
+"""A recorded run as SI time series, read from the graph contract's topics only.
+
+:func:`load_run` needs nothing but the contract (``edt_msgs_py.topics``): a bag recorded with
+``./edt record`` from someone else's graph, which carries no scenario, is analysable like the
+sim's own bag.
+
+Times
+-----
+Every state is identified by its simulated time, the ``header.stamp`` shared by the stamped
+topics (``/edt/libration``, ``/edt/com``, ``/edt/lorentz_force``, ``/edt/tether/nodes``). The
+unstamped ``/edt/current`` and ``/edt/switch_state`` carry no time of their own: the sim publishes
+them just before the stamped messages of the same state (``SIM_PUBLISHES``), so each unstamped
+message belongs to the state of the next stamped message in the bag's log-time order (ties in
+log time keep the order of the file). That holds whatever the log times are: the sim's own bag
+(log time = sim time), ``record --use-sim-time`` (the last ``/clock``) or wall-clock recordings.
+
+The states kept are those for which every required topic has a message (a recording that started
+late or lost a sample keeps the states it has complete); a topic with two messages for one stamp
+keeps the later one.
+"""
+
+import json
+import math
+import struct
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+import zstandard
+from mcap.exceptions import McapError
+
+from edt_msgs_py import convert
+from edt_msgs_py.topics import COM, CURRENT, LIBRATION, LORENTZ_FORCE, SWITCH_STATE, TETHER_NODES
+from edt_sim_ros.bag.reader import BagReader
+from edt_sim_ros.core.errors import InputError
+
+#: The topics :func:`load_run` cannot do without (metrics need each of them).
+REQUIRED_TOPICS = (LIBRATION, COM, LORENTZ_FORCE, CURRENT, SWITCH_STATE)
+#: Read when present (the tether's shape); a bag without it still gives every metric.
+OPTIONAL_TOPICS = (TETHER_NODES,)
+#: The ``summary`` metadata record the sim writes at the end of a run (nodes/sim.py ``run_node``).
+SUMMARY_METADATA = "summary"
+#: What reading a damaged bag raises past a complete summary: a bad record (McapError, struct),
+#: a bad chunk (zstd; lz4 raises RuntimeError), a bad CDR payload (rclpy's RMWError, a
+#: RuntimeError) or bad UTF-8 in one (ValueError).
+_DAMAGED_BAG_ERRORS = (McapError, struct.error, EOFError, zstandard.ZstdError, RuntimeError,
+                       ValueError)
+
+
+@dataclass(frozen=True)
+class RunSeries:
+    """The time series of one run, one row per recorded state (K states), SI units.
+
+    Attributes
+    ----------
+    source : str
+        Where the run came from (the bag's path).
+    t_s : ndarray (K,)
+        Simulated time of each state (its ``header.stamp``), s, strictly increasing.
+    in_plane_rad, out_of_plane_rad, paper_rad : ndarray (K,)
+        Libration angles of ``/edt/libration`` (x pitch, y roll, z the paper's angle), rad.
+    current_a : ndarray (K,)
+        ``/edt/current``: the mean current flowing in the state, A.
+    force_closed_eci_n : ndarray (K, 3)
+        ``/edt/lorentz_force``: the force the CLOSED circuit gives in the state (also while the
+        switch is open), N, ECI.
+    switch_closed : ndarray of bool (K,)
+        ``/edt/switch_state``: the switch applied over the step that ENDS at ``t_s[k]``
+        (row 0: before the first step; the sim publishes False there).
+    r_com_eci_m, v_com_eci_mps : ndarray (K, 3)
+        ``/edt/com``: centre of mass position, m, and velocity, m/s, ECI.
+    nodes_eci_m : ndarray (K, n, 3) or None
+        ``/edt/tether/nodes``: node positions, m, ECI (row 0 the main satellite); None when the
+        bag does not hold that topic.
+    real_time_factor : float or None
+        From the sim's ``summary`` metadata when present (simulated / wall time), else None.
+    missed_commands : int or None
+        From the sim's ``summary`` metadata when present (lockstep commands that timed out).
+    """
+
+    source: str
+    t_s: np.ndarray
+    in_plane_rad: np.ndarray
+    out_of_plane_rad: np.ndarray
+    paper_rad: np.ndarray
+    current_a: np.ndarray
+    force_closed_eci_n: np.ndarray
+    switch_closed: np.ndarray
+    r_com_eci_m: np.ndarray
+    v_com_eci_mps: np.ndarray
+    nodes_eci_m: Optional[np.ndarray] = None
+    real_time_factor: Optional[float] = None
+    missed_commands: Optional[int] = None
+
+    def __len__(self):
+        return int(self.t_s.shape[0])
+
+
+def _check_topics(bag, optional_topics):
+    """The optional topics present; InputError naming the required ones that are missing."""
+    for topic in REQUIRED_TOPICS + OPTIONAL_TOPICS:
+        info = bag.topics.get(topic.name)
+        if info is not None and info.type != topic.type_string:
+            raise InputError(f"{bag.path}: topic {topic.name} has type {info.type}, the contract "
+                             f"says {topic.type_string}")
+    missing = [t.name for t in REQUIRED_TOPICS
+               if t.name not in bag.topics or bag.topics[t.name].message_count == 0]
+    if missing:
+        raise InputError(f"{bag.path} lacks the contract topic(s) {', '.join(missing)} "
+                         f"(needed: {', '.join(t.name for t in REQUIRED_TOPICS)})")
+    return tuple(t for t in optional_topics
+                 if t.name in bag.topics and bag.topics[t.name].message_count > 0)
+
+
+def _convert(topic, message):
+    """One contract message -> its SI value (ValueError on a frame the contract does not use)."""
+    if topic is LIBRATION:
+        return np.array(convert.libration_from_vector3_stamped(message), dtype=np.float64)
+    if topic is COM:
+        return np.concatenate(convert.position_velocity_from_odometry(message))
+    if topic is LORENTZ_FORCE:
+        return convert.vector_from_vector3_stamped(message)
+    if topic is TETHER_NODES:
+        return convert.positions_from_pose_array(message)
+    return message.data  # CURRENT (float, A) and SWITCH_STATE (bool)
+
+
+def _summary_values(bag):
+    """(real_time_factor, missed_commands) from the ``summary`` record, None where absent."""
+    record = bag.metadata.get(SUMMARY_METADATA, {})
+
+    def value(key, kind):
+        try:
+            parsed = json.loads(record[key])
+        except (KeyError, ValueError):
+            return None
+        if isinstance(parsed, bool) or not isinstance(parsed, (int, float)):
+            return None
+        if not math.isfinite(parsed):
+            return None
+        return kind(parsed)
+
+    return value("real_time_factor", float), value("missed_commands", int)
+
+
+def _read_states(bag, topics):
+    """``{topic name: {stamp ns: value}}`` with the unstamped topics attached to their state."""
+    by_name = {t.name: t for t in topics}
+    values = {t.name: {} for t in topics}
+    pending = {}  # unstamped topic name -> value, waiting for the next stamped message
+    for record in bag.messages(topics=list(by_name), deserialize=True):
+        topic = by_name[record.topic]
+        try:
+            value = _convert(topic, record.message)
+        except ValueError as error:
+            raise InputError(f"{bag.path}: a {topic.name} message does not follow the contract "
+                             f"({error})") from None
+        if not topic.stamped:
+            pending[topic.name] = value
+            continue
+        stamp_ns = convert.ns_from_stamp(record.message.header.stamp)
+        values[topic.name][stamp_ns] = value
+        for name, held in pending.items():
+            values[name][stamp_ns] = held
+        pending.clear()
+    return values
+
+
+def load_run(path, with_nodes=True):
+    """Read a recorded run (an MCAP bag) into a :class:`RunSeries`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A complete MCAP bag holding at least :data:`REQUIRED_TOPICS`.
+    with_nodes : bool
+        Also read ``/edt/tether/nodes`` when the bag has it (for the shape plot). False skips
+        it (``nodes_eci_m`` None): the metrics do not need it, and decoding it is most of the
+        reading time of a many-element tether.
+
+    Returns
+    -------
+    RunSeries
+        The states that every required topic (and ``/edt/tether/nodes`` when read) covers,
+        in time order; see the module docstring for how the unstamped topics are timed.
+
+    Raises
+    ------
+    InputError
+        If the file is missing, is not a complete MCAP file, cannot be decoded, lacks a required
+        topic (the message names the missing ones), holds a contract topic with another type or
+        frame, holds fewer than two complete states, or its tether node count changes.
+    """
+    with BagReader(path) as bag:
+        optional = _check_topics(bag, OPTIONAL_TOPICS if with_nodes else ())
+        topics = REQUIRED_TOPICS + optional
+        try:
+            values = _read_states(bag, topics)
+            real_time_factor, missed_commands = _summary_values(bag)
+        except InputError:
+            raise
+        except _DAMAGED_BAG_ERRORS as error:
+            raise InputError(f"{bag.path} is damaged ({type(error).__name__}: "
+                             f"{str(error).splitlines()[0] if str(error) else 'no detail'})"
+                             ) from None
+    stamps = sorted(set.intersection(*(set(values[t.name]) for t in topics)))
+    if len(stamps) < 2:
+        raise InputError(f"{path}: {len(stamps)} complete state(s) (a stamp on every one of "
+                         f"{', '.join(t.name for t in topics)}); the analysis needs at least 2")
+
+    def column(topic, dtype=np.float64):
+        return np.array([values[topic.name][s] for s in stamps], dtype=dtype)
+
+    libration = column(LIBRATION)
+    com = column(COM)
+    nodes = None
+    if any(t.name == TETHER_NODES.name for t in optional):
+        shapes = {values[TETHER_NODES.name][s].shape for s in stamps}
+        if len(shapes) != 1:
+            raise InputError(f"{path}: {TETHER_NODES.name} changes its node count "
+                             f"({sorted(s[0] for s in shapes)}); one tether per bag")
+        nodes = column(TETHER_NODES)
+    return RunSeries(
+        source=str(path),
+        t_s=np.array([convert.ns_to_seconds(s) for s in stamps]),
+        in_plane_rad=libration[:, 0], out_of_plane_rad=libration[:, 1], paper_rad=libration[:, 2],
+        current_a=column(CURRENT), force_closed_eci_n=column(LORENTZ_FORCE),
+        switch_closed=column(SWITCH_STATE, bool),
+        r_com_eci_m=com[:, :3], v_com_eci_mps=com[:, 3:], nodes_eci_m=nodes,
+        real_time_factor=real_time_factor, missed_commands=missed_commands)
