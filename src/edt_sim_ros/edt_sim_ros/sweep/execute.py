@@ -1,0 +1,153 @@
+"""Running a sweep's runs: on a Dask cluster (local or existing), or one by one in this process.
+
+Local cluster (the default): ``distributed.LocalCluster`` with ``workers`` worker processes of
+one thread each and no dashboard, closed at the end.  Existing cluster: ``scheduler`` is its
+address (``tcp://host:8786``); start it on the machines with, in a checkout of this repository::
+
+    . tools/env.sh                     # on every machine: .venv, the ROS overlay, numba cache
+    dask scheduler                     # on one machine; it prints tcp://HOST:8786
+    dask worker tcp://HOST:8786 --nworkers 4 --nthreads 1    # on each worker machine
+
+The workers import ``edt_sim_ros`` from their own environment, so each machine needs the same
+checkout built (``make build``); a scenario given as a path and the output folder must be the
+same path on every machine (a shared file system), since the workers read the scenario and write
+the bags there.  Shipped scenarios are found through each worker's own ament index.
+"""
+
+import sys
+import uuid
+
+from edt_sim_ros.sweep.runner import Status, execute_run, failed_row
+
+
+class Progress:
+    """The line ``sweep NAME: D/N done, R running, F failed`` on stderr, if it is a terminal.
+
+    Parameters
+    ----------
+    name : str
+        The sweep's name.
+    total : int
+        Number of runs.
+    stream : file, optional
+        Where the line goes (default stderr); nothing is written unless ``stream.isatty()``.
+    """
+
+    def __init__(self, name, total, stream=None):
+        self._stream = stream if stream is not None else sys.stderr
+        self._enabled = self._stream.isatty()
+        self._name = name
+        self._total = total
+        self.done = 0
+        self.failed = 0
+        self._last = ""
+
+    def record(self, row):
+        """Count one finished run."""
+        self.done += 1
+        self.failed += row["status"] != Status.OK.value
+
+    def text(self, running):
+        """The line's text with ``running`` runs in progress."""
+        return (f"sweep {self._name}: {self.done}/{self._total} done, {running} running, "
+                f"{self.failed} failed")
+
+    def show(self, running):
+        """Redraw the line with ``running`` runs in progress (if it changed)."""
+        text = self.text(running)
+        if self._enabled and text != self._last:
+            self._stream.write(f"\r{text} ")
+            self._stream.flush()
+            self._last = text
+
+    def close(self):
+        """End the line."""
+        if self._enabled:
+            self._stream.write("\n")
+            self._stream.flush()
+
+
+def run_serially(runs, out_dir, graph, ros_domain_id_base, progress):
+    """The rows of ``runs``, one after the other in this process (parameters: :func:`run_on_dask`).
+    """
+    rows = []
+    for run in runs:
+        progress.show(1)
+        rows.append(execute_run(run, out_dir, graph, ros_domain_id_base))
+        progress.record(rows[-1])
+    progress.show(0)
+    return rows
+
+
+def run_on_dask(runs, out_dir, graph, ros_domain_id_base, progress, workers=2, scheduler=None,
+                poll_s=0.5):
+    """The rows of ``runs`` (in their order), run as tasks of a Dask cluster.
+
+    Parameters
+    ----------
+    runs : list of RunSpec
+    out_dir : str
+        Absolute output folder (the workers write the bags there).
+    graph : bool
+    ros_domain_id_base : int
+    progress : Progress
+    workers : int
+        Worker processes of the local cluster (one thread each); unused with ``scheduler``.
+    scheduler : str, optional
+        Address of an existing scheduler; None starts a local cluster.
+    poll_s : float
+        How often the progress line is refreshed, s.
+
+    Returns
+    -------
+    list of dict
+        A task that failed outside :func:`execute_run` (e.g. a worker that died) gives a failed
+        row too.
+    """
+    from distributed import Client, LocalCluster, wait
+
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    tag = uuid.uuid4().hex[:12]  # task keys unique on a shared scheduler
+    try:
+        futures = [client.submit(execute_run, run, out_dir, graph, ros_domain_id_base,
+                                 pure=False, key=f"edt-sweep-{tag}-run-{run.index}")
+                   for run in runs]
+        rows = [None] * len(runs)
+        pending = set(range(len(runs)))
+        while pending:
+            try:
+                wait([futures[i] for i in pending], timeout=poll_s, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                pass
+            for index in sorted(i for i in pending if futures[i].done()):
+                pending.discard(index)
+                rows[index] = _result(futures[index], runs[index])
+                progress.record(rows[index])
+            progress.show(_running(client, [futures[i] for i in pending]))
+        return rows
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _result(future, run):
+    try:
+        return future.result()
+    except Exception as error:  # the task itself failed (worker died, pickling): a failed row
+        return failed_row(run, f"{type(error).__name__}: {error}")
+
+
+def _running(client, futures):
+    """How many of ``futures`` are on a worker now (capped by the cluster's threads)."""
+    if not futures:
+        return 0
+    keys = {future.key for future in futures}
+    processing = sum(1 for tasks in client.processing().values() for key in tasks if key in keys)
+    return min(processing, sum(client.nthreads().values()))

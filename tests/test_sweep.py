@@ -1,0 +1,194 @@
+"""Sweeps on Dask: expansion, a local cluster against runs one by one, failed runs, bad files.
+
+Oracles: the sweep file format of issue 8 (written out by hand below); for the table, the same
+runs made one by one in this process through the public APIs the sweep builds on
+(``closed_loop.run_in_process`` and ``analysis``), since the runs are deterministic.
+"""
+
+import io
+import math
+from pathlib import Path
+
+import pytest
+import yaml
+
+from edt_sim_ros.analysis.metrics import metrics
+from edt_sim_ros.analysis.series import load_run
+from edt_sim_ros.cli.main import main
+from edt_sim_ros.closed_loop import run_in_process
+from edt_sim_ros.core.errors import InputError
+from edt_sim_ros.scenarios import load
+from edt_sim_ros.sweep import expand, load_sweep, read_table, run_sweep
+from edt_sim_ros.sweep.execute import Progress
+from edt_sim_ros.sweep.runner import failure_line, graph_command, ros_domain_id
+
+SHIPPED_SWEEPS = Path(__file__).resolve().parent.parent / "src" / "edt_sim_ros" / "sweeps"
+#: columns that measure the machine, not the run
+TIMING = {"wall_time_s", "real_time_factor"}
+DUMBBELL = ["model=dumbbell"]
+
+
+def write(path, tree):
+    path.write_text(yaml.safe_dump(tree, sort_keys=False))
+    return path
+
+
+def test_grid_expands_to_the_cartesian_product_times_the_controllers(tmp_path):
+    spec = load_sweep(write(tmp_path / "grid.yaml", {
+        "name": "g", "scenario": "reference", "orbits": 2, "set": ["tether.elements=4"],
+        "grid": {"tether.length_m": [5000, 20000], "capture.node": ["main", "sub"]},
+        "controllers": ["passive", "always_on"]}))
+    runs = expand(spec)
+    expected = [(length, node, law) for length in (5000, 20000) for node in ("main", "sub")
+                for law in ("passive", "always_on")]
+    assert [(dict(r.grid_values)["tether.length_m"], dict(r.grid_values)["capture.node"],
+             r.controller) for r in runs] == expected
+    assert [r.index for r in runs] == list(range(8))
+    assert runs[2].label == "tether.length_m=5000,capture.node=sub"
+    assert runs[2].overrides == ("tether.elements=4", "tether.length_m=5000", "capture.node=sub")
+    assert runs[2].bag == "bags/002-tether.length_m_5000_capture.node_sub-passive.mcap"
+    assert all(r.orbits == 2.0 and r.duration_s is None for r in runs)
+    assert len({r.bag for r in runs}) == 8
+
+
+def test_a_list_of_runs_and_a_scenario_path_relative_to_the_sweep_file(tmp_path):
+    (tmp_path / "scenarios").mkdir()
+    (tmp_path / "scenarios" / "mine.yaml").write_text("model: dumbbell\n")
+    spec = load_sweep(write(tmp_path / "list.yaml", {
+        "name": "l", "scenario": "scenarios/mine.yaml", "duration_s": 50,
+        "runs": [{"label": "short", "set": ["tether.length_m=5000"]}, {"label": "as is"}],
+        "controllers": ["on_off"]}))
+    runs = expand(spec)
+    assert spec.scenario == str(tmp_path / "scenarios" / "mine.yaml")
+    assert [(r.label, r.overrides, r.duration_s) for r in runs] == [
+        ("short", ("tether.length_m=5000",), 50.0), ("as is", (), 50.0)]
+
+
+def test_graph_runs_get_base_plus_index_as_domain_and_the_run_command(tmp_path):
+    spec = load_sweep(write(tmp_path / "s.yaml", {
+        "name": "s", "scenario": "reference", "duration_s": 20, "control_period_s": 2,
+        "set": DUMBBELL, "controllers": ["passive", "on_off"]}))
+    runs = expand(spec)
+    assert [ros_domain_id(111, r.index) for r in runs] == [111, 112]
+    with pytest.raises(InputError, match="232"):
+        ros_domain_id(232, 1)
+    assert graph_command(runs[1], "/b.mcap", edt="edt") == [
+        "edt", "run", "reference", "--controller", "on_off", "--bag", "/b.mcap", "--json",
+        "--control-period-s", "2.0", "--duration-s", "20.0", "--set", "model=dumbbell"]
+
+
+def test_a_failed_graph_run_reports_the_sim_node_s_own_error_line():
+    stderr = ("[INFO] [1.5] [on_off_controller]: controller OnOffLaw waiting for states\n"
+              "sim: error: --set tether.length_m=-5: tether.length_m = -5.0: must be > 0\n"
+              "edt run: error: the sim node rejected its input (see its message above)\n")
+    assert failure_line(stderr) == ("sim: error: --set tether.length_m=-5: tether.length_m = "
+                                    "-5.0: must be > 0")
+    assert failure_line("Segmentation fault\n") == "Segmentation fault"
+    assert failure_line("") == ""
+
+
+class Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_line_counts_done_running_failed_on_a_terminal_only():
+    terminal, pipe = Terminal(), io.StringIO()
+    for stream in (terminal, pipe):
+        progress = Progress("length", 3, stream)
+        progress.show(2)
+        progress.record({"status": "ok"})
+        progress.record({"status": "failed"})
+        progress.show(1)
+        progress.show(1)  # unchanged: not redrawn
+        progress.close()
+    assert terminal.getvalue() == ("\rsweep length: 0/3 done, 2 running, 0 failed "
+                                   "\rsweep length: 2/3 done, 1 running, 1 failed \n")
+    assert pipe.getvalue() == ""
+
+
+def one_by_one(length_m, bag):
+    """Oracle row: the run made directly with the closed loop and analysed from its bag."""
+    run_in_process(load("reference", DUMBBELL + [f"tether.length_m={length_m}"]), "always_on",
+                   duration_s=100.0, control_period_s=1.0, bag=bag)
+    return metrics(load_run(bag))
+
+
+def test_local_cluster_of_two_workers_gives_the_table_of_runs_one_by_one(tmp_path):
+    lengths = [5000, 10000, 20000]
+    sweep = write(tmp_path / "length.yaml", {
+        "name": "length", "scenario": "reference", "duration_s": 100, "set": DUMBBELL,
+        "grid": {"tether.length_m": lengths + [-1]}, "controllers": ["always_on"]})
+    out = tmp_path / "out"
+    rows = run_sweep(sweep, out, workers=2)
+
+    assert [row["tether.length_m"] for row in rows] == lengths + [-1]
+    for row, length in zip(rows[:3], lengths):
+        expected = one_by_one(length, tmp_path / f"oracle-{length}.mcap")
+        assert row["status"] == "ok" and row["error"] is None
+        assert row["controller"] == "always_on"
+        assert row["overrides"] == ["model=dumbbell", f"tether.length_m={length}"]
+        assert (out / row["bag"]).is_file()
+        got = {k: v for k, v in row.items() if k in expected and k not in TIMING}
+        assert got == {k: v for k, v in expected.items() if k not in TIMING}
+        assert row["sim_time_s"] == 100.0
+    # an override out of range is that run's failed row; the others completed
+    failed = rows[3]
+    assert failed["status"] == "failed"
+    assert "tether.length_m" in failed["error"] and "must be > 0" in failed["error"]
+    assert "current_mean_a" not in failed and failed["bag"] is None
+    # the CSV reads back to the same rows (floats to the last digit, lists as lists)
+    table = read_table(out / "table.csv")
+    for written, row in zip(table, rows):
+        assert {k: v for k, v in written.items() if v is not None} == \
+               {k: v for k, v in row.items() if v is not None}
+    assert (out / "plots" / "current_mean_a.png").stat().st_size > 0
+
+
+def test_a_failed_run_through_the_command_line_is_a_row_and_exit_status_1(tmp_path, capsys):
+    sweep = write(tmp_path / "fail.yaml", {
+        "name": "fail", "scenario": "reference", "duration_s": 20, "set": DUMBBELL,
+        "runs": [{"label": "below ground", "set": ["tether.length_m=500000"]},
+                 {"label": "reference"}],
+        "controllers": ["passive"]})
+    status = main(["sweep", str(sweep), "--workers", "0", "--out", str(tmp_path / "out")])
+    assert status == 1
+    rows = read_table(tmp_path / "out" / "table.csv")
+    assert [(r["label"], r["status"]) for r in rows] == [("below ground", "failed"),
+                                                         ("reference", "ok")]
+    assert "orbit.altitude_m" in rows[0]["error"] and rows[0]["bag"] is None
+    assert rows[1]["switch_on_fraction"] == 0.0  # passive: the switch stays open
+    assert math.isclose(rows[1]["sim_time_s"], 20.0)
+    assert "below ground" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("change, words", [
+    ({"controlers": ["passive"]}, ["unknown key 'controlers'", "allowed:"]),
+    ({"duration_s": "long"}, ["duration_s = 'long'", "finite number > 0"]),
+    ({"orbits": 1}, ["exactly one of duration_s"]),
+    ({"runs": [{"label": "a", "sett": []}]}, ["unknown key 'sett' in runs[0]"]),
+    ({"grid": {"tether.length_m": 5000}}, ["grid.tether.length_m = 5000", "non-empty list"]),
+    ({"controllers": ["passive", "nobody"]}, ["controllers", "'nobody'", "on_off"]),
+    ({"plots": ["speed"]}, ["plots[0] = 'speed'", "current_mean_a"]),
+    ({"set": ["tether.lenght_m=5"]}, ["set:", "unknown key 'tether.lenght_m'"]),
+    ({"name": "../up"}, ["name = '../up'", "folder name"]),
+])
+def test_a_bad_sweep_file_is_one_line_naming_file_and_key_and_exit_2(tmp_path, capsys, change,
+                                                                     words):
+    tree = {"name": "bad", "scenario": "reference", "duration_s": 10, "controllers": ["passive"]}
+    path = write(tmp_path / "bad.yaml", {**tree, **change})
+    status = main(["sweep", str(path), "--workers", "0", "--out", str(tmp_path / "out")])
+    captured = capsys.readouterr()
+    assert status == 2
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("edt sweep: error: ")
+    assert str(path) in lines[0]
+    for word in words:
+        assert word in lines[0]
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("path", sorted(SHIPPED_SWEEPS.glob("*.yaml")), ids=lambda p: p.stem)
+def test_shipped_sweep_files_load_and_expand(path):
+    runs = expand(load_sweep(path))
+    assert runs and len({r.bag for r in runs}) == len(runs)
