@@ -8,7 +8,7 @@ BUILD_STAMP := install/.built
 SOURCES := $(shell find src -type f -not -path '*/__pycache__/*' -not -name '*.pyc') colcon.meta
 ENV := . tools/env.sh &&
 
-.PHONY: venv build test demo bench clean
+.PHONY: venv build test demo bench reproduce clean
 
 venv: $(VENV_STAMP)
 
@@ -28,11 +28,18 @@ $(BUILD_STAMP): $(VENV_STAMP) $(SOURCES)
 test: build
 	$(ENV) python -m pytest -q tests
 
+# Case 1 captured at the main satellite (the reading that does not tumble), the energy-rate law
+# in its own process, two orbits recorded, then the bag's analysis and plots
 demo: build
-	./edt run case1 --controller on_off --orbits 2 --bag runs/demo.mcap
+	./edt run case1 --set capture.node=main --controller energy_rate --orbits 2 --bag runs/demo.mcap
+	./edt analyze runs/demo.mcap --plots runs/demo-plots
 
 bench: build
 	$(ENV) python -m bench.run
+
+# The paper's studies on a local Dask cluster of two workers: writes reproduction/REPORT.md
+reproduce: build
+	./edt reproduce --section all --workers 2
 
 clean:
 	rm -rf build install log .cache

@@ -19,13 +19,21 @@ VERBS = {
     "run": "run the ROS 2 graph: the sim node and a controller node, optionally recorded",
     "record": "record topics of a running graph to an MCAP bag (rosbag2 layout)",
     "play": "republish an MCAP bag with /clock (--rate 0: as fast as possible)",
+    "sweep": "run a grid of scenario overrides x controllers on Dask into one table and plots",
+    "analyze": "metrics (libration per orbit, settle time, means) and plots of recorded bags",
+    "reproduce": "run the paper's studies and write reproduction/REPORT.md with its claims",
 }
 
 
-def build_parser():
+def build_parser(only=None):
+    """The parser; with ``only`` (a verb) only that verb's module is imported and its options
+    added, so that ``./edt oml`` does not pay for importing Dask and matplotlib."""
     parser = argparse.ArgumentParser(prog="edt", description="Electrodynamic tether simulator.")
     verbs = parser.add_subparsers(dest="verb", metavar="VERB", required=True)
     for name, help_text in VERBS.items():
+        if only is not None and name != only:
+            verbs.add_parser(name, help=help_text)
+            continue
         module = importlib.import_module(f"edt_sim_ros.cli.{name}")
         sub = verbs.add_parser(name, help=help_text, description=module.__doc__)
         module.add_arguments(sub)
@@ -34,7 +42,8 @@ def build_parser():
 
 
 def main(argv=None):
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv[0] if argv and argv[0] in VERBS else None)
     args = parser.parse_args(argv)
     try:
         return args.handler(args)

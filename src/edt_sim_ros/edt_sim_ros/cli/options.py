@@ -26,6 +26,19 @@ def non_negative_float(text):
     return _number(text, lambda v: v >= 0, ">= 0")
 
 
+def whole_number(low, high):
+    """argparse type: a whole number in [low, high]."""
+    def check(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{text!r} must be in [{low}, {high}]")
+        return value
+    return check
+
+
 def add_scenario_options(parser):
     """SCENARIO, --set, --model and the run length (--duration-s or --orbits)."""
     parser.add_argument("scenario", metavar="SCENARIO",

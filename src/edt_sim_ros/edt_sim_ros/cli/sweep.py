@@ -15,28 +15,15 @@ and discovery limited to the host.  A failed run is a row with status "failed" a
 the exit status is then 1.  On a terminal a progress line shows runs done / running / failed.
 """
 
-import argparse
-
+from edt_sim_ros.cli.options import whole_number
 from edt_sim_ros.sweep.api import DEFAULT_ROS_DOMAIN_ID_BASE, output_folder, run_sweep
 from edt_sim_ros.sweep.runner import MAX_ROS_DOMAIN_ID, Status
 from edt_sim_ros.sweep.spec import load_sweep
 
 
-def _whole_number(low, high):
-    def check(text):
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"{text!r} must be in [{low}, {high}]")
-        return value
-    return check
-
-
 def add_arguments(parser):
     parser.add_argument("sweep", metavar="SWEEP.yaml", help="the sweep file")
-    parser.add_argument("--workers", type=_whole_number(0, 1024), default=2, metavar="N",
+    parser.add_argument("--workers", type=whole_number(0, 1024), default=2, metavar="N",
                         help="worker processes of the local Dask cluster, 1 thread each "
                              "(default 2; 0: serially in this process)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
@@ -44,7 +31,7 @@ def add_arguments(parser):
     parser.add_argument("--graph", action="store_true",
                         help="run each run through the ROS graph (./edt run) instead of "
                              "in-process")
-    parser.add_argument("--ros-domain-id-base", type=_whole_number(0, MAX_ROS_DOMAIN_ID),
+    parser.add_argument("--ros-domain-id-base", type=whole_number(0, MAX_ROS_DOMAIN_ID),
                         default=DEFAULT_ROS_DOMAIN_ID_BASE, metavar="B",
                         help="with --graph, run i uses ROS_DOMAIN_ID B + i (default "
                              f"{DEFAULT_ROS_DOMAIN_ID_BASE})")
