@@ -29,9 +29,10 @@ test: build
 	$(ENV) python -m pytest -q tests
 
 # Case 1 captured at the main satellite (the reading that does not tumble), the energy-rate law
-# in its own process, two orbits recorded, then the bag's analysis and plots
+# in its own process, a little over two orbits recorded (the capture lengthens the orbit, and the
+# analysis lists complete orbits only), then the bag's analysis and plots
 demo: build
-	./edt run case1 --set capture.node=main --controller energy_rate --orbits 2 --bag runs/demo.mcap
+	./edt run case1 --set capture.node=main --controller energy_rate --orbits 2.05 --bag runs/demo.mcap
 	./edt analyze runs/demo.mcap --plots runs/demo-plots
 
 bench: build
