@@ -18,6 +18,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from edt_controller_ros.laws.libration import lvlh_axes
 from edt_sim_ros.analysis.orbits import orbit_windows
 from edt_sim_ros.core.errors import InputError
 
@@ -134,11 +135,7 @@ def lvlh_offsets_m(nodes_eci_m, r_com_eci_m, v_com_eci_mps):
         Columns: radial (along r_hat, up), along-track (a_hat = h_hat x r_hat), orbit normal
         (h_hat) components, m (MODEL.md "Frames and time").
     """
-    r_hat = r_com_eci_m / np.linalg.norm(r_com_eci_m)
-    h = np.cross(r_com_eci_m, v_com_eci_mps)
-    h_hat = h / np.linalg.norm(h)
-    a_hat = np.cross(h_hat, r_hat)
-    return (nodes_eci_m - r_com_eci_m) @ np.column_stack((r_hat, a_hat, h_hat))
+    return (nodes_eci_m - r_com_eci_m) @ np.column_stack(lvlh_axes(r_com_eci_m, v_com_eci_mps))
 
 
 def plot_shape(run, path, snapshots=8, span_s=None):
