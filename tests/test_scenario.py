@@ -12,6 +12,7 @@ import yaml
 from conftest import EDT
 from edt_sim_ros.core.electrodynamics import lorentz_state
 from edt_sim_ros.core.errors import InputError
+from edt_sim_ros.core.rk4 import stable_step_kelvin_voigt
 from edt_sim_ros.core.scenario import Scenario
 from edt_sim_ros.core.run import run
 from edt_sim_ros.core.scenario_loader import load_scenario, scenario_to_dict
@@ -81,7 +82,7 @@ def test_overrides_layer_on_top_and_read_numbers_like_yaml():
     ("tether.slack=3", ["tether.slack", "true or false"]),
     ("model=rigid", ["model", "'rigid'", "ancf, dumbbell"]),
     ("capture.node=middle", ["capture.node", "main, sub"]),
-    ("orbit.altitude_m=5000", ["orbit.altitude_m", "tether.length_m"]),
+    ("tether.length_m=500000", ["orbit.altitude_m", "tether.length_m"]),
     ("tether=3", ["'tether' must be a section"]),
     ("nonsense", ["expected section.key=value"]),
 ])
@@ -229,3 +230,67 @@ def test_only_the_ion_mass_may_be_infinite(override, words):
         assert word in str(error.value)
     if not override.startswith("electro.ion_mass_kg"):
         assert "+inf" not in str(error.value)
+
+
+# Physical sense, refused at load time in one line (issue 10).  The expected messages are
+# written out: they are the user's documentation of what is allowed.
+@pytest.mark.parametrize("overrides, message", [
+    (["tether.length_m=500000"],
+     "--set tether.length_m=500000: orbit.altitude_m = 450000 must exceed tether.length_m = "
+     "500000 (the sub-satellite hangs below the main satellite and must stay above the Earth's "
+     "surface)"),
+    (["orbit.altitude_m=0"],
+     "--set orbit.altitude_m=0: orbit.altitude_m = 0.0: must be >= 100000 (the Karman line: "
+     "below it the orbit decays within a revolution)"),
+    (["orbit.altitude_m=-7e6"],
+     "--set orbit.altitude_m=-7e6: orbit.altitude_m = -7000000.0: must be >= 100000 (the Karman "
+     "line: below it the orbit decays within a revolution)"),
+    (["tether.length_m=1000", "orbit.altitude_m=99999"],
+     "--set orbit.altitude_m=99999: orbit.altitude_m = 99999.0: must be >= 100000 (the Karman "
+     "line: below it the orbit decays within a revolution)"),
+    (["capture.node=2"],
+     "--set capture.node=2: capture.node = 2: must be a string"),
+    (["capture.node=middle"],
+     "--set capture.node=middle: capture.node = 'middle': must be one of main, sub"),
+    (["tether.elements=10", "integrator.step_s=2.0"],
+     "--set integrator.step_s=2.0: integrator.step_s = 2 s exceeds RK4's stability limit "
+     "0.0897928 s for this ANCF tether: give a step <= the limit, or 0 for the automatic one "
+     "(or set integrator.allow_unstable_step: true for a stability study)"),
+    (["tether.youngs_modulus_pa=1e300"],
+     "--set tether.youngs_modulus_pa=1e300: the ANCF tether's stiffest frequency sqrt(12 E / rho)"
+     " / (L / N) (tether.youngs_modulus_pa, density_kg_m3, length_m, elements, damping_s) gives "
+     "no usable RK4 step: choose values with a finite positive stability limit"),
+])
+def test_physically_impossible_scenarios_are_refused_in_one_line(overrides, message):
+    with pytest.raises(InputError) as error:
+        load("reference", overrides)
+    assert str(error.value) == message
+
+
+def test_a_step_beyond_the_stability_limit_is_refused_unless_a_study_asks_for_it():
+    """Oracle: RK4's stability limit for the stiffest element, sqrt(12 E / rho) / l_e with
+    alpha = 0.01 s (rk4.stable_step_kelvin_voigt, itself tested against RK4's stability
+    polynomial); a step at the limit is accepted, one 1 % above it refused unless
+    integrator.allow_unstable_step, the dumbbell has no limit."""
+    limit = stable_step_kelvin_voigt(math.sqrt(12 * 131e9 / 1450) / 1000.0, 0.01, 1.0)
+    assert load("reference", ["tether.elements=10", f"integrator.step_s={limit!r}"])
+    with pytest.raises(InputError, match="exceeds RK4's stability limit"):
+        load("reference", ["tether.elements=10", f"integrator.step_s={1.01 * limit!r}"])
+    assert load("reference", ["tether.elements=10", f"integrator.step_s={1.01 * limit!r}",
+                              "integrator.allow_unstable_step=true"]).integrator.step_s > limit
+    assert load("reference", ["model=dumbbell", "integrator.step_s=2.0"]).integrator.step_s == 2.0
+
+
+def test_a_binary_or_broken_file_is_one_line_with_where_and_what(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_bytes(b"tether:\n  length_m: \xff\n")
+    with pytest.raises(InputError) as error:
+        load_scenario(path)
+    assert str(error.value) == (f"{path}: not a text file: byte 0xff at offset 20 is not UTF-8 "
+                                "(a scenario file is UTF-8 YAML)")
+    path.write_text("tether: [1, 2\n")
+    with pytest.raises(InputError) as error:
+        load_scenario(path)
+    assert str(error.value) == (f"{path}: not valid YAML at line 2, column 1: expected ',' or "
+                                "']', but got '<stream end>' (while parsing a flow sequence from "
+                                "line 1, column 9)")

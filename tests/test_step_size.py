@@ -32,7 +32,8 @@ def test_automatic_step_is_stable_and_a_step_well_beyond_it_is_not():
         math.sqrt(12 * 131e9 / 1450) / 1000.0, 0.01, 1.0))
     assert max(sim.tensions_n()) < 10.0
     unstable = Simulation(load("reference", MECHANICS + ["tether.elements=10",
-                                                         f"integrator.step_s={1.5 * sim.max_step_s}"]))
+                                                         f"integrator.step_s={1.5 * sim.max_step_s}",
+                                                         "integrator.allow_unstable_step=true"]))
     with pytest.raises(SimulationError, match=r"a node (position|velocity) turned non-finite"):
         unstable.advance(300.0)
     assert 0 < unstable.time_s < 300.0  # the state is kept at the last finite one

@@ -31,6 +31,7 @@ integrator:
   stability_fraction: 0.7
   dumbbell_step_s: 0.5
   constraint_rate_rad_s: 0.02
+  allow_unstable_step: true
 capture:
   enabled: true
   node: main

@@ -2,17 +2,27 @@
 
 import argparse
 import math
+import reprlib
 
 from edt_sim_ros.core.scenario import MODELS
+
+_SHOWN = reprlib.Repr()
+_SHOWN.maxstring = 60
+
+
+def _shown(text):
+    """The user's text as a short repr (one line: repr escapes newlines)."""
+    return _SHOWN.repr(text)
 
 
 def _number(text, allowed, what):
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        raise argparse.ArgumentTypeError(
+            f"{_shown(text)} is not a number; must be a finite number {what}") from None
     if not (math.isfinite(value) and allowed(value)):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number {what}")
+        raise argparse.ArgumentTypeError(f"{_shown(text)} must be a finite number {what}")
     return value
 
 
@@ -31,10 +41,12 @@ def whole_number(low, high):
     def check(text):
         try:
             value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        except ValueError:  # also more than sys.get_int_max_str_digits() digits
+            raise argparse.ArgumentTypeError(
+                f"{_shown(text)} is not a whole number; must be one in [{low}, {high}]") from None
         if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"{text!r} must be in [{low}, {high}]")
+            raise argparse.ArgumentTypeError(f"{_shown(text)} must be a whole number in "
+                                             f"[{low}, {high}]")
         return value
     return check
 

@@ -15,6 +15,9 @@ SPEED_FRAMES = ("inertial", "relative")
 FIELD_MODELS = ("linearised", "midpoints")
 # How the dumbbell's ends share its Lorentz load: names of electrodynamics.DUMBBELL_LOADS
 DUMBBELL_LOADS = ("exact", "uniform")
+# Lowest orbit.altitude_m allowed, m: the Karman line.  Below it drag (not modelled) would bring
+# the system down within a revolution, so such a scenario describes no tether mission (choice).
+MIN_ALTITUDE_M = 100e3
 
 
 @dataclass(frozen=True)
@@ -57,7 +60,7 @@ class Body:
 class Orbit:
     """Initial circular orbit of the main satellite (paper Section 4.1)."""
 
-    altitude_m: float = 450e3  # main satellite altitude above R_E
+    altitude_m: float = 450e3  # main satellite altitude above R_E, >= MIN_ALTITUDE_M
     inclination_rad: float = 0.0  # 0 = equatorial, prograde
 
 
@@ -78,6 +81,8 @@ class Integrator:
     stability_fraction: float = 0.8  # automatic step = this fraction of the RK4 stability limit
     dumbbell_step_s: float = 1.0  # automatic step of the dumbbell (no stiffness limit)
     constraint_rate_rad_s: float = 0.01  # Baumgarte rate of the dumbbell's rod constraint
+    allow_unstable_step: bool = False  # accept a step_s beyond the ANCF's RK4 stability limit
+    #                                    (stability studies: the run then stops at the blow-up)
 
 
 @dataclass(frozen=True)

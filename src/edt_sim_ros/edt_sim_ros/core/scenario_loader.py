@@ -1,25 +1,40 @@
 """Strict loading of scenario YAML files and ``--set key=value`` overrides.
 
 An unknown key, a value of the wrong type or a value out of range is an
-:class:`~edt_sim_ros.core.errors.InputError` whose message names the source (file or
-override), the field, the value and what is allowed.
+:class:`~edt_sim_ros.core.errors.InputError` whose message is one line naming the source
+(file or override), the field, the value and what is allowed.  Whatever the input (binary or
+non-UTF-8 bytes, YAML syntax errors, deep nesting, huge numbers), no other exception leaves
+:func:`load_scenario` (tests/test_input_fuzz.py feeds it random input).
+
+Physical sense is checked once each layer is applied: the sub-satellite stays above the
+surface, the orbit above ``MIN_ALTITUDE_M`` and a step given by hand inside RK4's stability
+limit for the ANCF tether.
 """
 
 import dataclasses
 import math
+import reprlib
 from datetime import datetime
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.frames import decimal_year, parse_epoch
 from edt_sim_ros.core.igrf import FIRST_YEAR, LAST_YEAR
-from edt_sim_ros.core.scenario import (CAPTURE_NODES, DUMBBELL_LOADS, FIELD_MODELS, MODELS,
-                                       SPEED_FRAMES, Scenario)
+from edt_sim_ros.core.rk4 import stable_step_kelvin_voigt
+from edt_sim_ros.core.scenario import (CAPTURE_NODES, DUMBBELL_LOADS, FIELD_MODELS,
+                                       MIN_ALTITUDE_M, MODELS, SPEED_FRAMES, Scenario)
 
 
 # --- small named validators: each returns None when the value is fine, else what is allowed ---
+def at_least(low, why):
+    def check(value):
+        return None if value >= low else f"must be >= {low:g} ({why})"
+    return check
+
+
 def positive(value):
     return None if value > 0 else "must be > 0"
 
@@ -48,7 +63,7 @@ def utc_epoch(value):
     """An ISO-8601 date-time with its time zone (frames.parse_epoch), inside IGRF-13's span."""
     try:
         year = decimal_year(parse_epoch(value))
-    except InputError:
+    except (InputError, ValueError, OverflowError):  # year 9999, or 0001 with an offset
         return ("must be an ISO-8601 UTC date-time with its time zone, such as "
                 "2024-01-01T00:00:00Z")
     if not FIRST_YEAR <= year <= LAST_YEAR:
@@ -77,7 +92,8 @@ VALIDATORS = {
     "tether.gauss_points": within(2, 8),
     "main.mass_kg": positive,
     "sub.mass_kg": positive,
-    "orbit.altitude_m": positive,
+    "orbit.altitude_m": at_least(MIN_ALTITUDE_M, "the Karman line: below it the orbit decays "
+                                                 "within a revolution"),
     "orbit.inclination_rad": within(0.0, math.pi),
     "initial.in_plane_offset_rad": within(-HALF_PI, HALF_PI),
     "initial.out_of_plane_offset_rad": within(-HALF_PI, HALF_PI),
@@ -123,15 +139,20 @@ def load_scenario(path, overrides=()):
         The file cannot be read or parsed, or a key, type or value is not allowed.
     """
     scenario = Scenario()
+    layers = []  # (source, top-level sections it set), in order: for the consistency checks
     if path is not None:
-        scenario = _build(scenario, _read_yaml(Path(path)), "", str(path))
-        _check_consistency(scenario, str(path))
+        source = one_line(str(path))
+        tree = _read_yaml(Path(path), source)
+        scenario = _build(scenario, tree, "", source)
+        layers.append((source, set(tree) if isinstance(tree, dict) else set()))
     for override in overrides:
+        source = one_line(f"--set {override}")
         tree = {}
-        key, value = _parse_override(override)
-        _set_path(tree, key, value, f"--set {override}")
-        scenario = _build(scenario, tree, "", f"--set {override}")
-        _check_consistency(scenario, f"--set {override}")
+        key, value = _parse_override(override, source)
+        _set_path(tree, key, value, source)
+        scenario = _build(scenario, tree, "", source)
+        layers.append((source, set(tree)))
+    _check_consistency(scenario, layers)
     return scenario
 
 
@@ -140,29 +161,86 @@ def scenario_to_dict(scenario):
     return dataclasses.asdict(scenario)
 
 
-def _read_yaml(path):
+# --- one-line messages ---
+_SHOWN = reprlib.Repr()
+_SHOWN.maxstring = _SHOWN.maxother = 60
+_SHOWN.maxlong = 40
+
+
+def one_line(text):
+    """``text`` with its control characters (newlines included) escaped, for a one-line message."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
+
+
+def shown(value):
+    """A short, one-line repr of a user's value (a huge or self-referencing one is elided)."""
+    return one_line(_SHOWN.repr(value))
+
+
+def yaml_problem(error):
+    """One line for a YAML error: where (line, column, 1-based), what the parser found and, if
+    it says so, the construct it was in (PyYAML's own message spans six lines)."""
+    def at(mark):
+        return f"line {mark.line + 1}, column {mark.column + 1}"
+
+    if isinstance(error, yaml.reader.ReaderError):  # a control character such as NUL
+        code = error.character if isinstance(error.character, int) else ord(error.character)
+        return f"character {error.position + 1}: #x{code:04x} is not allowed ({error.reason})"
+    problem = getattr(error, "problem", None)
+    mark = getattr(error, "problem_mark", None)
+    if not (problem and mark):
+        return one_line(" ".join(str(error).split()))
+    text = f"{at(mark)}: {problem}"
+    context, context_mark = getattr(error, "context", None), getattr(error, "context_mark", None)
+    if context:
+        text += f" ({context}" + (f" from {at(context_mark)})" if context_mark else ")")
+    return one_line(" ".join(text.split()))
+
+
+def utf8_text(data, source):
+    """The text of a scenario file's bytes, or the InputError naming the first bad byte."""
     try:
-        text = path.read_text()
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        raise InputError(f"{source}: not a text file: byte 0x{data[error.start]:02x} at offset "
+                         f"{error.start} is not UTF-8 (a scenario file is UTF-8 YAML)") from None
+
+
+def parse_yaml(text, source):
+    """``yaml.safe_load(text)``, every failure turned into a one-line InputError."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise InputError(f"{source}: not valid YAML at {yaml_problem(error)}") from None
+    except (ValueError, OverflowError) as error:  # a timestamp like 2024-13-01, !!int "x"
+        raise InputError(f"{source}: not valid YAML: {one_line(error)}") from None
+    except RecursionError:
+        raise InputError(f"{source}: not valid YAML: nested too deeply (a scenario has two "
+                         "levels of sections)") from None
+
+
+def _read_yaml(path, source):
+    try:
+        data = path.read_bytes()
     except OSError as error:
-        raise InputError(f"cannot read scenario file {path}: {error.strerror}") from None
-    try:
-        tree = yaml.safe_load(text)
-    except (yaml.YAMLError, ValueError) as error:  # ValueError: a timestamp like 2024-13-01
-        raise InputError(f"{path}: not valid YAML: {error}") from None
+        raise InputError(f"cannot read scenario file {source}: "
+                         f"{one_line(error.strerror or error)}") from None
+    tree = parse_yaml(utf8_text(data, source), source)
     if tree is None:
         return {}
     if not isinstance(tree, dict):
-        raise InputError(f"{path}: a scenario file must be a mapping of keys, not {type(tree).__name__}")
+        raise InputError(f"{source}: a scenario file must be a mapping of keys, "
+                         f"not {type(tree).__name__}")
     return tree
 
 
-def _parse_override(text):
+def _parse_override(text, source):
     key, sep, raw = text.partition("=")
     if not sep or not key.strip():
-        raise InputError(f"--set {text}: expected section.key=value, for example tether.length_m=5000")
+        raise InputError(f"{source}: expected section.key=value, for example tether.length_m=5000")
     try:
-        value = yaml.safe_load(raw) if raw.strip() else ""
-    except (yaml.YAMLError, ValueError):  # ValueError: a timestamp like 2024-13-01T00:00:00Z
+        value = parse_yaml(raw, source) if raw.strip() else ""
+    except InputError:  # not YAML (a timestamp like 2024-13-01T00:00:00Z): taken as text
         value = raw
     return key.strip(), value
 
@@ -173,7 +251,7 @@ def _set_path(tree, dotted, value, source):
     for part in parts[:-1]:
         child = node.setdefault(part, {})
         if not isinstance(child, dict):
-            raise InputError(f"{source}: '{part}' is a value, not a section")
+            raise InputError(f"{source}: {shown(part)} is a value, not a section")
         node = child
     node[parts[-1]] = value
 
@@ -181,13 +259,14 @@ def _set_path(tree, dotted, value, source):
 def _build(default, tree, prefix, source):
     """Return ``default`` (a dataclass instance) with the checked values of ``tree`` replaced."""
     if not isinstance(tree, dict):
-        raise InputError(f"{source}: '{prefix.rstrip('.')}' must be a section (a mapping of keys)")
+        raise InputError(f"{source}: {shown(prefix.rstrip('.'))} must be a section (a mapping "
+                         f"of keys), not {shown(tree)}")
     fields = {f.name: f for f in dataclasses.fields(default)}
-    unknown = sorted(set(tree) - set(fields))
+    unknown = sorted(set(tree) - set(fields), key=str)  # a YAML key may be a number or null
     if unknown:
         where = prefix.rstrip(".") or "the top level"
-        raise InputError(f"{source}: unknown key '{prefix}{unknown[0]}' (keys allowed in {where}: "
-                         + ", ".join(sorted(fields)) + ")")
+        raise InputError(f"{source}: unknown key {shown(f'{prefix}{unknown[0]}')} (keys allowed "
+                         f"in {where}: " + ", ".join(sorted(fields)) + ")")
     values = {}
     for name, value in tree.items():
         dotted = prefix + name
@@ -201,7 +280,7 @@ def _build(default, tree, prefix, source):
 
 def _check_value(dotted, value, kind, source):
     if kind is float and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
+        value = _int_to_float(value)
     if kind is float and isinstance(value, str):
         value = _number_or_text(value)  # YAML 1.1 reads 131e9 (no dot) as text
     if kind is str and isinstance(value, datetime):
@@ -210,16 +289,24 @@ def _check_value(dotted, value, kind, source):
         value = int(value)
     type_ok = isinstance(value, kind) and not (kind is not bool and isinstance(value, bool))
     if not type_ok:
-        raise InputError(f"{source}: {dotted} = {value!r}: must be {_kind_name(kind)}")
+        raise InputError(f"{source}: {dotted} = {shown(value)}: must be {_kind_name(kind)}")
     if kind is float and not math.isfinite(value) and not (
             dotted in INFINITE_ALLOWED and value == math.inf):
         allowed = "a finite number or +inf" if dotted in INFINITE_ALLOWED else "a finite number"
-        raise InputError(f"{source}: {dotted} = {value!r}: must be {allowed}")
+        raise InputError(f"{source}: {dotted} = {shown(value)}: must be {allowed}")
     validator = VALIDATORS.get(dotted)
     problem = validator(value) if validator else None
     if problem:
-        raise InputError(f"{source}: {dotted} = {value!r}: {problem}")
+        raise InputError(f"{source}: {dotted} = {shown(value)}: {problem}")
     return value
+
+
+def _int_to_float(value):
+    """An int as a float; one beyond the float range (a YAML 1e999 written out) as +-inf."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
 
 
 def _number_or_text(text):
@@ -233,9 +320,64 @@ def _kind_name(kind):
     return {float: "a number", int: "a whole number", bool: "true or false", str: "a string"}[kind]
 
 
-def _check_consistency(scenario, source):
-    if scenario.orbit.altitude_m <= scenario.tether.length_m:
-        raise InputError(
-            f"{source}: orbit.altitude_m = {scenario.orbit.altitude_m:g} must exceed "
-            f"tether.length_m = {scenario.tether.length_m:g} (the sub-satellite hangs below the "
-            "main satellite and must stay above the Earth's surface)")
+def ancf_stable_step_s(tether):
+    """RK4's stability limit, s, for the ANCF tether (stability fraction 1), or None if none.
+
+    The formula of ``simulation.max_step_s``: the stiffest element's highest angular frequency
+    with the consistent mass, sqrt(12 E / rho) / l_e, with Kelvin-Voigt damping alpha
+    (rk4.stable_step_kelvin_voigt).  None when the frequency or the limit is not a usable
+    finite positive number (extreme E, rho, L or alpha).
+    """
+    try:
+        omega_max = math.sqrt(12 * tether.youngs_modulus_pa / tether.density_kg_m3) / (
+            tether.length_m / tether.elements)
+        usable = 0 < omega_max ** 2 < math.inf and tether.damping_s * omega_max ** 2 < math.inf
+    except (OverflowError, ZeroDivisionError):
+        return None
+    if not usable:
+        return None
+    with np.errstate(all="ignore"):
+        limit = stable_step_kelvin_voigt(omega_max, tether.damping_s, 1.0)
+    return float(limit) if 0 < limit < math.inf else None
+
+
+def sub_above_surface(scenario):
+    """None when the tether is shorter than the altitude, else what is allowed."""
+    if scenario.orbit.altitude_m > scenario.tether.length_m:
+        return None
+    return (f"orbit.altitude_m = {scenario.orbit.altitude_m:g} must exceed tether.length_m = "
+            f"{scenario.tether.length_m:g} (the sub-satellite hangs below the main satellite "
+            "and must stay above the Earth's surface)")
+
+
+def step_within_stability(scenario):
+    """None when the ANCF's step (automatic or given by hand) is RK4-stable, else the problem."""
+    if scenario.model != "ancf" or scenario.integrator.allow_unstable_step:
+        return None  # the dumbbell has no stiffness limit; or a stability study asked for it
+    limit = ancf_stable_step_s(scenario.tether)
+    if limit is None:
+        return ("the ANCF tether's stiffest frequency sqrt(12 E / rho) / (L / N) (tether."
+                "youngs_modulus_pa, density_kg_m3, length_m, elements, damping_s) gives no "
+                "usable RK4 step: choose values with a finite positive stability limit")
+    step = scenario.integrator.step_s
+    if step > limit:
+        return (f"integrator.step_s = {step:g} s exceeds RK4's stability limit {limit:.6g} s for "
+                "this ANCF tether: give a step <= the limit, or 0 for the automatic one (or set "
+                "integrator.allow_unstable_step: true for a stability study)")
+    return None
+
+
+#: The checks of the whole scenario, with the sections each one reads.
+CONSISTENCY_CHECKS = ((sub_above_surface, {"orbit", "tether"}),
+                      (step_within_stability, {"model", "tether", "integrator"}))
+
+
+def _check_consistency(scenario, layers):
+    """Run the checks once on the finished scenario (so a later --set may fix an earlier one);
+    a problem names the last layer (file or --set) that set a section the check reads."""
+    for check, sections in CONSISTENCY_CHECKS:
+        problem = check(scenario)
+        if problem:
+            culprits = [source for source, touched in layers if touched & sections]
+            where = culprits[-1] if culprits else "the schema's defaults"
+            raise InputError(f"{where}: {problem}")

@@ -22,8 +22,8 @@ from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.initial_state import initial_state
 from edt_sim_ros.core.mechanics import build_ancf, build_dumbbell
 from edt_sim_ros.core.oml import raise_for_status
-from edt_sim_ros.core.rk4 import (FINITE, NON_FINITE_POSITION, propagate,
-                                  stable_step_kelvin_voigt, workspace)
+from edt_sim_ros.core.scenario_loader import ancf_stable_step_s
+from edt_sim_ros.core.rk4 import FINITE, NON_FINITE_POSITION, propagate, workspace
 
 _TIME_TOLERANCE_S = 1e-9
 
@@ -78,11 +78,7 @@ def max_step_s(scenario):
         return scenario.integrator.step_s
     if scenario.model == "dumbbell":
         return scenario.integrator.dumbbell_step_s
-    tether = scenario.tether
-    element_length = tether.length_m / tether.elements
-    omega_max = math.sqrt(12 * tether.youngs_modulus_pa / tether.density_kg_m3) / element_length
-    return stable_step_kelvin_voigt(omega_max, tether.damping_s,
-                                    scenario.integrator.stability_fraction)
+    return ancf_stable_step_s(scenario.tether) * scenario.integrator.stability_fraction
 
 
 class Simulation:
