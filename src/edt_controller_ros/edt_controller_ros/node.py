@@ -45,6 +45,7 @@ from functools import partial
 import numpy as np
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 
 from edt_controller_ros.assembler import Offer, Part, StateAssembler
@@ -138,6 +139,9 @@ def run_controller(law, *, node_name="edt_controller", args=None):
         ROS node name.
     args : list of str, optional
         Command line for ``rclpy.init`` (``--ros-args ...``); None: ``sys.argv``.
+
+    SIGINT and SIGTERM stop it quietly (rclpy's handlers wake the wait and shut the context
+    down; a publish caught by that shutdown is a stop too, not an error).
     """
     rclpy.init(args=args)
     node = None
@@ -146,6 +150,9 @@ def run_controller(law, *, node_name="edt_controller", args=None):
         SubscriptionWaiter(node, node.subscriptions).spin()  # no executor: see its doc
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except _rclpy.RCLError:
+        if node is None or node.context.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()

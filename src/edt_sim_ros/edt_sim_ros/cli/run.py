@@ -8,6 +8,11 @@ Both executables are resolved through the ament index exactly as ``ros2 run`` do
 waits for the sim to finish, stops the controller cleanly and prints the run's summary (the
 keys of ``./edt simulate`` plus controller, commands, missed_commands, switch_on_fraction and
 real_time_factor).  On a terminal it shows the progress.
+
+Stopping: SIGINT (Ctrl-C), SIGTERM and SIGHUP stop the sim (which closes its bag: it reads
+whole) and then the controller, and exit with status 128 + signal (130, 143, 129).  Even a
+SIGKILL leaves no node behind: each child gets SIGTERM when its parent dies
+(:mod:`edt_sim_ros.launcher`) and stops as on Ctrl-C.
 """
 
 import json
@@ -66,21 +71,39 @@ def ros_arguments(args, summary_path):
 
 
 def run(args):
+    """Start the sim and the controller, wait for the sim, stop both; the exit status.
+
+    0: the run finished.  On SIGINT, SIGTERM or SIGHUP the sim is stopped first (it closes its
+    bag, which then reads whole), then the controller, and the status is ``128 + signal``
+    (130, 143, 129), as a shell reports a process killed by that signal.
+    """
     if args.bag:
         Path(args.bag).resolve().parent.mkdir(parents=True, exist_ok=True)
     launcher.resolve(CONTROLLER_PACKAGE, args.controller)  # fail early, with the list
-    with tempfile.TemporaryDirectory(prefix="edt-run-") as scratch:
+    with tempfile.TemporaryDirectory(prefix="edt-run-") as scratch, \
+            launcher.StopSignals() as stop:
         summary_path = Path(scratch) / "summary.json"
-        sim = launcher.start("edt_sim_ros", "sim", ros_arguments(args, summary_path))
-        controller = launcher.start(CONTROLLER_PACKAGE, args.controller,
-                                    stdout=subprocess.DEVNULL)
+        sim = controller = None
+        status = None
         try:
+            sim = launcher.start("edt_sim_ros", "sim", ros_arguments(args, summary_path))
+            controller = launcher.start(CONTROLLER_PACKAGE, args.controller,
+                                        stdout=subprocess.DEVNULL)
+            stop.arm()  # a signal that came while starting is raised here
             status = sim.wait()
-        except KeyboardInterrupt:
-            status = launcher.stop(sim)
+            stop.disarm()
+        except launcher.Stopped:
+            pass
         finally:
-            launcher.stop(controller)
-            launcher.stop(sim)
+            stop.disarm()
+            for process in (sim, controller):  # the sim first: it closes its bag
+                if process is not None:
+                    code = launcher.stop(process)
+                    status = code if process is sim else status
+        if stop.signum is not None:
+            print(f"edt run: {launcher.Stopped(stop.signum)}; sim exited with status {status}"
+                  + (f", bag {args.bag}" if args.bag else ""), file=sys.stderr)
+            return 128 + stop.signum
         if status == 2:
             raise InputError("the sim node rejected its input (see its message above)")
         if not summary_path.exists():
@@ -89,4 +112,3 @@ def run(args):
     summary["controller"] = args.controller
     print_summary(summary, args.json)
     return 0 if status == 0 else 1
-

@@ -18,6 +18,7 @@ import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 
 from edt_msgs_py.topics import CONTROLLER_STATE_TOPICS, CURRENT_CMD
@@ -113,6 +114,12 @@ def run_node(node):
 
 
 def main(args=None):
+    """Run the node; the exit status: 0 done, 130 stopped, 2 bad input, 1 the run failed.
+
+    SIGINT and SIGTERM stop it (rclpy's handlers wake the wait and shut the context down;
+    ``run_recorded`` leaves its ``with BagWriter`` and the bag is closed, so it reads whole).
+    A SIGTERM while publishing shows as an ``RCLError`` of the shut-down context: a stop too.
+    """
     rclpy.init(args=args)
     node = None
     status = 0
@@ -121,6 +128,10 @@ def main(args=None):
         run_node(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         status = 130
+    except _rclpy.RCLError:
+        if node is None or node.context.ok():
+            raise
+        status = 130  # the context was shut down (SIGTERM) under a publish
     except InputError as error:
         print(f"sim: error: {error}", file=sys.stderr)
         status = 2
