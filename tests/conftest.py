@@ -1,5 +1,6 @@
 """Shared helpers of the test suite (the suite runs against the colcon install/ overlay)."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +33,16 @@ def crossing_times(t, signal):
 @pytest.fixture
 def simulate_fn():
     return simulate
+
+
+def scenario_leaves(instance, prefix=""):
+    """(dotted key, value) of every leaf field of a scenario dataclass, e.g. tether.length_m."""
+    for f in dataclasses.fields(instance):
+        value = getattr(instance, f.name)
+        if dataclasses.is_dataclass(value):
+            yield from scenario_leaves(value, prefix + f.name + ".")
+        else:
+            yield prefix + f.name, value
 
 
 EDT = str(Path(__file__).resolve().parent.parent / "edt")  # the repository's front door

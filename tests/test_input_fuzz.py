@@ -8,7 +8,6 @@ non-UTF-8 texts + 50 deep nestings + 300 override lists + 3 x 150 command-line n
 """
 
 import argparse
-import dataclasses
 import math
 import re
 import subprocess
@@ -19,6 +18,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from conftest import scenario_leaves
 from edt_sim_ros.cli.options import non_negative_float, positive_float, whole_number
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.scenario import CAPTURE_NODES, MIN_ALTITUDE_M, Scenario
@@ -31,16 +31,7 @@ def fuzz(examples):
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 
-def _leaves(instance, prefix=""):
-    for f in dataclasses.fields(instance):
-        value = getattr(instance, f.name)
-        if dataclasses.is_dataclass(value):
-            yield from _leaves(value, prefix + f.name + ".")
-        else:
-            yield prefix + f.name, value
-
-
-DEFAULTS = dict(_leaves(Scenario()))
+DEFAULTS = dict(scenario_leaves(Scenario()))
 KEYS = sorted(DEFAULTS)
 SECTIONS = sorted({key.split(".")[0] for key in KEYS})
 # A message must say what is allowed (or what the file must be)
@@ -97,7 +88,7 @@ def accepted_or_one_line_error(call, where):
 
 def assert_physically_sensible(scenario):
     """What the loader promises of every scenario it returns."""
-    for key, value in _leaves(scenario):
+    for key, value in scenario_leaves(scenario):
         assert type(value) is type(DEFAULTS[key]), (key, value)
         if isinstance(value, float):
             assert math.isfinite(value) or (key in INFINITE_ALLOWED and value == math.inf)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import EDT
+from conftest import EDT, scenario_leaves
 from edt_sim_ros.core.electrodynamics import lorentz_state
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.rk4 import stable_step_kelvin_voigt
@@ -22,13 +22,6 @@ from edt_sim_ros.scenarios import load, shipped_names
 DATA = Path(__file__).parent / "data"
 
 
-def _keys(instance, prefix=""):
-    for f in dataclasses.fields(instance):
-        value = getattr(instance, f.name)
-        if dataclasses.is_dataclass(value):
-            yield from _keys(value, prefix + f.name + ".")
-        else:
-            yield prefix + f.name
 
 
 def _flatten(tree, prefix=""):
@@ -41,7 +34,7 @@ def _flatten(tree, prefix=""):
 
 def test_every_option_file_sets_every_key_and_runs():
     path = DATA / "every_option.yaml"
-    assert set(_flatten(yaml.safe_load(path.read_text()))) == set(_keys(Scenario()))
+    assert set(_flatten(yaml.safe_load(path.read_text()))) == {key for key, _ in scenario_leaves(Scenario())}
     scenario = load_scenario(path)
     assert scenario.tether.elements == 8 and scenario.capture.speed_frame == "relative"
     sim = Simulation(scenario)
