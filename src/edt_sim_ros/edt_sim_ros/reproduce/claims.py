@@ -57,6 +57,7 @@ class Results:
 
     def __init__(self, sweeps):
         self.sweeps = dict(sweeps)
+        self._series = {}  # bag path -> RunSeries: claims and figures read the same bags
 
     def has(self, *names):
         return all(name in self.sweeps for name in names)
@@ -72,10 +73,14 @@ class Results:
         return None
 
     def series(self, name, row):
-        """The :class:`~edt_sim_ros.analysis.RunSeries` of a row's bag."""
-        return load_run(Path(self.sweeps[name][1]) / row["bag"])
+        """The :class:`~edt_sim_ros.analysis.RunSeries` of a row's bag, read once."""
+        path = self.bag(name, row)
+        if path not in self._series:
+            self._series[path] = load_run(path)
+        return self._series[path]
 
     def bag(self, name, row):
+        """The path of a row's bag."""
         return Path(self.sweeps[name][1]) / row["bag"]
 
 
