@@ -5,9 +5,9 @@ Oracles: ``rosbags.highlevel.AnyReader`` (with a typestore built only from the b
 definitions) and ``mcap_ros2.reader.read_ros2_messages`` decode every message of every topic and
 must give back the data and timestamps we wrote; the raw ``mcap`` reader shows the records; the
 type descriptions rosidl installs (``share/<pkg>/msg/<Type>.json``: the nested types and the
-RIHS01 hash), and rosbags' own RIHS01 computation from the stored definitions, check the
-definitions; rosbag2's unit test ``test_local_message_definition_source.cpp`` gives the exact
-text it writes for a small package.
+RIHS01 hash) and ``mcap_ros2``'s decoder (it decodes rclpy's CDR of every installed type with the
+stored definition) check the definitions; rosbags' Writer (rosbag2 metadata version 8: integer
+policies) checks the QoS reading.
 """
 
 import dataclasses
@@ -30,8 +30,8 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Bool, ColorRGBA, Float64
 from visualization_msgs.msg import Marker
 
-from edt_sim_ros.bag import (BagReader, BagWriter, message_definition, offer_for_replay,
-                             qos_profiles_from_yaml, qos_profiles_to_yaml, read_metadata,
+from edt_sim_ros.bag import (BagReader, BagWriter, message_class, message_definition,
+                             offer_for_replay, qos_profiles_to_yaml, read_metadata,
                              request_for_recording)
 from edt_sim_ros.core.errors import InputError
 
@@ -111,7 +111,8 @@ def make_messages(i):
 
 TYPES = {"/bagtest/current": "std_msgs/msg/Float64", "/bagtest/switch_state": "std_msgs/msg/Bool",
          "/bagtest/tether/nodes": "geometry_msgs/msg/PoseArray",
-         "/bagtest/libration": "geometry_msgs/msg/Vector3Stamped", "/bagtest/com": "nav_msgs/msg/Odometry",
+         "/bagtest/libration": "geometry_msgs/msg/Vector3Stamped",
+         "/bagtest/com": "nav_msgs/msg/Odometry",
          "/bagtest/clock": "rosgraph_msgs/msg/Clock",
          "/bagtest/tether/marker": "visualization_msgs/msg/Marker"}
 QOS = {"/bagtest/current": [RELIABLE_100], "/bagtest/tether/marker": [LATCHED],
@@ -146,8 +147,9 @@ def bag(tmp_path_factory):
 
 def plain(value):
     """A message of any of the three libraries as nested dicts and lists of plain values."""
-    if hasattr(value, "get_fields_and_field_types"):  # rclpy
-        return {k: plain(getattr(value, k)) for k in value.get_fields_and_field_types()}
+    if hasattr(value, "get_fields_and_field_types"):  # rclpy (a ``byte`` is a bytes of one)
+        return {k: getattr(value, k)[0] if kind == "octet" else plain(getattr(value, k))
+                for k, kind in value.get_fields_and_field_types().items()}
     # rosbags and mcap_ros2 also list the constants (upper case; fields are lower case)
     if dataclasses.is_dataclass(value) and not isinstance(value, type):  # rosbags
         return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)
@@ -187,8 +189,11 @@ def test_own_reader_replays_bytes_and_messages_in_log_time_order(bag):
         assert {t: (i.type, i.message_count) for t, i in reader.topics.items()} == {
             t: (TYPES[t], N) for t in TYPES}
         assert reader.start_time_ns == written[0][2] and reader.end_time_ns == written[-1][2]
-    assert [(m.topic, m.type, m.message, m.deserialize(), m.log_time_ns, m.publish_time_ns)
-            for m in got] == [(t, TYPES[t], msg, msg, log, pub) for t, msg, log, pub in written]
+        assert reader.message_count == len(written) and reader.profile == "ros2"
+        assert [m.log_time_ns for m in reader.messages(topics=["/bagtest/com"])] == [
+            log for topic, _, log, _ in written if topic == "/bagtest/com"]
+    assert [(m.topic, m.type, m.message, m.deserialize(), m.log_time_ns) for m in got] == [
+        (t, TYPES[t], msg, msg, log) for t, msg, log, _ in written]
     # (not bytes == serialize_message(msg): Fast CDR leaves alignment padding uninitialised)
 
 
@@ -200,6 +205,12 @@ def _json(type_name):
     return json.loads(path.read_text())
 
 
+def _nested_names(text):
+    """The ``pkg/msg/Type`` of each ``MSG:`` section of a ros2msg definition."""
+    return [line[len("MSG: "):].replace("/", "/msg/") for line in text.split("\n")
+            if line.startswith("MSG: ")]
+
+
 def test_profile_schemas_and_the_80_equals_separators(bag):
     path, _ = bag
     with open(path, "rb") as stream:
@@ -207,53 +218,56 @@ def test_profile_schemas_and_the_80_equals_separators(bag):
         assert reader.get_header().profile == "ros2"
         summary = reader.get_summary()
     assert sorted(s.name for s in summary.schemas.values()) == sorted(TYPES.values())
-    from ament_index_python.packages import get_package_share_directory
     for schema in summary.schemas.values():
         assert schema.encoding == "ros2msg"
-        text = schema.data.decode()
-        package, _, name = schema.name.split("/")
-        root = (Path(get_package_share_directory(package)) / "msg" / f"{name}.msg").read_text()
-        assert text.startswith(root)
-        lines = text.split("\n")
+        lines = schema.data.decode().split("\n")
         separators = [k for k, line in enumerate(lines) if line and set(line) == {"="}]
-        assert all(lines[k] == "=" * 80 for k in separators)
-        assert all(lines[k - 1] == "" for k in separators)  # "\n" after each text, as rosbag2
-        names = [lines[k + 1] for k in separators]
-        assert all(n.startswith("MSG: ") for n in names)
-        nested = [n[len("MSG: "):].replace("/", "/msg/") for n in names]
+        assert all(lines[k] == "=" * 80 and lines[k + 1].startswith("MSG: ")
+                   for k in separators)
+        nested = _nested_names(schema.data.decode())
         expected = {t["type_name"] for t in
                     _json(schema.name)["type_description_msg"]["referenced_type_descriptions"]}
-        assert len(nested) == len(set(nested)) and set(nested) == expected, schema.name
-        assert all(text.count(f"\n{n}\n") == 1 for n in names)
+        assert len(nested) == len(separators) == len(set(nested)) and set(nested) == expected, \
+            schema.name
+
+
+def _installed_message_types():
+    import os
+    for prefix in os.environ["AMENT_PREFIX_PATH"].split(os.pathsep):
+        for path in sorted(Path(prefix, "share").glob("*/msg/*.msg")):
+            yield f"{path.parts[-3]}/msg/{path.stem}"
 
 
 def test_every_installed_message_type_gets_a_complete_definition():
-    """All ~160 installed types: the nested types are those of the rosidl .json, and rosbags
-    parses the text to the RIHS01 hash in the .json (rosbags hashes ``char`` differently from
-    rosidl, so types holding a ``char`` are checked for the nested types only)."""
-    import os
+    """All ~160 installed types: the nested types are those of the rosidl .json, rosbags parses
+    the text back to the RIHS01 hash in the .json (rosbags hashes ``char`` differently from
+    rosidl, so types holding a ``char`` are checked for the nested types only), and mcap_ros2's
+    decoder, given only the stored text, decodes rclpy's CDR of a message of the type."""
     import re
 
+    from mcap.records import Schema
+    from mcap_ros2.decoder import DecoderFactory
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
     failures, checked = [], 0
-    for prefix in os.environ["AMENT_PREFIX_PATH"].split(os.pathsep):
-        for path in sorted(Path(prefix, "share").glob("*/msg/*.msg")):
-            name = f"{path.parts[-3]}/msg/{path.stem}"
-            encoding, text = message_definition(name)
-            nested = {line[len("MSG: "):].replace("/", "/msg/") for line in text.split("\n")
-                      if line.startswith("MSG: ")}
-            description = _json(name)
-            expected = {t["type_name"] for t in
-                        description["type_description_msg"]["referenced_type_descriptions"]}
-            if encoding != "ros2msg" or nested != expected:
-                failures.append(f"{name}: {encoding}, nested {sorted(nested ^ expected)}")
-                continue
-            if not re.search(r"(?m)^\s*char[\[\s]", text):
-                typestore = get_typestore(Stores.EMPTY)
-                typestore.register(get_types_from_msg(text, name))
-                if typestore.hash_rihs01(name) != description["type_hashes"][0]["hash_string"]:
-                    failures.append(f"{name}: rosbags' hash differs")
-            checked += 1
+    for name in _installed_message_types():
+        encoding, text = message_definition(name)
+        description = _json(name)
+        expected = {t["type_name"] for t in
+                    description["type_description_msg"]["referenced_type_descriptions"]}
+        if encoding != "ros2msg" or set(_nested_names(text)) != expected:
+            failures.append(f"{name}: {encoding}, nested {sorted(set(_nested_names(text)))}")
+            continue
+        if not re.search(r"(?m)^\s*char[\[\s]", text):
+            typestore = get_typestore(Stores.EMPTY)
+            typestore.register(get_types_from_msg(text, name))
+            if typestore.hash_rihs01(name) != description["type_hashes"][0]["hash_string"]:
+                failures.append(f"{name}: rosbags' hash differs")
+        schema = Schema(id=1, name=name, encoding=encoding, data=text.encode())
+        message = message_class(name)()
+        decoded = DecoderFactory().decoder_for("cdr", schema)(serialize_message(message))
+        if plain(decoded) != plain(message):
+            failures.append(f"{name}: mcap_ros2 decodes {plain(decoded)}")
+        checked += 1
     assert checked > 100 and not failures
 
 
@@ -348,58 +362,69 @@ def test_a_bag_closed_after_an_exception_keeps_what_was_recorded(tmp_path):
     assert read_metadata(path)["scenario"] == SCENARIO
 
 
-def test_definition_text_equals_rosbag2s_for_its_test_package(tmp_path, monkeypatch):
-    """rosbag2_cpp test_local_message_definition_source.cpp: can_find_msg_deps and
-    can_find_idl_deps / can_resolve_msg_with_idl_deps (the expected texts are rosbag2's)."""
+def test_definitions_of_a_package_found_through_the_ament_index(tmp_path, monkeypatch):
+    """A package of rosbag2's test_local_message_definition_source.cpp (a .msg nesting another,
+    a .msg nesting a type that has only an .idl, a missing type): the texts in ros2msg syntax
+    written out by hand, ``unknown`` where a definition is missing (what rosbag2 stores)."""
     package = "edt_test_msgdefs"
     share = tmp_path / "share"
     (share / "ament_index" / "resource_index" / "packages").mkdir(parents=True)
     (share / "ament_index" / "resource_index" / "packages" / package).write_text("")
     msg = share / package / "msg"
     msg.mkdir(parents=True)
-    (msg / "ComplexMsg.msg").write_text(f"{package}/BasicMsg b\n")
-    (msg / "BasicMsg.msg").write_text("float32 c\n")
-    basic_idl = (f"module {package} {{\n  module msg {{\n    struct BasicIdl {{\n"
-                 "        float x;\n    };\n  };\n}};\n")
-    complex_idl = (f'#include "{package}/msg/BasicIdl.idl"\n\nmodule {package} {{\n'
-                   "  module msg {\n    struct ComplexIdl {\n"
-                   f"      {package}::msg::BasicIdl a;\n    }};\n  }};\n}};\n")
-    (msg / "BasicIdl.idl").write_text(basic_idl)
-    (msg / "ComplexIdl.idl").write_text(complex_idl)
+    (msg / "ComplexMsg.msg").write_text(f"# a comment\n{package}/BasicMsg b\nBasicMsg[2] pair\n")
+    (msg / "BasicMsg.msg").write_text("float32 c  # m\nuint8 ON=1\n")
+    (msg / "BasicIdl.idl").write_text(
+        f"module {package} {{\n  module msg {{\n    struct BasicIdl {{\n        float x;\n"
+        "    };\n  };\n};\n")
     (msg / "NeedsIdl.msg").write_text(f"{package}/BasicIdl a\n")
-    (msg / "NeedsIdl.idl").write_text(complex_idl.replace("ComplexIdl", "NeedsIdl"))
+    (msg / "NeedsMissing.msg").write_text(f"{package}/Missing a\n")
     monkeypatch.setenv("AMENT_PREFIX_PATH", str(tmp_path))
     message_definition.cache_clear()
     try:
         sep = "=" * 80
         assert message_definition(f"{package}/ComplexMsg") == (
-            "ros2msg", f"{package}/BasicMsg b\n\n{sep}\nMSG: {package}/BasicMsg\nfloat32 c\n")
-        assert message_definition(f"{package}/msg/ComplexIdl") == (
-            "ros2idl", f"{sep}\nIDL: {package}/msg/ComplexIdl\n{complex_idl}\n"
-                       f"{sep}\nIDL: {package}/msg/BasicIdl\n{basic_idl}")
-        # a .msg whose dependency has only an .idl: all of it falls back to IDL
-        encoding, text = message_definition(f"{package}/msg/NeedsIdl")
-        assert encoding == "ros2idl" and text.startswith(f"{sep}\nIDL: {package}/msg/NeedsIdl\n")
+            "ros2msg", f"{package}/BasicMsg b\n{package}/BasicMsg[2] pair\n"
+                       f"{sep}\nMSG: {package}/BasicMsg\nuint8 ON=1\nfloat32 c\n")
+        assert message_definition(f"{package}/msg/NeedsIdl") == (
+            "ros2msg", f"{package}/BasicIdl a\n{sep}\nMSG: {package}/BasicIdl\nfloat32 x\n")
         assert message_definition(f"{package}/msg/Missing") == ("unknown", "")
+        assert message_definition(f"{package}/msg/NeedsMissing") == ("unknown", "")
     finally:
         message_definition.cache_clear()
 
 
-def test_qos_yaml_round_trip_and_rosbag2_version_8_integers():
-    for profile in (RELIABLE_100, LATCHED, FROM_GRAPH):
-        (back,) = qos_profiles_from_yaml(qos_profiles_to_yaml([profile]))
-        assert back == profile
-    assert qos_profiles_to_yaml([]) == "[]" and qos_profiles_from_yaml("[]") == []
-    v8 = ("- history: 1\n  depth: 5\n  reliability: 2\n  durability: 1\n"
-          "  deadline: {sec: 0, nsec: 0}\n  lifespan: {sec: 0, nsec: 0}\n  liveliness: 1\n"
-          "  liveliness_lease_duration: {sec: 0, nsec: 0}\n"
-          "  avoid_ros_namespace_conventions: false\n")
-    (old,) = qos_profiles_from_yaml(v8)
-    assert (old.history, old.depth, old.reliability, old.durability) == (
-        HistoryPolicy.KEEP_LAST, 5, ReliabilityPolicy.BEST_EFFORT,
-        DurabilityPolicy.TRANSIENT_LOCAL)
-    with pytest.raises(InputError, match="reliability"):
-        qos_profiles_from_yaml(v8.replace("reliability: 2", "reliability: sometimes"))
+def test_qos_read_back_through_rosbags_also_from_version_8_integers(tmp_path, bag):
+    """Our YAML (version 9 names) and rosbags' Writer at version 8 (integer policies, as
+    rosbag2 before Jazzy) both come back as the profiles that were written."""
+    from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, \
+        QosReliability, QosTime
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+    path, _ = bag
+    with BagReader(path) as reader:
+        for topic in TYPES:
+            assert list(reader.topics[topic].offered_qos_profiles) == QOS.get(topic, []), topic
+    old = tmp_path / "v8"
+    written = Qos(QosHistory.KEEP_LAST, 5, QosReliability.BEST_EFFORT,
+                  QosDurability.TRANSIENT_LOCAL, QosTime(2, 5), QosTime(0, 0),
+                  QosLiveliness.AUTOMATIC, QosTime(3, 0), False)
+    with Writer(old, version=8, storage_plugin=StoragePlugin.MCAP) as writer:
+        connection = writer.add_connection("/bagtest/old", "std_msgs/msg/Float64",
+                                           typestore=get_typestore(Stores.ROS2_JAZZY),
+                                           offered_qos_profiles=[written])
+        writer.write(connection, T0_NS, serialize_message(Float64(data=2.5)))
+    assert "reliability: 2" in (old / "metadata.yaml").read_text()  # integers, as in version 8
+    with BagReader(old) as reader:
+        (profile,) = reader.topics["/bagtest/old"].offered_qos_profiles
+        assert [m.deserialize().data for m in reader.messages()] == [2.5]
+    assert profile == QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5,
+                                 reliability=ReliabilityPolicy.BEST_EFFORT,
+                                 durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                                 deadline=Duration(seconds=2, nanoseconds=5),
+                                 liveliness=LivelinessPolicy.AUTOMATIC,
+                                 liveliness_lease_duration=Duration(seconds=3))
+    assert qos_profiles_to_yaml([]) == "[]"
 
 
 def test_qos_adaptation_follows_rosbag2():
@@ -441,7 +466,12 @@ def test_writer_refuses_bad_input(tmp_path):
         assert writer.topics == {"/x": "std_msgs/msg/Float64"}
     with pytest.raises(InputError, match="exists"):
         BagWriter(path, overwrite=False)
-    with pytest.raises(InputError, match="MCAP"):
+    with pytest.raises(InputError, match="not a bag"):
         BagReader(Path(__file__))
+    (tmp_path / "text.mcap").write_text("not a bag\n")
+    with pytest.raises(InputError, match="not a complete MCAP file"):
+        BagReader(tmp_path / "text.mcap")
+    with pytest.raises(InputError, match="not a readable rosbag2 bag"):
+        BagReader(tmp_path)  # a directory without metadata.yaml
     with pytest.raises(InputError, match="cannot open"):
         BagReader(tmp_path / "missing.mcap")

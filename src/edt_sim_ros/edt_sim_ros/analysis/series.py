@@ -21,13 +21,10 @@ keeps the later one.
 
 import json
 import math
-import struct
 from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
-import zstandard
-from mcap.exceptions import McapError
 
 from edt_msgs_py import convert
 from edt_msgs_py.topics import COM, CURRENT, LIBRATION, LORENTZ_FORCE, SWITCH_STATE, TETHER_NODES
@@ -40,11 +37,6 @@ REQUIRED_TOPICS = (LIBRATION, COM, LORENTZ_FORCE, CURRENT, SWITCH_STATE)
 OPTIONAL_TOPICS = (TETHER_NODES,)
 #: The ``summary`` metadata record the sim writes at the end of a run (nodes/sim.py ``run_node``).
 SUMMARY_METADATA = "summary"
-#: What reading a damaged bag raises past a complete summary: a bad record (McapError, struct),
-#: a bad chunk (zstd; lz4 raises RuntimeError), a bad CDR payload (rclpy's RMWError, a
-#: RuntimeError) or bad UTF-8 in one (ValueError).
-_DAMAGED_BAG_ERRORS = (McapError, struct.error, EOFError, zstandard.ZstdError, RuntimeError,
-                       ValueError)
 
 
 @dataclass(frozen=True)
@@ -167,12 +159,13 @@ def _read_states(bag, topics):
 
 
 def load_run(path, with_nodes=True):
-    """Read a recorded run (an MCAP bag) into a :class:`RunSeries`.
+    """Read a recorded run (a bag) into a :class:`RunSeries`.
 
     Parameters
     ----------
     path : str or os.PathLike
-        A complete MCAP bag holding at least :data:`REQUIRED_TOPICS`.
+        A bag holding at least :data:`REQUIRED_TOPICS`: a rosbag2 directory (split or not,
+        MCAP or sqlite3) or one ``.mcap`` or ``.db3`` file (:class:`edt_sim_ros.bag.BagReader`).
     with_nodes : bool
         Also read ``/edt/tether/nodes`` when the bag has it (for the shape plot). False skips
         it (``nodes_eci_m`` None): the metrics do not need it, and decoding it is most of the
@@ -187,22 +180,15 @@ def load_run(path, with_nodes=True):
     Raises
     ------
     InputError
-        If the file is missing, is not a complete MCAP file, cannot be decoded, lacks a required
+        If the bag is missing, is not a complete bag, cannot be decoded, lacks a required
         topic (the message names the missing ones), holds a contract topic with another type or
         frame, holds fewer than two complete states, or its tether node count changes.
     """
     with BagReader(path) as bag:
         optional = _check_topics(bag, OPTIONAL_TOPICS if with_nodes else ())
         topics = REQUIRED_TOPICS + optional
-        try:
-            values = _read_states(bag, topics)
-            real_time_factor, missed_commands = _summary_values(bag)
-        except InputError:
-            raise
-        except _DAMAGED_BAG_ERRORS as error:
-            raise InputError(f"{bag.path} is damaged ({type(error).__name__}: "
-                             f"{str(error).splitlines()[0] if str(error) else 'no detail'})"
-                             ) from None
+        values = _read_states(bag, topics)  # a damaged bag: InputError from the reader
+        real_time_factor, missed_commands = _summary_values(bag)
     stamps = sorted(set.intersection(*(set(values[t.name]) for t in topics)))
     if len(stamps) < 2:
         raise InputError(f"{path}: {len(stamps)} complete state(s) (a stamp on every one of "

@@ -1,45 +1,36 @@
-"""Message types as rosbag2 stores them: names, complete definitions, type hashes, classes.
+"""Message types as bags store them: names, complete definitions, type hashes, classes.
 
-Everything here reads the installed interface files (``<prefix>/share/<pkg>/msg/<Type>.msg``,
-``.idl`` and ``.json``) found through the ament index, exactly where rosbag2 looks; nothing
-needs ``rclpy.init``.
+The types come from the installed interface files (``<prefix>/share/<pkg>/msg/<Type>.msg``, or
+``.idl`` where a type has no ``.msg``), found through the ament index like rosbag2 does; nothing
+needs ``rclpy.init``. ``rosbags``' parsers read them into a typestore, and the typestore writes
+the complete definition (``ros2msg``: the type's fields, then each nested type after a line of
+80 ``=`` and ``MSG: pkg/Type``), the text every MCAP reader of ROS 2 bags parses.
 
-The complete definition follows rosbag2's ``LocalMessageDefinitionSource::get_full_text``
-(rosbag2_cpp, Jazzy) and ``docs/message_definition_encoding.md``:
-
-* ``ros2msg``: the root type's ``.msg`` text, then for every dependency not seen before, in
-  depth-first pre-order with each type's dependencies sorted as strings (rosbag2 collects them in
-  a ``std::set``), a ``"\\n"``, a line of exactly 80 ``=``, a line ``MSG: <name as written in the
-  field, e.g. builtin_interfaces/Time>`` and that type's ``.msg`` text.
-* ``ros2idl`` (only when a type has no ``.msg``, as rosbag2 falls back): the same with ``IDL:``
-  lines and ``.idl`` texts, the root preceded by its own delimiter.
+The RIHS01 type hash is read from the ``.json`` type description rosidl installs, the hash the
+graph reports and rosbag2 records: rosbags computes its own, which differs from rosidl's for
+types holding a ``char`` (``std_msgs/msg/Char`` and four more of Jazzy's).
 """
 
 import importlib
 import json
 import re
+import threading
 from functools import lru_cache
 from pathlib import Path
 
+from rosbags.interfaces import Nodetype
+from rosbags.typesys import Stores, TypesysError, get_types_from_idl, get_types_from_msg, \
+    get_typestore
+
 from edt_sim_ros.core.errors import InputError
 
-SEPARATOR = "=" * 80  # the delimiter line between definitions (rosbag2, ros2msg and ros2idl)
-
 ENCODING_MSG = "ros2msg"
-ENCODING_IDL = "ros2idl"
-ENCODING_UNKNOWN = "unknown"
+ENCODING_UNKNOWN = "unknown"  # what rosbag2 stores for a type without an installed definition
 
-# rosbag2_cpp's MSG_FIELD_TYPE_REGEX: the type of every field or constant line.
-_MSG_FIELD_TYPE = re.compile(r"(?:^|\n)\s*([a-zA-Z0-9_/]+)(?:\[[^\]]*\])?\s+")
-# rosbag2_cpp's IDL_FIELD_TYPE_REGEX: ``#include <pkg/msg/Type.idl>``.
-_IDL_INCLUDE = re.compile(r'(?:^|\n)#include\s+(?:"|<)([a-zA-Z0-9_/]+)\.idl(?:"|>)')
-# rosbag2_cpp's PRIMITIVE_TYPES, plus ``wstring`` (rosbag2 would look for a ``pkg/wstring``
-# definition, fail and fall back to IDL; we treat it as the primitive it is).
-_PRIMITIVES = frozenset({
-    "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32",
-    "uint32", "int64", "uint64", "string", "wstring"})
 _ROS_NAME = r"[a-zA-Z][a-zA-Z0-9_]*"
 _TYPE_NAME = re.compile(rf"^({_ROS_NAME})/(?:({_ROS_NAME})/)?({_ROS_NAME})$")
+_TYPESTORE = get_typestore(Stores.EMPTY)  # filled from the installed files as types are asked for
+_TYPESTORE_LOCK = threading.Lock()
 
 
 def split_type_name(type_name):
@@ -118,48 +109,47 @@ def _interface_file(package, namespace, name, suffix):
     return path if path.is_file() else None
 
 
-def _dependencies(text, encoding, package):
-    """The dependency names of one definition text, sorted as rosbag2's ``std::set`` is."""
-    if encoding == ENCODING_IDL:
-        return sorted(set(_IDL_INCLUDE.findall(text)))
-    found = set()
-    for field_type in _MSG_FIELD_TYPE.findall(text):
-        if field_type not in _PRIMITIVES:
-            found.add(field_type if "/" in field_type else f"{package}/{field_type}")
-    return sorted(found)
+def _parse_installed(type_name):
+    """rosbags' parse trees of the installed definition of ``type_name`` (``.msg``, else
+    ``.idl``); None if neither is installed."""
+    package, namespace, name = split_type_name(type_name)
+    if (path := _interface_file(package, namespace, name, ".msg")) is not None:
+        return get_types_from_msg(path.read_text(encoding="utf-8"), type_name)
+    if (path := _interface_file(package, namespace, name, ".idl")) is not None:
+        return get_types_from_idl(path.read_text(encoding="utf-8"))
+    return None
 
 
-def _delimiter(name, encoding):
-    return f"{SEPARATOR}\n{'IDL' if encoding == ENCODING_IDL else 'MSG'}: {name}\n"
+def _nested_type_names(fields):
+    """The ``pkg/msg/Type`` names a parse tree's fields refer to (plain, array or sequence)."""
+    for _, (node, detail) in fields:
+        if node in (Nodetype.ARRAY, Nodetype.SEQUENCE):
+            node, detail = detail[0]
+        if node == Nodetype.NAME:
+            yield detail
 
 
-def _full_text(root, encoding):
-    """rosbag2's ``append_recursive``; FileNotFoundError (naming it) if a definition is missing."""
-    suffix = ".idl" if encoding == ENCODING_IDL else ".msg"
-    seen = set()
-
-    def append(name, depth):
-        if depth <= 0:
-            raise InputError(f"the definition of {root} nests deeper than 50 levels")
-        package, namespace, type_ = split_type_name(name)
-        path = _interface_file(package, namespace, type_, suffix)
-        if path is None:
-            raise FileNotFoundError(f"{package}/{namespace}/{type_}{suffix}")
-        text = path.read_text(encoding="utf-8")
-        result = [text]
-        for dependency in _dependencies(text, encoding, package):
-            if dependency not in seen:
-                seen.add(dependency)
-                result += ["\n", _delimiter(dependency, encoding), append(dependency, depth - 1)]
-        return "".join(result)
-
-    text = append(root, 50)
-    return _delimiter(root, encoding) + text if encoding == ENCODING_IDL else text
+def _register(type_name):
+    """Put ``type_name`` and every type it nests into the typestore; False if one of them has
+    no installed definition (then none is added)."""
+    found, pending = {}, [type_name]
+    while pending:
+        name = pending.pop()
+        if name in found or name in _TYPESTORE.fielddefs:
+            continue
+        parsed = _parse_installed(name)
+        if parsed is None or name not in parsed:
+            return False
+        found.update(parsed)
+        pending += [n for _, fields in parsed.values() for n in _nested_type_names(fields)]
+    if found:
+        _TYPESTORE.register(found)
+    return True
 
 
 @lru_cache(maxsize=None)
 def message_definition(type_name):
-    """The complete definition of a type as rosbag2 writes it into an MCAP schema.
+    """The complete definition of a type, as an MCAP schema of a ROS 2 bag holds it.
 
     Parameters
     ----------
@@ -169,22 +159,25 @@ def message_definition(type_name):
     Returns
     -------
     tuple of (str, str)
-        The schema encoding and the text: ``"ros2msg"``; ``"ros2idl"`` if a definition it needs
-        has no ``.msg`` file; ``("unknown", "")`` if neither is installed (what rosbag2 stores
-        then).
+        The schema encoding and the text: ``"ros2msg"`` and rosbags' text of the installed
+        definitions, or ``("unknown", "")`` if the type or a type it nests has no installed
+        definition (what rosbag2 stores then).
 
     Raises
     ------
     InputError
-        If the type name is malformed.
+        If the type name is malformed, or an installed definition does not parse.
     """
     root = normalize_type_name(type_name)
-    for encoding in (ENCODING_MSG, ENCODING_IDL):
+    with _TYPESTORE_LOCK:
         try:
-            return encoding, _full_text(root, encoding)
-        except FileNotFoundError:
-            continue
-    return ENCODING_UNKNOWN, ""
+            if not _register(root):
+                return ENCODING_UNKNOWN, ""
+            text, _ = _TYPESTORE.generate_msgdef(root, ros_version=2)
+        except TypesysError as error:
+            raise InputError(f"the installed definition of {root} does not parse: {error}") \
+                from None
+    return ENCODING_MSG, text
 
 
 @lru_cache(maxsize=None)

@@ -5,8 +5,9 @@ writes for a list of profiles: per profile, in this order, ``history``, ``depth`
 ``reliability``, ``durability``, ``deadline``, ``lifespan``, ``liveliness``,
 ``liveliness_lease_duration``, ``avoid_ros_namespace_conventions``; the policies as the
 lower-case names of ``rmw_qos_*_policy_to_str`` (``keep_last``, ``reliable``, ``volatile``,
-``automatic``, ...), the durations as ``{sec, nsec}``. Reading also accepts the integers of
-version <= 8 bags, as rosbag2 does.
+``automatic``, ...), the durations as ``{sec, nsec}``. Reading is rosbags' (it parses the
+names of version 9 and the integers of version <= 8, as rosbag2 does); here its profiles become
+rclpy's. The adaptation rules of rosbag2's recorder and player are here too: no library has them.
 """
 
 import yaml
@@ -14,12 +15,7 @@ from rclpy.duration import Duration
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile,
                        ReliabilityPolicy)
 
-from edt_sim_ros.core.errors import InputError
-
 _NS_PER_S = 1_000_000_000
-_POLICIES = (("history", HistoryPolicy), ("reliability", ReliabilityPolicy),
-             ("durability", DurabilityPolicy), ("liveliness", LivelinessPolicy))
-_DURATIONS = ("deadline", "lifespan", "liveliness_lease_duration")
 # rosbag2's default offer and request (rclcpp::QoS(10): keep_last 10, reliable, volatile).
 DEFAULT_DEPTH = 10
 # The recorder's own queue (keep_last): samples it can hold before its callbacks take them.
@@ -59,57 +55,25 @@ def qos_profiles_to_yaml(profiles):
     return yaml.safe_dump(dicts, sort_keys=False, default_flow_style=False).rstrip("\n")
 
 
-def _policy_value(enum, key, value):
-    if isinstance(value, bool):
-        raise InputError(f"offered_qos_profiles: {key} {value!r} is not a policy")
-    if isinstance(value, int):
-        return enum(value)
-    try:
-        return enum[str(value).upper()]
-    except KeyError:
-        allowed = ", ".join(k.lower() for k in enum.__members__ if not k.startswith("RMW"))
-        raise InputError(f"offered_qos_profiles: {key} {value!r} is not one of {allowed}") \
-            from None
+def qos_from_rosbags(qos):
+    """An rclpy ``QoSProfile`` from one that rosbags read from a bag (``rosbags.interfaces.Qos``).
 
-
-def qos_from_dict(item):
-    """An rclpy ``QoSProfile`` from one rosbag2 mapping (version 9 names or <= 8 integers).
-
-    Raises
-    ------
-    InputError
-        If a key is missing or a value is not allowed.
+    A policy rclpy does not know (rosbags' ``manual_by_node``, deprecated) becomes ``unknown``.
     """
-    try:
-        policies = {key: _policy_value(enum, key, item[key]) for key, enum in _POLICIES}
-        durations = {key: Duration(seconds=int(item[key]["sec"]),
-                                   nanoseconds=int(item[key]["nsec"])) for key in _DURATIONS}
-        depth = int(item["depth"])
-        avoid = bool(item["avoid_ros_namespace_conventions"])
-    except (KeyError, TypeError, ValueError) as error:
-        raise InputError(f"offered_qos_profiles: a profile lacks or mangles {error}") from None
-    return QoSProfile(depth=depth, avoid_ros_namespace_conventions=avoid, **policies, **durations)
+    def policy(enum, value):
+        return enum.__members__.get(value.name, enum.UNKNOWN)
 
+    def duration(value):
+        return Duration(seconds=int(value.sec), nanoseconds=int(value.nsec))
 
-def qos_profiles_from_yaml(text):
-    """The list of rclpy ``QoSProfile``s in an ``offered_qos_profiles`` string ('' -> []).
-
-    Raises
-    ------
-    InputError
-        If the text is not a YAML list of rosbag2 profiles.
-    """
-    if not text:
-        return []
-    try:
-        items = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        raise InputError(f"offered_qos_profiles is not YAML: {error}") from None
-    if items is None:
-        return []
-    if not isinstance(items, list) or not all(isinstance(i, dict) for i in items):
-        raise InputError("offered_qos_profiles is not a YAML list of profiles")
-    return [qos_from_dict(i) for i in items]
+    return QoSProfile(
+        history=policy(HistoryPolicy, qos.history), depth=int(qos.depth),
+        reliability=policy(ReliabilityPolicy, qos.reliability),
+        durability=policy(DurabilityPolicy, qos.durability),
+        deadline=duration(qos.deadline), lifespan=duration(qos.lifespan),
+        liveliness=policy(LivelinessPolicy, qos.liveliness),
+        liveliness_lease_duration=duration(qos.liveliness_lease_duration),
+        avoid_ros_namespace_conventions=bool(qos.avoid_ros_namespace_conventions))
 
 
 def _compatibility_key(profile):

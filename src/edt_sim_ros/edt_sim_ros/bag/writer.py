@@ -11,6 +11,13 @@ What a bag holds, record by record:
   a raw subscription), log_time and publish_time in integer nanoseconds, in zstd-compressed chunks.
 * Metadata records: the caller's (name -> {str: str}), and at close the ``rosbag2`` record with
   ``serialized_metadata`` (the bag's rosbag2 metadata YAML, version 9) that rosbag2 writes too.
+
+Serialize once: a message is serialized (or taken as received) once and its bytes go into the
+chunk; no library writes rosbag2's MCAP layout from rclpy messages like this (rosbags' writer
+writes directories, without publish times or Metadata records). Each finished chunk and each
+Metadata record reaches the OS at once, so a ``kill -9`` loses only the chunk being filled
+(:data:`DEFAULT_CHUNK_SIZE_B`); :mod:`edt_sim_ros.bag.recover` rebuilds a closed bag from the
+rest.
 """
 
 import operator
@@ -30,7 +37,10 @@ PROFILE = "ros2"
 MESSAGE_ENCODING = "cdr"
 ROSBAG2_METADATA = "rosbag2"  # the metadata record rosbag2 reads back; reserved
 ROSBAG2_METADATA_VERSION = 9  # Jazzy: QoS policies as strings
-DEFAULT_CHUNK_SIZE_B = 768 * 1024  # rosbag2_storage_mcap's default chunk size
+# Uncompressed bytes per chunk. A killed writer loses the chunk it was filling: 64 KiB is 27
+# states of the 20-element tether (2.4 kB each), against 329 with rosbag2's 768 KiB, for a file
+# under 2 % larger (zstd per chunk) and no measurable write cost (python -m bench.bag_chunks).
+DEFAULT_CHUNK_SIZE_B = 64 * 1024
 COMPRESSIONS = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4,
                 "none": CompressionType.NONE}
 _UINT64_MAX = 2**64 - 1
@@ -68,7 +78,8 @@ class BagWriter:
     compression : {"zstd", "lz4", "none"}
         Chunk compression (default zstd).
     chunk_size_b : int
-        Uncompressed bytes per chunk before it is written out, B (default 768 KiB, rosbag2's).
+        Uncompressed bytes per chunk before it is written out, B (default 64 KiB: what a
+        killed writer can lose, see :data:`DEFAULT_CHUNK_SIZE_B`).
 
     Raises
     ------
@@ -174,27 +185,73 @@ class BagWriter:
                      else type_name_of(msg_type))
         with self._lock:
             self._check_open()
-            if topic in self._topics:
-                if self._topics[topic]["type"] != type_name:
-                    raise InputError(f"topic {topic} is already in {self.path} with type "
-                                     f"{self._topics[topic]['type']}, not {type_name}")
+            if self._known_topic(topic, type_name):
                 return
-            if type_name not in self._schemas:
-                encoding, text = message_definition(type_name)
-                if encoding == ENCODING_UNKNOWN:
-                    message_class(type_name)  # InputError if the type does not exist at all
-                self._schemas[type_name] = self._writer.register_schema(
-                    name=type_name, encoding=encoding, data=text.encode("utf-8"))
+            encoding, text = message_definition(type_name)
+            if encoding == ENCODING_UNKNOWN:
+                message_class(type_name)  # InputError if the type does not exist at all
             profiles = list(offered_qos_profiles)
             digest = type_hash(type_name) if topic_type_hash is None else str(topic_type_hash)
-            channel_id = self._writer.register_channel(
-                topic=topic, message_encoding=MESSAGE_ENCODING,
-                schema_id=self._schemas[type_name],
-                metadata={"offered_qos_profiles": qos_profiles_to_yaml(profiles),
-                          "topic_type_hash": digest})
-            self._topics[topic] = {"channel": channel_id, "type": type_name, "hash": digest,
-                                   "qos": [qos_to_dict(p) for p in profiles]}
-            self._counts[topic] = 0
+            self._add_channel(topic, type_name, (encoding, text.encode("utf-8")),
+                              MESSAGE_ENCODING,
+                              {"offered_qos_profiles": qos_profiles_to_yaml(profiles),
+                               "topic_type_hash": digest},
+                              [qos_to_dict(p) for p in profiles])
+
+    def add_stored_topic(self, topic, type_name, schema, message_encoding, channel_metadata):
+        """Add a topic exactly as another bag stores it (what :mod:`~edt_sim_ros.bag.recover`
+        copies): the schema and the channel metadata are kept byte for byte.
+
+        Parameters
+        ----------
+        topic : str
+        type_name : str
+            The schema's name, ``pkg/msg/Type``.
+        schema : tuple of (str, bytes)
+            The schema's encoding (``ros2msg``, ...) and data.
+        message_encoding : str
+            The channel's (``cdr``).
+        channel_metadata : mapping of str to str
+            The channel's metadata (``offered_qos_profiles``, ``topic_type_hash``).
+
+        Raises
+        ------
+        InputError
+            If the topic was already added with another type.
+        """
+        with self._lock:
+            self._check_open()
+            if self._known_topic(topic, type_name):
+                return
+            try:
+                qos = yaml.safe_load(channel_metadata.get("offered_qos_profiles", "")) or []
+            except yaml.YAMLError:
+                qos = []
+            self._add_channel(topic, type_name, schema, message_encoding, dict(channel_metadata),
+                              qos if isinstance(qos, list) else [])
+
+    def _known_topic(self, topic, type_name):
+        """True if ``topic`` is in the bag with ``type_name``; InputError if with another."""
+        if topic not in self._topics:
+            return False
+        if self._topics[topic]["type"] != type_name:
+            raise InputError(f"topic {topic} is already in {self.path} with type "
+                             f"{self._topics[topic]['type']}, not {type_name}")
+        return True
+
+    def _add_channel(self, topic, type_name, schema, message_encoding, metadata, qos_dicts):
+        """Register the schema of ``type_name`` (once) and the channel of ``topic``."""
+        if type_name not in self._schemas:
+            encoding, data = schema
+            self._schemas[type_name] = self._writer.register_schema(
+                name=type_name, encoding=encoding, data=data)
+        channel_id = self._writer.register_channel(
+            topic=topic, message_encoding=message_encoding,
+            schema_id=self._schemas[type_name], metadata=metadata)
+        self._topics[topic] = {"channel": channel_id, "type": type_name,
+                               "encoding": message_encoding,
+                               "hash": metadata.get("topic_type_hash", ""), "qos": qos_dicts}
+        self._counts[topic] = 0
 
     def write(self, topic, message, log_time_ns, publish_time_ns=None, sequence=None):
         """Append one message of an added topic.
@@ -240,6 +297,7 @@ class BagWriter:
                 channel_id=info["channel"], log_time=log_time_ns, data=data,
                 publish_time=publish_time_ns,
                 sequence=self._counts[topic] if sequence is None else int(sequence) % 2**32)
+            self._stream.flush()  # a chunk the writer just finished reaches the OS now
             low, high = self._time_range_ns or (log_time_ns, log_time_ns)
             self._time_range_ns = (min(low, log_time_ns), max(high, log_time_ns))
 
@@ -270,6 +328,7 @@ class BagWriter:
                 raise ValueError(f"metadata {name!r} is already in {self.path}")
             self._metadata_names.add(name)
             self._writer.add_metadata(name, dict(data))
+            self._stream.flush()
 
     # -- closing ---------------------------------------------------------------------------
 
@@ -286,7 +345,7 @@ class BagWriter:
             "message_count": count,
             "topics_with_message_count": [
                 {"topic_metadata": {"name": topic, "type": info["type"],
-                                    "serialization_format": MESSAGE_ENCODING,
+                                    "serialization_format": info["encoding"],
                                     "offered_qos_profiles": info["qos"],
                                     "type_description_hash": info["hash"]},
                  "message_count": self._counts[topic]}

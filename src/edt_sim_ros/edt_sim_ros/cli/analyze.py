@@ -1,4 +1,7 @@
-"""Analyse recorded runs (MCAP bags): libration per orbit, settle time, means; optional plots.
+"""Analyse recorded runs: libration per orbit, settle time, means; optional plots.
+
+A BAG is a rosbag2 directory (metadata.yaml with .mcap or .db3 files, split bags too) or a
+single .mcap or .db3 file.
 
   ./edt analyze BAG [BAG2 ...] [--json] [--plots DIR]
 
@@ -17,7 +20,7 @@ paper's Figure 12), current.png (the current of all bags, Figure 5) and shape_<b
 bag that holds /edt/tether/nodes (the tether over one orbit in the centre-of-mass LVLH frame,
 Figures 4, 8, 10); the written paths go to stderr.
 
-A missing file, a file that is not MCAP or is truncated, or a bag without the contract's topics
+A missing bag, a file that is not a bag or is truncated, or a bag without the contract's topics
 (they are named) is one line on stderr and exit status 2.
 """
 
@@ -31,7 +34,7 @@ from edt_sim_ros.cli.simulate import print_summary
 
 
 def add_arguments(parser):
-    parser.add_argument("bags", nargs="+", metavar="BAG", help="MCAP bag(s) of recorded runs")
+    parser.add_argument("bags", nargs="+", metavar="BAG", help="bags of recorded runs (rosbag2 directories, .mcap or .db3 files)")
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object per bag, one per line")
     parser.add_argument("--plots", metavar="DIR", help="write PNG figures into this directory")

@@ -1,4 +1,7 @@
-"""Republish an MCAP bag (ours or rosbag2's) with /clock, in log-time order, then exit.
+"""Republish a bag (ours or rosbag2's) with /clock, in log-time order, then exit.
+
+BAG is what ros2 bag reads: a rosbag2 directory (metadata.yaml with .mcap or .db3 files, split
+or not) or one .mcap or .db3 file.
 
 Each topic keeps the QoS its recorded publishers offered. /clock carries the log times (a bag
 with its own /clock has that republished). --rate 1 is real time, 0 as fast as possible.
@@ -9,7 +12,8 @@ from edt_sim_ros.cli.options import non_negative_float
 
 def add_arguments(parser):
     """Add the options of ``edt play`` to ``parser``."""
-    parser.add_argument("bag", metavar="BAG", help="an .mcap bag")
+    parser.add_argument("bag", metavar="BAG",
+                        help="a rosbag2 directory, or an .mcap or .db3 file")
     parser.add_argument("--rate", type=non_negative_float, default=1.0, metavar="R",
                         help="playback speed: 1 real time (default), 0 as fast as possible")
     parser.add_argument("--wait-for-subscribers-s", type=non_negative_float, default=0.0,

@@ -1,9 +1,12 @@
-"""``play``: republish an MCAP bag with ``/clock``, in log-time order, then exit.
+"""``play``: republish a bag with ``/clock``, in log-time order, then exit.
 
     play BAG [--rate R] [--wait-for-subscribers-s S] [--ack-timeout-s S] [--ros-args ...]
 
-Every topic of the bag is published with the QoS its recorded publishers offered (from the
-channel's ``offered_qos_profiles``; rosbag2's rule, :func:`edt_sim_ros.bag.qos.offer_for_replay`)
+BAG: a rosbag2 directory (split or not, MCAP or sqlite3) or one ``.mcap`` or ``.db3`` file
+(:class:`edt_sim_ros.bag.BagReader`). Every topic of the bag is published with the QoS its
+recorded publishers offered (``offered_qos_profiles``; rosbag2's rule,
+:func:`edt_sim_ros.bag.qos.offer_for_replay`: a topic whose publishers were all
+transient_local, a latched one, is offered transient_local again)
 and its stored CDR bytes. Before each message whose log time is new, ``/clock``
 (rosgraph_msgs/msg/Clock) is published with that log time, so nodes with ``use_sim_time`` see
 the recorded time; a bag that holds ``/clock`` itself has it republished instead. ``--rate R``:

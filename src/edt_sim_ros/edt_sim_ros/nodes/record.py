@@ -6,8 +6,10 @@
 Each topic is subscribed raw (the CDR bytes are stored as received, nothing is deserialized)
 once a publisher of it shows up in the graph, with its type from the graph unless given as
 ``TOPIC:TYPE``, and a QoS that hears every publisher (rosbag2's rule, see
-:func:`edt_sim_ros.bag.qos.request_for_recording`). The publishers' QoS profiles
-(``get_publishers_info_by_topic``) go into the bag's ``offered_qos_profiles``.
+:func:`edt_sim_ros.bag.qos.request_for_recording`: transient_local when every publisher offers
+it, so a latched message such as ``/edt/scenario``, published before the recorder started, is
+recorded too). The publishers' QoS profiles (``get_publishers_info_by_topic``) go into the
+bag's ``offered_qos_profiles``, and ``play`` offers the topic with them again.
 
 Times: log_time is the receive time on the node's clock, i.e. wall (system) time, or **sim
 time** (the last ``/clock``) when the node runs with ``use_sim_time`` (``--use-sim-time``);

@@ -1,0 +1,78 @@
+"""Helpers of the bag tests that start ``./edt`` verbs as processes and talk to them over DDS.
+
+Each test gives its own ROS_DOMAIN_ID (180-189); the children run this checkout's package (the
+parent folder of the imported ``edt_sim_ros`` goes first on their PYTHONPATH) through the same
+front door as ``./edt`` (``edt_sim_ros.cli.main``).
+"""
+
+import contextlib
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+
+import edt_sim_ros
+
+TIMEOUT_S = 20.0  # bound on every wait
+
+
+def ros_env(domain_id, tmp_path):
+    """The environment of a child process: this test's domain, this checkout's package."""
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), ROS_LOG_DIR=str(tmp_path / "ros_log"))
+    package_parent = str(Path(edt_sim_ros.__file__).resolve().parent.parent)
+    env["PYTHONPATH"] = os.pathsep.join([package_parent] + (
+        [env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+    return env
+
+
+def start_edt(args, domain_id, tmp_path):
+    """``edt ARGS...`` as a process (stdout, stderr piped, text)."""
+    return subprocess.Popen([sys.executable, "-m", "edt_sim_ros.cli.main", *map(str, args)],
+                            env=ros_env(domain_id, tmp_path), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+@contextlib.contextmanager
+def killed_at_exit(process):
+    """Yield ``process``; kill it at the end if it still runs."""
+    try:
+        yield process
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+
+
+@contextlib.contextmanager
+def ros_node(name, domain_id):
+    """A node in its own rclpy context on ``domain_id`` and an executor spinning it on demand."""
+    context = Context()
+    rclpy.init(context=context, domain_id=domain_id,
+               signal_handler_options=SignalHandlerOptions.NO)
+    node = rclpy.create_node(name, context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    try:
+        yield node, executor
+    finally:
+        executor.shutdown(timeout_sec=0)
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def wait_until(predicate, what, executor=None, timeout_s=TIMEOUT_S):
+    """Poll ``predicate`` (spinning ``executor`` between polls) until true; fail at the timeout."""
+    deadline = time.monotonic() + timeout_s
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
+        if executor is not None:
+            executor.spin_once(timeout_sec=0.05)
+        else:
+            time.sleep(0.02)
