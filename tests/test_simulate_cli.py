@@ -50,7 +50,8 @@ def test_orbits_option_runs_that_many_periods():
 
 def test_unstable_step_stops_with_time_and_quantity_and_keeps_a_finite_state():
     sim = Simulation(load("reference", MECHANICS + ["tether.elements=10", "integrator.step_s=2.0",
-                                         "integrator.allow_unstable_step=true"]))
+                                         "integrator.allow_unstable_step=true",
+                                         "integrator.max_strain=inf"]))  # the non-finite path
     with pytest.raises(SimulationError, match=r"node (position|velocity) turned non-finite .* t = "):
         sim.advance(2000.0)
     assert math.isfinite(sim.pos_eci.sum()) and math.isfinite(sim.vel_eci.sum())
@@ -61,7 +62,7 @@ def test_unstable_run_exits_1_without_traceback_and_closes_the_trace(tmp_path):
     trace = tmp_path / "trace.csv"
     result = edt("simulate", "reference", "--set", MECHANICS[0], "--set", "tether.elements=10",
                  "--set", "integrator.step_s=2.0", "--set", "integrator.allow_unstable_step=true",
-                 "--duration-s", "2000", "--trace", str(trace))
+                 "--set", "integrator.max_strain=inf", "--duration-s", "2000", "--trace", str(trace))
     assert result.returncode == 1
     assert "Traceback" not in result.stderr and "non-finite" in result.stderr
     rows = trace.read_text().strip().splitlines()

@@ -23,6 +23,16 @@ setup(
             "always_on = edt_controller_ros.cli:always_on",
             "libration_damper = edt_controller_ros.cli:libration_damper",
             "energy_rate = edt_controller_ros.cli:energy_rate",
+            "controller = edt_controller_ros.cli:controller",
+        ],
+        # the laws ./edt and the `controller` executable find by name (edt_controller_ros.plugins);
+        # a separately installed package adds its own to this group the same way
+        "edt_controller_ros.laws": [
+            "on_off = edt_controller_ros.laws.on_off:OnOffLaw",
+            "passive = edt_controller_ros.laws.passive:PassiveLaw",
+            "always_on = edt_controller_ros.laws.always_on:AlwaysOnLaw",
+            "libration_damper = edt_controller_ros.laws.libration_damper:LibrationDamperLaw",
+            "energy_rate = edt_controller_ros.laws.energy_rate:EnergyRateLaw",
         ],
     },
 )

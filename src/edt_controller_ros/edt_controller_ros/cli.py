@@ -1,8 +1,17 @@
-"""Entry points: one console script per registered law, and ``python -m edt_controller_ros.cli``.
+"""Entry points: one console script per built-in law, the generic ``controller``, and
+``python -m edt_controller_ros.cli``.
 
 ``on_off``, ``passive``, ``always_on``, ``libration_damper`` and ``energy_rate`` are installed by
 colcon at ``install/edt_controller_ros/lib/edt_controller_ros/<name>``; each runs its law in the
 shared wrapper. ``python -m edt_controller_ros.cli NAME [--ros-args ...]`` does the same by name.
+
+``controller`` runs the law its ``law`` parameter names, a registered name or a law file, with
+that law's parameters (:mod:`edt_controller_ros.ros_parameters`)::
+
+    ros2 run edt_controller_ros controller --ros-args -p law:=energy_rate -p dwell_s:=20.0
+    ros2 run edt_controller_ros controller --ros-args -p law:=examples/calm_on_off.py:CalmOnOff
+
+A bad law or parameter is one line on stderr and exit status 2.
 """
 
 import argparse
@@ -10,14 +19,26 @@ import sys
 
 from rclpy.utilities import remove_ros_args
 
+from edt_controller_ros.errors import LawError
 from edt_controller_ros.laws import LAWS, make_law
 from edt_controller_ros.node import run_controller
 
 
+def run_law(law, node_name, argv=None):
+    """``run_controller(law, ...)``; a :class:`LawError` is one line on stderr and exit status 2.
+
+    ``law``: a law object, a law class, or None (the node's ``law`` parameter names it).
+    """
+    try:
+        run_controller(law, node_name=node_name, args=sys.argv if argv is None else argv)
+    except LawError as error:
+        print(f"{node_name}: error: {error}", file=sys.stderr)
+        sys.exit(2)
+
+
 def run_named(name, argv=None):
     """Run the registered law ``name`` as node ``<name>_controller`` (argv: ROS arguments)."""
-    run_controller(make_law(name), node_name=f"{name}_controller",
-                   args=sys.argv if argv is None else argv)
+    run_law(make_law(name), f"{name}_controller", argv)
 
 
 def main(argv=None):
@@ -53,6 +74,11 @@ def libration_damper():
 def energy_rate():
     """Console script ``energy_rate``: closed while the moment takes energy out of the libration."""
     run_named("energy_rate")
+
+
+def controller():
+    """Console script ``controller``: the law named by ``-p law:=SPEC``, with its parameters."""
+    run_law(None, "edt_controller")
 
 
 if __name__ == "__main__":

@@ -1,6 +1,13 @@
 """The control laws: pure classes with ``command(state) -> bool`` (no ROS), and their registry.
 
-``LAWS`` maps the console-script name to the law class; ``make_law(name)`` builds one.
+``LAWS`` maps the console-script name to the law class; ``make_law(name)`` builds one with its
+defaults.  ``setup.py`` registers the same names in the entry-point group
+``edt_controller_ros.laws``, where :mod:`edt_controller_ros.plugins` finds them together with
+the laws of separately installed packages (``./edt controllers`` lists them all).
+
+A law's parameters are the keyword arguments of its ``__init__``, typed by their defaults and
+described in the numpydoc "Parameters" section of its docstring
+(:mod:`edt_controller_ros.parameters`).
 """
 
 from edt_controller_ros.laws.always_on import AlwaysOnLaw

@@ -8,12 +8,15 @@ SCENARIO is a file path or the name of a shipped scenario (reference, case1, cas
 Without --duration-s or --orbits it runs one orbit.  --switch sets electro.switch (the
 tether's circuit closed or open; it matters with electro.enabled=true).
 
-  ./edt simulate SCENARIO --controller NAME [--control-period-s S] [--bag PATH] [...]
+  ./edt simulate SCENARIO --controller SPEC [--controller-param NAME=VALUE ...]
+                 [--control-period-s S] [--bag PATH] [...]
 
-With --controller the built-in law NAME (on_off, passive, always_on, libration_damper, ...)
-switches the current every control period, in this process and in lockstep, exactly as
-``./edt run`` does through the ROS graph (:func:`edt_sim_ros.closed_loop.run_in_process`); the
-summary has the keys of ``./edt run``, and --bag records the sim node's topics and metadata.
+With --controller the law SPEC switches the current every control period, in this process and
+in lockstep, exactly as ``./edt run`` does through the ROS graph
+(:func:`edt_sim_ros.closed_loop.run_in_process`); the summary has the keys of ``./edt run``, and
+--bag records the sim node's topics and metadata.  SPEC is a registered law's name (``./edt
+controllers`` lists them with their parameters) or path/to/file.py:ClassName; each
+--controller-param sets one keyword argument of the law's ``__init__`` (a YAML value).
 """
 
 import csv
@@ -40,9 +43,12 @@ def add_arguments(parser):
     parser.add_argument("--json", action="store_true",
                         help="print the summary as one JSON object on one line")
     loop = parser.add_argument_group("closed loop (in-process, no ROS graph)")
-    loop.add_argument("--controller", metavar="NAME",
-                      help="run this built-in law every control period: on_off, passive, "
-                           "always_on, libration_damper, ...")
+    loop.add_argument("--controller", metavar="SPEC",
+                      help="run this law every control period: a name (./edt controllers lists "
+                           "them) or path/to/file.py:ClassName")
+    loop.add_argument("--controller-param", dest="controller_params", action="append",
+                      default=[], metavar="NAME=VALUE",
+                      help="with --controller: a parameter of the law, e.g. dwell_s=20")
     loop.add_argument("--control-period-s", type=positive_float, metavar="S",
                       help="with --controller: simulated time between two commands (default 1)")
     loop.add_argument("--bag", metavar="PATH",
@@ -52,7 +58,8 @@ def add_arguments(parser):
 def run(args):
     if args.controller:
         return run_closed_loop(args)
-    for option, value in (("--control-period-s", args.control_period_s), ("--bag", args.bag)):
+    for option, value in (("--control-period-s", args.control_period_s), ("--bag", args.bag),
+                          ("--controller-param", args.controller_params or None)):
         if value is not None:
             raise InputError(f"{option} needs --controller NAME (the law that switches the "
                              "current)")
@@ -76,7 +83,8 @@ def run(args):
 
 def run_closed_loop(args):
     """``--controller``: the law in lockstep in this process (the sample options do not apply)."""
-    from edt_sim_ros.closed_loop import run_in_process  # rclpy and the laws: only when needed
+    from edt_sim_ros.cli.controllers import law_from_spec  # the laws: only when needed
+    from edt_sim_ros.closed_loop import run_in_process  # rclpy: only when needed
 
     for option, value in (("--switch", args.switch), ("--trace", args.trace)):
         if value:
@@ -84,11 +92,13 @@ def run_closed_loop(args):
                              "switch; record the run with --bag)")
     overrides = scenario_overrides(args)
     scenario = load(args.scenario, overrides)
+    law = law_from_spec(args.controller, args.controller_params)
     if args.bag:
         Path(args.bag).resolve().parent.mkdir(parents=True, exist_ok=True)
-    summary = run_in_process(scenario, args.controller, args.duration_s,
+    summary = run_in_process(scenario, law, args.duration_s,
                              args.control_period_s or 1.0, args.bag, orbits=args.orbits or 1.0,
                              source=resolve(args.scenario), progress=sys.stderr.isatty())
+    summary["controller"] = args.controller  # the spec as given, not the law's class name
     print_summary(summary, args.json)
     return 0
 
