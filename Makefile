@@ -36,6 +36,7 @@ demo: build
 	./edt analyze runs/demo.mcap --plots runs/demo-plots
 
 bench: build
+	$(VENV)/bin/pip install --quiet -r bench/requirements.txt
 	$(ENV) python -m bench.run
 
 # The paper's studies on a local Dask cluster of two workers: writes reproduction/REPORT.md

@@ -8,7 +8,9 @@ system tumbles), 4000 s (more than one in-plane libration period, ~3240 s):
 * coupled (Lorentz force on, switch closed): the libration amplitude and the mean current when
   one numerical setting at a time moves away from the defaults (N with the automatic step, the
   OML shooting steps, the field model, the force's update period), against a reference with
-  every setting at its finest.
+  every setting at its finest;
+* coupled, generalized_alpha (issue 9): the same two quantities over step size x N, against
+  the same reference (RK4).
 
 Run: ``python -m bench.convergence``.
 """
@@ -69,8 +71,38 @@ def mechanics_table():
     return change
 
 
+GA_STEPS_S = (0.25, 0.5, 1.0, 2.0)  # at most the 2 s sampling interval of simulate()
+GA_ELEMENTS = (10, 20, 40)
+
+
+def generalized_alpha_table(ref_amplitude, ref_current):
+    """Step x N for generalized_alpha, coupled; returns the largest change (%) at the automatic
+    step and the default N."""
+    print("\nCoupled, generalized_alpha (rho_inf default), step x N, against the same reference "
+          "(change of the amplitude / of the mean current):")
+    print("| step (s) | " + " | ".join(f"N = {n}" for n in GA_ELEMENTS) + " |")
+    print("|---|" + "---|" * len(GA_ELEMENTS))
+    default_n = Simulation(load("case1")).scenario.tether.elements
+    automatic = Simulation(load("case1", ["integrator.method=generalized_alpha"])).max_step_s
+    at_default = None
+    for step in GA_STEPS_S:
+        cells = []
+        for n in GA_ELEMENTS:
+            amplitude, current, _ = simulate(COUPLED + [
+                "integrator.method=generalized_alpha", f"integrator.step_s={step}",
+                f"tether.elements={n}"])
+            d_amp = 100 * (amplitude / ref_amplitude - 1)
+            d_cur = 100 * (current / ref_current - 1)
+            cells.append(f"{d_amp:+.3f}% / {d_cur:+.4f}%")
+            if step == automatic and n == default_n:
+                at_default = max(abs(d_amp), abs(d_cur))
+        print(f"| {step:g} | " + " | ".join(cells) + " |")
+    return at_default
+
+
 def coupled_table():
-    """The coupled study; returns the largest change (%) of the defaults against the finest."""
+    """The coupled study; returns the largest change (%) of the defaults against the finest,
+    for RK4 and for generalized_alpha at its automatic step."""
     ref_amplitude, ref_current, _ = simulate(COUPLED + FINEST)
     print(f"\nCoupled (switch closed), against N = 40, 160 OML steps, field at every midpoint, "
           f"every step: amplitude {ref_amplitude:.5f} deg, mean current {ref_current:.6f} A")
@@ -83,15 +115,17 @@ def coupled_table():
         d_cur = 100 * (current / ref_current - 1)
         changes[label] = max(abs(d_amp), abs(d_cur))
         print(f"| {label} | {amplitude:.5f} | {d_amp:+.3f}% | {current:.6f} | {d_cur:+.4f}% |")
-    return changes["defaults"]
+    return changes["defaults"], generalized_alpha_table(ref_amplitude, ref_current)
 
 
 def run():
     mechanics = mechanics_table()
-    coupled = coupled_table()
+    coupled, generalized_alpha = coupled_table()
     return [Target("mechanics: amplitude change, N -> 2 N and step / 2", mechanics, "%", 1.0),
             Target("coupled: defaults against the finest settings (amplitude, current)", coupled,
-                   "%", 1.0)]
+                   "%", 1.0),
+            Target("coupled, generalized_alpha at its automatic step and the default N, against "
+                   "the finest settings (amplitude, current)", generalized_alpha, "%", 1.0)]
 
 
 if __name__ == "__main__":

@@ -21,9 +21,10 @@ from hypothesis import strategies as st
 from conftest import scenario_leaves
 from edt_sim_ros.cli.options import non_negative_float, positive_float, whole_number
 from edt_sim_ros.core.errors import InputError
-from edt_sim_ros.core.scenario import CAPTURE_NODES, MIN_ALTITUDE_M, Scenario
+from edt_sim_ros.core.scenario import (CAPTURE_NODES, GA_MAX_STEP_ORBIT_FRACTION,
+                                       MIN_ALTITUDE_M, Scenario)
 from edt_sim_ros.core.scenario_loader import (INFINITE_ALLOWED, ancf_stable_step_s,
-                                              load_scenario)
+                                              load_scenario, orbital_period_s)
 
 
 def fuzz(examples):
@@ -37,7 +38,8 @@ SECTIONS = sorted({key.split(".")[0] for key in KEYS})
 # A message must say what is allowed (or what the file must be)
 ALLOWED = re.compile(r"must|expected|allowed|not valid YAML|not a text file|cannot read")
 
-SPECIAL_TEXT = ["ancf", "dumbbell", "main", "sub", "middle", "inertial", "relative", "exact",
+SPECIAL_TEXT = ["ancf", "dumbbell", "rk4", "generalized_alpha", "main", "sub", "middle",
+                "inertial", "relative", "exact",
                 "linearised", "2024-01-01T00:00:00Z", "2024-13-01T00:00:00Z",
                 "9999-12-31T23:59:59+00:00", "0001-01-01T00:00:00+01:00", ".inf", "-.inf",
                 ".nan", "nan", "inf", "1e999", "-1e999", "131e9", "1_000", "0x10", "", " ",
@@ -95,9 +97,15 @@ def assert_physically_sensible(scenario):
     assert scenario.orbit.altitude_m >= MIN_ALTITUDE_M
     assert scenario.orbit.altitude_m > scenario.tether.length_m
     assert scenario.capture.node in CAPTURE_NODES
-    if scenario.model == "ancf":
+    integrator = scenario.integrator
+    rk4_limited = integrator.method == "rk4" and not integrator.allow_unstable_step
+    if scenario.model == "ancf" and rk4_limited:
         limit = ancf_stable_step_s(scenario.tether)
-        assert limit is not None and scenario.integrator.step_s <= limit
+        assert limit is not None and integrator.step_s <= limit
+    if scenario.model == "ancf" and integrator.method == "generalized_alpha":
+        period = orbital_period_s(scenario)
+        step = integrator.step_s or integrator.generalized_alpha_step_s
+        assert period is None or step <= GA_MAX_STEP_ORBIT_FRACTION * period
 
 
 @pytest.fixture(scope="module")

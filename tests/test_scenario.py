@@ -247,7 +247,7 @@ def test_only_the_ion_mass_may_be_infinite(override, words):
      "--set capture.node=middle: capture.node = 'middle': must be one of main, sub"),
     (["tether.elements=10", "integrator.step_s=2.0"],
      "--set integrator.step_s=2.0: integrator.step_s = 2 s exceeds RK4's stability limit "
-     "0.0897928 s for this ANCF tether: give a step <= the limit, or 0 for the automatic one "
+     "0.0897928 s for this ANCF tether: it must be <= the limit, or 0 for the automatic one "
      "(or set integrator.allow_unstable_step: true for a stability study)"),
     (["tether.youngs_modulus_pa=1e300"],
      "--set tether.youngs_modulus_pa=1e300: the ANCF tether's stiffest frequency sqrt(12 E / rho)"

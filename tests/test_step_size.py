@@ -33,7 +33,10 @@ def test_automatic_step_is_stable_and_a_step_well_beyond_it_is_not():
     assert max(sim.tensions_n()) < 10.0
     unstable = Simulation(load("reference", MECHANICS + ["tether.elements=10",
                                                          f"integrator.step_s={1.5 * sim.max_step_s}",
-                                                         "integrator.allow_unstable_step=true"]))
+                                                         "integrator.allow_unstable_step=true",
+                                                         # no strain bound: it would stop the
+                                                         # blow-up before the NaN (issue 10)
+                                                         "integrator.max_strain=inf"]))
     with pytest.raises(SimulationError, match=r"a node (position|velocity) turned non-finite"):
         unstable.advance(300.0)
     assert 0 < unstable.time_s < 300.0  # the state is kept at the last finite one

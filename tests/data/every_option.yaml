@@ -27,9 +27,16 @@ initial:
   out_of_plane_offset_rad: -0.05
   prestretch: false
 integrator:
+  method: generalized_alpha
   step_s: 0.05
   stability_fraction: 0.7
   dumbbell_step_s: 0.5
+  generalized_alpha_step_s: 2.0
+  generalized_alpha_lorentz_force_at: step_start
+  spectral_radius: 0.3
+  newton_tolerance_m: 1.0e-7
+  max_newton_iterations: 15
+  max_strain: 0.08
   constraint_rate_rad_s: 0.02
   allow_unstable_step: true
 capture:

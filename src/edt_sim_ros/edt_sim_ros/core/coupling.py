@@ -1,12 +1,26 @@
-"""RK4 with the electrodynamic force recomputed inside the numba loop (issue 3, "Coupling").
+"""The integrators with the electrodynamic force recomputed inside the numba loop (issue 3,
+"Coupling"; issue 9: either integrator).
 
-:func:`propagate_electrodynamic` takes ``steps`` RK4 steps like :func:`edt_sim_ros.core.rk4.
-propagate`, and before each step that is due it evaluates the closed-circuit Lorentz force of
-the present state (:func:`edt_sim_ros.core.electrodynamics.closed_circuit_force`: IGRF-13,
-motional field, OML current, nodal assembly).  The force applied through the step's four
-stages is ``f_ext + s F_closed`` with s = 1 when the switch is closed and 0 when it is open
-(MODEL.md "EMF, current and Lorentz force"; paper Section 3: the force is held through a step,
-as the mechanics' ``f_ext`` hook always was).
+:func:`propagate_electrodynamic` takes ``steps`` steps like :func:`edt_sim_ros.core.stepping.
+propagate` (RK4 or generalized-alpha, :func:`edt_sim_ros.core.stepping.take_step`), and before
+each step that is due it evaluates the closed-circuit Lorentz force once
+(:func:`edt_sim_ros.core.electrodynamics.closed_circuit_force`: IGRF-13, motional field, OML
+current, nodal assembly).  The force applied through the step (RK4's four stages; the
+generalized-alpha equilibrium at the step's end) is ``f_ext + s F_closed`` with s = 1 when the
+switch is closed and 0 when it is open (MODEL.md "EMF, current and Lorentz force"; paper
+Section 3: the force is held through a step, as the mechanics' ``f_ext`` hook always was).
+
+Where it is evaluated: RK4, at the state and time of the step's start (a lag of h/2 behind
+the stages' mean time: second-order coupling, as RK4 always did).  generalized_alpha, by
+default (``integrator.generalized_alpha_lorentz_force_at: predicted_end``): at the scheme's
+predictor of the step's end, q_(n+1), v_(n+1) at t + dt
+(:func:`edt_sim_ros.core.generalized_alpha.predict`), where its equilibrium is written, so the
+held force is off by O(h^2) (the predictor's error in v) instead of the step start's O(h):
+second order in the coupled run, at the same one OML solve per step (README, "Where the
+Lorentz force is evaluated").  A (re)start of the scheme (the first step, after a capture or a
+kick) first evaluates the force at the present state for a_n: one extra solve.
+``step_start`` gives generalized_alpha RK4's rule (to compare).  With ``update_period_s`` > 0
+the force is evaluated so at the step where it falls due.
 
 Due means: every step when ``update_period_s`` is 0; otherwise at the first step that starts
 at or after the next multiple k T_ed of the update period (the force is then held for T_ed).
@@ -14,8 +28,8 @@ at or after the next multiple k T_ed of the update period (the force is then hel
 The kernel keeps the two force arrays apart in a :class:`Coupling` record: ``closed_force_eci``
 (what the closed circuit would give: what a controller needs, MODEL.md "Control law") and
 ``applied_force_eci`` (zero while the switch is open), and accumulates time integrals over the
-steps it takes (left-point rule: exact for quantities held through each step) so that a run
-can report time means without sampling.
+steps it takes (each step's held value times dt: exact for the force and current the step
+applies, wherever they were evaluated) so that a run can report time means without sampling.
 """
 
 import math
@@ -23,16 +37,17 @@ from typing import NamedTuple
 
 import numpy as np
 
+from edt_sim_ros.core import generalized_alpha as ga
 from edt_sim_ros.core.electrodynamics import closed_circuit_force
 from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.oml import OmlStatus
-from edt_sim_ros.core.rk4 import FINITE, restore_if_non_finite, rk4_step, save_state
+from edt_sim_ros.core.guards import FINITE, OML_FAILED
+from edt_sim_ros.core.stepping import GENERALIZED_ALPHA, take_step
 
 __all__ = ["Coupling", "OML_FAILED", "coupling", "propagate_electrodynamic", "refresh_applied"]
 
-# Status of propagate_electrodynamic beyond rk4's FINITE / NON_FINITE_*: the OML solve failed
-# at the start of a step (its OmlStatus is in scalars[OML_STATUS]); the state is that step's.
-OML_FAILED = 3
+# OML_FAILED (core/guards.py): the OML solve failed at the start of a step (its OmlStatus is in
+# scalars[OML_STATUS]); the state is that step's.
 
 # Indices into Coupling.scalars
 NEXT_UPDATE_S = 0  # time of the next due recomputation, s (update_period_s > 0)
@@ -104,12 +119,21 @@ def update_force(ed, pos, vel, t_s, ed_work, state):
 
 
 @kernel
-def propagate_electrodynamic(mech, ed, pos, vel, f_ext, t0_s, dt, steps, update_period_s,
-                             switch_closed, work, ed_work, state):
-    """Take ``steps`` RK4 steps of ``dt`` seconds in place, with the Lorentz force.
+def _add(a, b, out):
+    for k in range(a.shape[0]):
+        for j in range(3):
+            out[k, j] = a[k, j] + b[k, j]
+
+
+@kernel
+def propagate_electrodynamic(stepper, mech, ed, pos, vel, f_ext, t0_s, dt, steps,
+                             update_period_s, switch_closed, ed_work, state, predicted_end):
+    """Take ``steps`` steps of ``dt`` seconds in place, with the Lorentz force.
 
     Parameters
     ----------
+    stepper : stepping.Stepper
+        The integrator and its scratch.
     mech : mechanics.Mechanics
     ed : electrodynamics.Electrodynamics
     pos, vel : ndarray, shape (n_nodes, 3)
@@ -126,45 +150,57 @@ def propagate_electrodynamic(mech, ed, pos, vel, f_ext, t0_s, dt, steps, update_
         T_ed, s; 0 recomputes the force at the start of every step.
     switch_closed : bool
         Switch state for these steps.
-    work : ndarray
-        :func:`edt_sim_ros.core.rk4.workspace` of ``n_nodes``.
     ed_work : electrodynamics.Workspace
         For ``n_nodes`` (its warm start is carried between calls).
     state : Coupling
         Forces and integrals, updated in place.
+    predicted_end : bool
+        generalized_alpha only: evaluate the force at the scheme's predicted end of the step
+        (``predict``: q_(n+1), v_(n+1), t + dt) instead of at its start (module docstring).
 
     Returns
     -------
     completed : int
         Steps completed.
     status : int
-        ``rk4.FINITE``; ``rk4.NON_FINITE_POSITION`` or ``NON_FINITE_VELOCITY`` (state
-        restored to the last finite one, as in :func:`~edt_sim_ros.core.rk4.propagate`); or
-        :data:`OML_FAILED` (the OML status is ``state.scalars[OML_STATUS]``; the state is the
-        one at the start of the failed step, t0_s + completed dt).
+        A :mod:`~edt_sim_ros.core.guards` status: FINITE; a status of
+        :func:`~edt_sim_ros.core.stepping.take_step` (the state kept at the last good step); or
+        OML_FAILED (the OML status is ``state.scalars[OML_STATUS]``; the state is the one at
+        the start of the failed step, t0_s + completed dt).
     """
     n = pos.shape[0]
-    last_pos, last_vel = work[9], work[10]
+    last_pos = stepper.last_pos
     scalars = state.scalars
     applied = state.applied_force_eci
     force = state.step_force_eci
     magnitude = refresh_applied(state, switch_closed)
     scale = 1.0 if switch_closed else 0.0
+    at_end = predicted_end and stepper.method == GENERALIZED_ALPHA
+    scheme = stepper.ga
     for step in range(steps):
         t = t0_s + step * dt
         if update_period_s <= 0.0 or t >= scalars[NEXT_UPDATE_S] - _TIME_TOLERANCE_S:
-            if update_force(ed, pos, vel, t, ed_work, state) != OmlStatus.OK.value:
+            if at_end and ga.needs_start(scheme, pos, vel):
+                # a_n of a (re)start is the acceleration under the force of the present state
+                if update_force(ed, pos, vel, t, ed_work, state) != OmlStatus.OK.value:
+                    return step, OML_FAILED
+                refresh_applied(state, switch_closed)
+                _add(f_ext, applied, force)
+                ga.start(scheme, mech, pos, vel, force, dt)
+            if at_end:
+                ga.predict(scheme, pos, vel, dt)
+                status = update_force(ed, scheme.trial_pos, scheme.trial_vel, t + dt, ed_work,
+                                      state)
+            else:
+                status = update_force(ed, pos, vel, t, ed_work, state)
+            if status != OmlStatus.OK.value:
                 return step, OML_FAILED
             magnitude = refresh_applied(state, switch_closed)
             if update_period_s > 0.0:
                 while scalars[NEXT_UPDATE_S] <= t + _TIME_TOLERANCE_S:
                     scalars[NEXT_UPDATE_S] += update_period_s
-        for k in range(n):
-            for j in range(3):
-                force[k, j] = f_ext[k, j] + applied[k, j]
-        save_state(pos, vel, last_pos, last_vel)
-        rk4_step(mech, pos, vel, force, dt, work)
-        status = restore_if_non_finite(pos, vel, last_pos, last_vel)
+        _add(f_ext, applied, force)
+        status = take_step(stepper, mech, pos, vel, force, dt)
         if status != FINITE:
             return step, status
         step_work = 0.0

@@ -2,21 +2,16 @@
 
 The kernels are allocation-free: the caller owns a :func:`workspace` and passes it in.  The
 generalised nodal force ``f_ext`` (the electrodynamics hook) is held constant through the four
-stages of a step.
+stages of a step.  The loops over steps and the checks after each step are shared with
+generalized-alpha: :mod:`edt_sim_ros.core.stepping`, :mod:`edt_sim_ros.core.guards`.
 """
-
-import math
 
 import numpy as np
 
 from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.mechanics import accelerations
 
-_STAGES = 11  # a1..a4, v2..v4, trial positions, force scratch, last finite positions, velocities
-
-FINITE = 0
-NON_FINITE_POSITION = 1
-NON_FINITE_VELOCITY = 2
+_STAGES = 9  # a1..a4, v2..v4, trial positions, force scratch
 
 
 def workspace(n_nodes):
@@ -52,52 +47,6 @@ def rk4_step(mech, pos, vel, f_ext, dt, work):
         for j in range(3):
             pos[k, j] += sixth * (vel[k, j] + 2.0 * (v2[k, j] + v3[k, j]) + v4[k, j])
             vel[k, j] += sixth * (a1[k, j] + 2.0 * (a2[k, j] + a3[k, j]) + a4[k, j])
-
-
-@kernel
-def propagate(mech, pos, vel, f_ext, dt, steps, work):
-    """Take ``steps`` RK4 steps of ``dt`` seconds in place.
-
-    Returns ``(completed, status)``: on success ``(steps, FINITE)``; when a position or
-    velocity turns non-finite, the number of steps completed before it, the status
-    ``NON_FINITE_POSITION`` or ``NON_FINITE_VELOCITY``, and the state restored to the last
-    finite one, so that no NaN ever reaches an output.
-    """
-    last_pos, last_vel = work[9], work[10]
-    for step in range(steps):
-        save_state(pos, vel, last_pos, last_vel)
-        rk4_step(mech, pos, vel, f_ext, dt, work)
-        status = restore_if_non_finite(pos, vel, last_pos, last_vel)
-        if status != FINITE:
-            return step, status
-    return steps, FINITE
-
-
-@kernel
-def save_state(pos, vel, last_pos, last_vel):
-    """Copy the state into ``last_pos``, ``last_vel``, for :func:`restore_if_non_finite`."""
-    for k in range(pos.shape[0]):
-        for j in range(3):
-            last_pos[k, j] = pos[k, j]
-            last_vel[k, j] = vel[k, j]
-
-
-@kernel
-def restore_if_non_finite(pos, vel, last_pos, last_vel):
-    """If a position or velocity is not finite, put back the last state; return the status."""
-    pos_sum = 0.0
-    vel_sum = 0.0
-    for k in range(pos.shape[0]):
-        for j in range(3):
-            pos_sum += pos[k, j]
-            vel_sum += vel[k, j]
-    if math.isfinite(pos_sum) and math.isfinite(vel_sum):
-        return FINITE
-    for k in range(pos.shape[0]):
-        for j in range(3):
-            pos[k, j] = last_pos[k, j]
-            vel[k, j] = last_vel[k, j]
-    return NON_FINITE_POSITION if not math.isfinite(pos_sum) else NON_FINITE_VELOCITY
 
 
 def rk4_amplification(z):

@@ -41,6 +41,7 @@ class RunSummary:
     angular_momentum_rel_drift: float
     captured: bool
     electro_enabled: bool  # the Lorentz force was coupled (electro.enabled); else mechanics alone
+    integrator_method: str  # the integrator used: rk4 or generalized_alpha (dumbbell: rk4)
     current_mean_a: float  # time mean of the tether's I_av actually flowing (0 while open), A
     current_available_mean_a: float  # time mean of the closed-circuit I_av, A
     force_mean_n: float  # time mean of |applied total Lorentz force|, N
@@ -117,6 +118,7 @@ class RunTracker:
                 / np.linalg.norm(self._momentum0)),
             captured=sim.scenario.capture.enabled and not sim.capture_pending,
             electro_enabled=bool(sim.electro_enabled),
+            integrator_method=sim.integrator_method,
             current_mean_a=time_mean("current_as"),
             current_available_mean_a=time_mean("current_available_as"),
             force_mean_n=time_mean("force_ns"),

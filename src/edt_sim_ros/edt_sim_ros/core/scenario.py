@@ -15,6 +15,14 @@ SPEED_FRAMES = ("inertial", "relative")
 FIELD_MODELS = ("linearised", "midpoints")
 # How the dumbbell's ends share its Lorentz load: names of electrodynamics.DUMBBELL_LOADS
 DUMBBELL_LOADS = ("exact", "uniform")
+# integrator.method: names of stepping.METHODS (a test checks it)
+INTEGRATOR_METHODS = ("rk4", "generalized_alpha")
+# integrator.generalized_alpha_lorentz_force_at (core/coupling.py)
+GA_LORENTZ_FORCE_AT = ("predicted_end", "step_start")
+# A generalized-alpha step must resolve the orbit: at most this fraction of the circular orbital
+# period at the main satellite's altitude (about 56 s at 450 km; the scheme is unconditionally
+# stable, so this bounds what the step means, not its stability; choice).
+GA_MAX_STEP_ORBIT_FRACTION = 0.01
 # Lowest orbit.altitude_m allowed, m: the Karman line.  Below it drag (not modelled) would bring
 # the system down within a revolution, so such a scenario describes no tether mission (choice).
 MIN_ALTITUDE_M = 100e3
@@ -75,11 +83,30 @@ class Initial:
 
 @dataclass(frozen=True)
 class Integrator:
-    """Time integration (RK4, the paper's integrator)."""
+    """Time integration: RK4 (the paper's integrator) or generalized-alpha (README, issue 9)."""
 
-    step_s: float = 0.0  # 0 = automatic, from the stability limit of the stiffest element
-    stability_fraction: float = 0.8  # automatic step = this fraction of the RK4 stability limit
+    method: str = "rk4"  # rk4 or generalized_alpha (ANCF only: the dumbbell always uses RK4)
+    step_s: float = 0.0  # 0 = automatic: RK4 from the stiffest element's stability limit,
+    #                      generalized_alpha generalized_alpha_step_s, the dumbbell dumbbell_step_s
+    stability_fraction: float = 0.8  # automatic RK4 step = this fraction of its stability limit
     dumbbell_step_s: float = 1.0  # automatic step of the dumbbell (no stiffness limit)
+    generalized_alpha_step_s: float = 1.0  # automatic step of generalized_alpha, s (the
+    #                                        accuracy study in the README)
+    spectral_radius: float = 0.0  # generalized_alpha's rho_inf in [0, 1]: the amplitude factor
+    #                               per step of modes with omega h >> 1 (1: no damping); 0
+    #                               keeps a slack, snapping tether sane (README study)
+    newton_tolerance_m: float = 1e-6  # generalized_alpha: Newton stops when the estimated
+    #                                   position error is below this, m
+    generalized_alpha_lorentz_force_at: str = "predicted_end"  # where generalized_alpha
+    #   evaluates the Lorentz force it holds over a step: predicted_end (the scheme's
+    #   predictor of the step's end, where its equilibrium is written: second order) or
+    #   step_start (RK4's rule, first order here: to compare; README measurement)
+    max_newton_iterations: int = 20  # generalized_alpha: iterations per step before the run
+    #                                  stops with "did not converge"
+    max_strain: float = 0.05  # a step that strains an element (or the dumbbell's rod) beyond
+    #                           this stops the run (issue 10): 5x the largest strain of the
+    #                           shipped capture cases (0.009, case3), above a real tether's
+    #                           failure (~0.01-0.02); inf turns the bound off
     constraint_rate_rad_s: float = 0.01  # Baumgarte rate of the dumbbell's rod constraint
     allow_unstable_step: bool = False  # accept a step_s beyond the ANCF's RK4 stability limit
     #                                    (stability studies: the run then stops at the blow-up)

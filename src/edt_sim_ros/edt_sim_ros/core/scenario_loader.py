@@ -7,8 +7,8 @@ non-UTF-8 bytes, YAML syntax errors, deep nesting, huge numbers), no other excep
 :func:`load_scenario` (tests/test_input_fuzz.py feeds it random input).
 
 Physical sense is checked once each layer is applied: the sub-satellite stays above the
-surface, the orbit above ``MIN_ALTITUDE_M`` and a step given by hand inside RK4's stability
-limit for the ANCF tether.
+surface, the orbit above ``MIN_ALTITUDE_M``, a step given by hand inside RK4's stability
+limit for the ANCF tether and a generalized-alpha step that resolves the orbit.
 """
 
 import dataclasses
@@ -25,7 +25,9 @@ from edt_sim_ros.core.frames import decimal_year, parse_epoch
 from edt_sim_ros.core.igrf import FIRST_YEAR, LAST_YEAR
 from edt_sim_ros.core.rk4 import stable_step_kelvin_voigt
 from edt_sim_ros.core.scenario import (CAPTURE_NODES, DUMBBELL_LOADS, FIELD_MODELS,
-                                       MIN_ALTITUDE_M, MODELS, SPEED_FRAMES, Scenario)
+                                       GA_MAX_STEP_ORBIT_FRACTION, INTEGRATOR_METHODS,
+                                       GA_LORENTZ_FORCE_AT, MIN_ALTITUDE_M, MODELS, SPEED_FRAMES,
+                                       Scenario)
 
 
 # --- small named validators: each returns None when the value is fine, else what is allowed ---
@@ -75,7 +77,8 @@ HALF_PI = math.pi / 2
 
 # The float keys that may be +inf (YAML .inf, or --set key=inf); every other float must be finite.
 # electro.ion_mass_kg = inf: mu_i = sqrt(m_e / m_i) = 0, no ion collection (oml.solve_oml).
-INFINITE_ALLOWED = frozenset({"electro.ion_mass_kg"})
+# integrator.max_strain = inf: no strain bound (a stability study that wants to see the NaN).
+INFINITE_ALLOWED = frozenset({"electro.ion_mass_kg", "integrator.max_strain"})
 
 VALIDATORS = {
     "model": one_of(MODELS),
@@ -97,9 +100,16 @@ VALIDATORS = {
     "orbit.inclination_rad": within(0.0, math.pi),
     "initial.in_plane_offset_rad": within(-HALF_PI, HALF_PI),
     "initial.out_of_plane_offset_rad": within(-HALF_PI, HALF_PI),
+    "integrator.method": one_of(INTEGRATOR_METHODS),
     "integrator.step_s": non_negative,
     "integrator.stability_fraction": fraction,
     "integrator.dumbbell_step_s": positive,
+    "integrator.generalized_alpha_step_s": positive,
+    "integrator.spectral_radius": within(0.0, 1.0),
+    "integrator.newton_tolerance_m": within(1e-8, 1.0),  # ECI round-off near 7000 km: ~1e-9 m
+    "integrator.generalized_alpha_lorentz_force_at": one_of(GA_LORENTZ_FORCE_AT),
+    "integrator.max_newton_iterations": within(2, 1000),
+    "integrator.max_strain": at_least(1e-6, "inf turns the bound off"),
     "integrator.constraint_rate_rad_s": non_negative,
     "capture.node": one_of(CAPTURE_NODES),
     "capture.time_s": non_negative,
@@ -350,26 +360,65 @@ def sub_above_surface(scenario):
             "and must stay above the Earth's surface)")
 
 
+def orbital_period_s(scenario):
+    """Period of a circular orbit at the main satellite's altitude, s (None if not finite)."""
+    try:
+        radius = scenario.earth.equatorial_radius_m + scenario.orbit.altitude_m
+        period = 2 * math.pi * math.sqrt(radius ** 3 / scenario.earth.mu_m3_s2)
+    except (OverflowError, ZeroDivisionError, ValueError):
+        return None
+    return period if 0 < period < math.inf else None
+
+
 def step_within_stability(scenario):
-    """None when the ANCF's step (automatic or given by hand) is RK4-stable, else the problem."""
-    if scenario.model != "ancf" or scenario.integrator.allow_unstable_step:
-        return None  # the dumbbell has no stiffness limit; or a stability study asked for it
+    """None when the ANCF's RK4 step (automatic or given by hand) is stable, else the problem."""
+    integrator = scenario.integrator
+    if scenario.model != "ancf" or integrator.method != "rk4" or integrator.allow_unstable_step:
+        return None  # no stiffness limit: the dumbbell, generalized-alpha; or a stability study
     limit = ancf_stable_step_s(scenario.tether)
     if limit is None:
         return ("the ANCF tether's stiffest frequency sqrt(12 E / rho) / (L / N) (tether."
                 "youngs_modulus_pa, density_kg_m3, length_m, elements, damping_s) gives no "
                 "usable RK4 step: choose values with a finite positive stability limit")
-    step = scenario.integrator.step_s
+    step = integrator.step_s
     if step > limit:
         return (f"integrator.step_s = {step:g} s exceeds RK4's stability limit {limit:.6g} s for "
-                "this ANCF tether: give a step <= the limit, or 0 for the automatic one (or set "
+                "this ANCF tether: it must be <= the limit, or 0 for the automatic one (or set "
                 "integrator.allow_unstable_step: true for a stability study)")
     return None
 
 
+def orbital_period_s(scenario):
+    """Period of a circular orbit at the main satellite's altitude, s (None if not finite)."""
+    try:
+        radius = scenario.earth.equatorial_radius_m + scenario.orbit.altitude_m
+        period = 2 * math.pi * math.sqrt(radius ** 3 / scenario.earth.mu_m3_s2)
+    except (OverflowError, ZeroDivisionError, ValueError):
+        return None
+    return period if 0 < period < math.inf else None
+
+
+def step_resolves_orbit(scenario):
+    """None when a generalized-alpha step is at most GA_MAX_STEP_ORBIT_FRACTION of the circular
+    orbital period, else the problem.  The scheme is unconditionally stable: this bounds what a
+    step can mean (beyond it the step no longer describes the orbit), not its stability."""
+    integrator = scenario.integrator
+    if scenario.model != "ancf" or integrator.method != "generalized_alpha":
+        return None
+    period = orbital_period_s(scenario)
+    step = integrator.step_s or integrator.generalized_alpha_step_s
+    if period is None or step <= GA_MAX_STEP_ORBIT_FRACTION * period:
+        return None
+    which = "step_s" if integrator.step_s else "generalized_alpha_step_s"
+    return (f"integrator.{which} = {step:g} s exceeds {GA_MAX_STEP_ORBIT_FRACTION:g} of the "
+            f"orbital period ({GA_MAX_STEP_ORBIT_FRACTION * period:.4g} s) for "
+            "generalized_alpha: the step must resolve the orbit")
+
+
 #: The checks of the whole scenario, with the sections each one reads.
 CONSISTENCY_CHECKS = ((sub_above_surface, {"orbit", "tether"}),
-                      (step_within_stability, {"model", "tether", "integrator"}))
+                      (step_within_stability, {"model", "tether", "integrator"}),
+                      (step_resolves_orbit, {"model", "integrator", "orbit", "earth"}))
 
 
 def _check_consistency(scenario, layers):

@@ -13,6 +13,8 @@ from typing import NamedTuple
 import numpy as np
 
 from edt_sim_ros.core import coupling as cp
+from edt_sim_ros.core import generalized_alpha as ga
+from edt_sim_ros.core import guards
 from edt_sim_ros.core.capture import apply_capture, debris_velocity
 from edt_sim_ros.core.diagnostics import (angular_momentum, center_of_mass, libration_angles,
                                           linear_momentum, tensions, total_energy)
@@ -23,7 +25,7 @@ from edt_sim_ros.core.initial_state import initial_state
 from edt_sim_ros.core.mechanics import build_ancf, build_dumbbell
 from edt_sim_ros.core.oml import raise_for_status
 from edt_sim_ros.core.scenario_loader import ancf_stable_step_s
-from edt_sim_ros.core.rk4 import FINITE, NON_FINITE_POSITION, propagate, workspace
+from edt_sim_ros.core.stepping import propagate, stepper
 
 _TIME_TOLERANCE_S = 1e-9
 
@@ -69,16 +71,27 @@ def build_electro(scenario, mechanics):
 def max_step_s(scenario):
     """Largest step the integrator takes, s: the scenario's, or the automatic one.
 
-    ANCF: a fraction of RK4's stability limit for the stiffest element; its highest angular
-    frequency with the consistent mass is sqrt(12 E / rho) / l_e, an upper bound of the
+    ANCF with RK4: a fraction of RK4's stability limit for the stiffest element; its highest
+    angular frequency with the consistent mass is sqrt(12 E / rho) / l_e, an upper bound of the
     assembled tether's (end masses only lower it), with Kelvin-Voigt damping alpha.
-    Dumbbell: ``integrator.dumbbell_step_s``.
+    ANCF with generalized_alpha: ``integrator.generalized_alpha_step_s`` (no stability limit;
+    the README's accuracy study).  Dumbbell: ``integrator.dumbbell_step_s``.
     """
-    if scenario.integrator.step_s > 0:
-        return scenario.integrator.step_s
+    integrator = scenario.integrator
+    if integrator.step_s > 0:
+        return integrator.step_s
     if scenario.model == "dumbbell":
-        return scenario.integrator.dumbbell_step_s
-    return ancf_stable_step_s(scenario.tether) * scenario.integrator.stability_fraction
+        return integrator.dumbbell_step_s
+    if integrator.method == "generalized_alpha":
+        return integrator.generalized_alpha_step_s
+    return ancf_stable_step_s(scenario.tether) * integrator.stability_fraction
+
+
+def integrator_method(scenario):
+    """The integrator a scenario's run uses: ``integrator.method``, but always ``rk4`` for the
+    dumbbell (its rod constraint has no stiffness limit: RK4 at 1 s is already far below the
+    speed targets, README "Generalized-alpha")."""
+    return "rk4" if scenario.model == "dumbbell" else scenario.integrator.method
 
 
 class Simulation:
@@ -89,8 +102,9 @@ class Simulation:
     nodal_force_eci : ndarray, shape (n_nodes, 3)
         External generalised nodal force, N, ECI, added on top of the Lorentz force.
     closed_force_eci : ndarray, shape (n_nodes, 3)
-        Nodal Lorentz force the closed circuit gives, N, ECI, as last computed (at the start
-        of the latest step, or at t = 0); zeros without ``electro.enabled``.
+        Nodal Lorentz force the closed circuit gives, N, ECI, as last computed (RK4: at the
+        start of the latest step; generalized_alpha: at its predicted end, by default; or at
+        t = 0); zeros without ``electro.enabled``.
     applied_force_eci : ndarray, shape (n_nodes, 3)
         The Lorentz force the next step applies: ``closed_force_eci`` while ``switch_closed``,
         zeros while it is open.
@@ -106,8 +120,13 @@ class Simulation:
         self.steps = 0
         self.capture_pending = scenario.capture.enabled
         n_nodes = self.pos_eci.shape[0]
-        self._work = workspace(n_nodes)
+        self.integrator_method = integrator_method(scenario)
+        integrator = scenario.integrator
+        self._stepper = stepper(self.integrator_method, n_nodes, integrator.max_strain,
+                                integrator.spectral_radius, integrator.newton_tolerance_m,
+                                integrator.max_newton_iterations)
         self.electro_enabled = scenario.electro.enabled
+        self._force_at_end = integrator.generalized_alpha_lorentz_force_at == "predicted_end"
         self._coupling = cp.coupling(n_nodes)
         self._switch_closed = bool(scenario.electro.switch)
         self.electrodynamics = None
@@ -236,7 +255,9 @@ class Simulation:
         Raises
         ------
         SimulationError
-            The state turned non-finite; the state is left at the last finite one.
+            A step turned the state non-finite, strained an element beyond
+            ``integrator.max_strain``, or did not converge (generalized-alpha), or the OML solve
+            failed; the state is left at the last good step.
         """
         end = self.time_s + duration_s
         while True:
@@ -256,34 +277,59 @@ class Simulation:
         node = self.capture_node
         v_debris = debris_velocity(self.vel_eci[node], capture.speed_mps, capture.speed_frame)
         apply_capture(self.mechanics, self.pos_eci, self.vel_eci, node, capture.mass_kg, v_debris)
+        ga.request_restart(self._stepper.ga)  # the mass matrix changed
         self.capture_pending = False
+
+    def newton_statistics(self):
+        """Generalized-alpha's counts so far: ``steps``, ``iterations`` (force evaluations of
+        Newton), ``factorizations`` (Newton matrices assembled and factored), ``halvings``
+        (steps split because Newton did not converge); zeros with RK4."""
+        state = self._stepper.ga.state
+        return {"steps": int(state[ga.STEPS]), "iterations": int(state[ga.ITERATIONS]),
+                "factorizations": int(state[ga.FACTORIZATIONS]),
+                "halvings": int(state[ga.HALVINGS])}
 
     def _integrate(self, interval_s):
         steps = max(1, math.ceil(interval_s / self.max_step_s - 1e-9))
         dt = interval_s / steps
         if self.electro_enabled:
             done, status = cp.propagate_electrodynamic(
-                self.mechanics, self.electrodynamics, self.pos_eci, self.vel_eci,
+                self._stepper, self.mechanics, self.electrodynamics, self.pos_eci, self.vel_eci,
                 self.nodal_force_eci, self.time_s, dt, steps,
-                self.scenario.electro.update_period_s, self._switch_closed, self._work,
-                self._ed_work, self._coupling)
+                self.scenario.electro.update_period_s, self._switch_closed, self._ed_work,
+                self._coupling, self._force_at_end)
         else:
-            done, status = propagate(self.mechanics, self.pos_eci, self.vel_eci,
-                                     self.nodal_force_eci, dt, steps, self._work)
+            done, status = propagate(self._stepper, self.mechanics, self.pos_eci, self.vel_eci,
+                                     self.nodal_force_eci, dt, steps)
         self.steps += done
-        if status == cp.OML_FAILED:
-            self.time_s += done * dt
+        if status == guards.FINITE:
+            self.time_s += interval_s
+            return
+        self.time_s += done * dt
+        kept = (f"(step {self.steps + 1}, dt = {dt:.3g} s); the state is kept at t = "
+                f"{self.time_s:.6g} s")
+        info = self._stepper.info
+        if status == guards.OML_FAILED:
             raise_for_status(int(self._coupling.scalars[cp.OML_STATUS]),
                              f"t = {self.time_s:.6g} s (step {self.steps + 1}; the state is kept "
                              "there)")
-        if status != FINITE:
-            self.time_s += done * dt
-            quantity = "node position" if status == NON_FINITE_POSITION else "node velocity"
+        if status == guards.STRAIN_EXCEEDED:
             raise SimulationError(
-                f"a {quantity} turned non-finite in the step after t = {self.time_s:.6g} s "
-                f"(step {self.steps + 1}, dt = {dt:.3g} s); the state is kept at t = "
-                f"{self.time_s:.6g} s")
-        self.time_s += interval_s
+                f"the strain of element {int(info[guards.INFO_ELEMENT])} (0 = at the main "
+                f"satellite) reached {info[guards.INFO_STRAIN]:.4g}, beyond integrator."
+                f"max_strain = {self.scenario.integrator.max_strain:g}, in the step after t = "
+                f"{self.time_s:.6g} s {kept}")
+        if status == guards.NEWTON_FAILED:
+            raise SimulationError(
+                f"generalized-alpha's Newton iteration did not converge in the step after t = "
+                f"{self.time_s:.6g} s, even in pieces of 1/{2 ** ga.MAX_HALVINGS} of it: "
+                f"{int(info[guards.INFO_ITERATIONS])} iterations, last "
+                f"position increment {info[guards.INFO_STRAIN]:.3g} m against integrator."
+                f"newton_tolerance_m = {self.scenario.integrator.newton_tolerance_m:g} m {kept}")
+        quantity = ("node position" if status == guards.NON_FINITE_POSITION else
+                    "node velocity")
+        raise SimulationError(
+            f"a {quantity} turned non-finite in the step after t = {self.time_s:.6g} s {kept}")
 
     # --- diagnostics of the present state -------------------------------------------------
     def libration_angles(self):
