@@ -66,11 +66,12 @@ def run():
     print(f"One orbit of {SCENARIO}, {CONTROLLER} in its own process, lockstep 1 s, recorded "
           f"to MCAP ({runs}).  ROS = publishing and waiting for the controller.")
     print()
-    print("| wall, s | real-time factor | commands | missed | physics, % | ROS, % | "
+    print("| wall, s | real-time factor | commands | missed | late | physics, % | ROS, % | "
           "recording, % |")
-    print("|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|")
     print(f"| {wall_s:.2f} | {rtf:.0f} | {_median(summaries, 'commands'):.0f} | "
-          f"{_median(summaries, 'missed_commands'):.0f} | {shares['physics']:.1f} | "
+          f"{_median(summaries, 'missed_commands'):.0f} | "
+          f"{_median(summaries, 'late_commands'):.0f} | {shares['physics']:.1f} | "
           f"{shares['ros']:.1f} | {shares['recording']:.1f} |")
     return [
         Target(LABEL, wall_s, "s", LIMIT_WALL_S),

@@ -28,6 +28,9 @@ MODULES = (
     "convergence",
     "electrodynamics",
     "closed_loop",
+    "generalized_alpha",
+    "bag_chunks",
+    "soak",  # last: twenty orbits through the graph (~7-11 min)
 )
 
 

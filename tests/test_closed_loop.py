@@ -80,6 +80,12 @@ def decoded(bag, topic):
         return [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections)]
 
 
+def commands_of(bag):
+    """(stamp ns, closed) of every recorded command."""
+    return [(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, bool(m.buttons[0]))
+            for m in decoded(bag, CURRENT_CMD.name)]
+
+
 def positions(pose_array):
     return np.array([[p.position.x, p.position.y, p.position.z] for p in pose_array.poses])
 
@@ -116,9 +122,10 @@ def runs(tmp_path_factory):
 @pytest.mark.parametrize("law", list(LAWS))
 def test_in_process_and_graph_give_the_same_switching_and_state(runs, law):
     graph, graph_bag, local, local_bag = runs[law]
-    commands = [m.data for m in decoded(graph_bag, CURRENT_CMD.name)]
-    assert len(commands) == DURATION_S  # one per state but the last: lockstep
-    assert [m.data for m in decoded(local_bag, CURRENT_CMD.name)] == commands
+    stamped = commands_of(graph_bag)
+    assert [ns for ns, _ in stamped] == [k * 10**9 for k in range(DURATION_S)]  # lockstep
+    assert commands_of(local_bag) == stamped  # the same commands, with the same stamps
+    commands = [closed for _, closed in stamped]
     switch = [m.data for m in decoded(graph_bag, SWITCH_STATE.name)]
     assert [m.data for m in decoded(local_bag, SWITCH_STATE.name)] == switch
     assert switch == [False] + commands  # the command answering state k drives step k
@@ -131,6 +138,7 @@ def test_in_process_and_graph_give_the_same_switching_and_state(runs, law):
         assert local_states[topic.name] == graph_states[topic.name], topic.name
     assert local["controller"] == graph["controller"] == law
     assert graph["missed_commands"] == local["missed_commands"] == 0  # else the graph diverged
+    assert graph["late_commands"] == local["late_commands"] == 0
     assert local["commands"] == graph["commands"]
     assert local["switch_on_fraction"] == graph["switch_on_fraction"]
     assert local["sim_time_s"] == pytest.approx(DURATION_S)
@@ -138,7 +146,7 @@ def test_in_process_and_graph_give_the_same_switching_and_state(runs, law):
 
 def test_at_least_one_law_switches_so_the_comparison_means_something(runs):
     changes = {law: sum(a != b for a, b in zip(c, c[1:])) for law, c in (
-        (law, [m.data for m in decoded(bag, CURRENT_CMD.name)])
+        (law, [closed for _, closed in commands_of(bag)])
         for law, (_, bag, _, _) in runs.items())}
     assert max(changes.values()) >= 1, changes
 
@@ -158,8 +166,7 @@ def test_simulate_with_a_controller_prints_the_summary_keys_of_edt_run(runs, tmp
                 str(DURATION_S), "--control-period-s", "1", "--bag", str(bag), "--json",
                 *sets())
     assert set(local) == set(graph)
-    assert [m.data for m in decoded(bag, CURRENT_CMD.name)] == [
-        m.data for m in decoded(runs["libration_damper"][1], CURRENT_CMD.name)]
+    assert commands_of(bag) == commands_of(runs["libration_damper"][1])
 
 
 @pytest.mark.parametrize("kwargs, words", [

@@ -36,11 +36,16 @@ ISSUE_4_TABLE = [
     # issue 8 (the energy-rate law needs the closed circuit's moment about the centre of mass)
     ("/edt/lorentz_torque", "geometry_msgs/msg/Vector3Stamped", Direction.FROM_SIM),
     ("/edt/switch_state", "std_msgs/msg/Bool", Direction.FROM_SIM),
-    ("/edt/current_cmd", "std_msgs/msg/Bool", Direction.TO_SIM),
+    # issue 10: the command carries the stamp of the state it answers (std_msgs has no stamped
+    # Bool; sensor_msgs/Joy with one button), and the current comes stamped with its state
+    ("/edt/current_cmd", "sensor_msgs/msg/Joy", Direction.TO_SIM),
+    ("/edt/tether/current", "geometry_msgs/msg/Vector3Stamped", Direction.FROM_SIM),
 ]
 ISSUE_4_OPTIONAL = [("/edt/tether/marker", "visualization_msgs/msg/Marker", Direction.FROM_SIM)]
+# issue 10: the sim's bag holds the error that stopped a run as a ROS log message
+ISSUE_10_LOG = [("/rosout", "rcl_interfaces/msg/Log", Direction.FROM_SIM)]
 ISSUE_4_STAMPED_STATE = {"/edt/tether/nodes", "/edt/com", "/edt/lorentz_force",
-                         "/edt/lorentz_torque", "/edt/libration"}
+                         "/edt/lorentz_torque", "/edt/tether/current", "/edt/libration"}
 
 # rclpy's TimeSource subscribes to /clock with this profile (rclpy/time_source.py, Jazzy).
 TIME_SOURCE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
@@ -53,7 +58,8 @@ def ros_type_string(msg_type):
 
 # --- the table --------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("name, type_string, direction", ISSUE_4_TABLE + ISSUE_4_OPTIONAL)
+@pytest.mark.parametrize("name, type_string, direction",
+                         ISSUE_4_TABLE + ISSUE_4_OPTIONAL + ISSUE_10_LOG)
 def test_every_topic_of_the_table_is_in_the_contract(name, type_string, direction):
     topic = topics.topic_by_name(name)
     assert topic.type_string == type_string
@@ -64,11 +70,13 @@ def test_every_topic_of_the_table_is_in_the_contract(name, type_string, directio
 
 def test_the_contract_has_exactly_the_tables_topics_and_sets():
     names = lambda ts: {t.name for t in ts}  # noqa: E731
-    assert names(topics.ALL_TOPICS) == {row[0] for row in ISSUE_4_TABLE + ISSUE_4_OPTIONAL}
+    assert names(topics.ALL_TOPICS) == {row[0] for row in
+                                        ISSUE_4_TABLE + ISSUE_4_OPTIONAL + ISSUE_10_LOG}
     assert len(topics.ALL_TOPICS) == len(names(topics.ALL_TOPICS))
     assert names(topics.SIM_PUBLISHES) == {r[0] for r in ISSUE_4_TABLE
                                            if r[2] is Direction.FROM_SIM}
     assert names(topics.SIM_OPTIONAL) == {r[0] for r in ISSUE_4_OPTIONAL}
+    assert names(topics.SIM_LOG) == {r[0] for r in ISSUE_10_LOG}
     assert names(topics.SIM_SUBSCRIBES) == {r[0] for r in ISSUE_4_TABLE if r[2] is Direction.TO_SIM}
     assert names(topics.CONTROLLER_STATE_TOPICS) == ISSUE_4_STAMPED_STATE
     assert all(t.stamped for t in topics.CONTROLLER_STATE_TOPICS)
@@ -86,7 +94,8 @@ def test_frames_and_package_exports():
 # --- QoS --------------------------------------------------------------------------------------
 
 def test_lockstep_topics_are_reliable_volatile_keep_last():
-    lockstep = [t for t in topics.ALL_TOPICS if t not in (topics.CLOCK, topics.TETHER_MARKER)]
+    lockstep = [t for t in topics.ALL_TOPICS
+                if t not in (topics.CLOCK, topics.TETHER_MARKER, topics.ROSOUT)]
     assert {t.name for t in lockstep} >= ISSUE_4_STAMPED_STATE | {topics.CURRENT_CMD.name}
     for t in lockstep:
         assert t.qos is edt_msgs_py.LOCKSTEP_QOS, t.name
@@ -105,6 +114,19 @@ def test_clock_qos_matches_rclpy_time_source_and_reliable_readers():
         compat, why = qos_check_compatible(edt_msgs_py.CLOCK_QOS, subscriber)
         assert compat is not QoSCompatibility.ERROR, why
     assert edt_msgs_py.CLOCK_QOS.durability is DurabilityPolicy.VOLATILE
+
+
+# rcl's rosout publisher profile (rcl/logging_rosout.h rcl_qos_profile_rosout_default, Jazzy)
+RCL_ROSOUT_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def test_rosout_qos_is_rcls():
+    qos = topics.ROSOUT.qos
+    assert (qos.history, qos.depth, qos.reliability, qos.durability) == (
+        RCL_ROSOUT_QOS.history, RCL_ROSOUT_QOS.depth, RCL_ROSOUT_QOS.reliability,
+        RCL_ROSOUT_QOS.durability)
+    assert qos.lifespan.nanoseconds == 10 * 10**9
 
 
 # --- no topic name spelled outside the contract ------------------------------------------------
@@ -179,6 +201,26 @@ def test_ns_to_seconds_to_ns_is_exact_below_2_to_the_52():
     assert convert.clock(convert.stamp_from_ns(42)).clock == Time(sec=0, nanosec=42)
 
 
+# --- commands ---------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("closed, button", [(True, 1), (False, 0), (np.bool_(True), 1)])
+def test_command_round_trips_with_the_stamp_of_the_state_it_answers(closed, button):
+    stamp = convert.stamp_from_ns(5_612_000_000_123)
+    msg = convert.command(closed, stamp)
+    assert msg.header.stamp == stamp and list(msg.buttons) == [button] and len(msg.axes) == 0
+    assert convert.command_from_joy(msg) == (5_612_000_000_123, bool(closed))
+
+
+@pytest.mark.parametrize("buttons, axes", [([], []), ([2], []), ([1, 0], []), ([1], [0.5])])
+def test_a_malformed_command_is_refused(buttons, axes):
+    msg = convert.command(True, convert.stamp_from_ns(0))
+    msg.buttons, msg.axes = buttons, axes
+    with pytest.raises(ValueError, match=r"buttons \[1\] \(closed\) or \[0\] \(open\)"):
+        convert.command_from_joy(msg)
+    with pytest.raises(TypeError, match="bool"):
+        convert.command(1, convert.stamp_from_ns(0))
+
+
 # --- message round trips ----------------------------------------------------------------------
 
 def awkward_floats(rng, shape):
@@ -236,6 +278,16 @@ def test_vectors_libration_scalars_and_marker_round_trip_exactly():
     assert convert.boolean(np.bool_(True)).data is True
     with pytest.raises(TypeError, match="bool"):
         convert.boolean(1)
+
+    current = convert.tether_current(1.5e-3, stamp)
+    assert current.header.stamp == stamp and current.header.frame_id == ""
+    assert convert.current_from_tether_current(current) == 1.5e-3
+    assert (current.vector.y, current.vector.z) == (0.0, 0.0)
+    with pytest.raises(ValueError, match="frame_id 'eci'"):
+        convert.current_from_tether_current(msg)
+
+    log = convert.error_log("it blew up", "edt_sim", stamp)
+    assert (log.stamp, log.level, log.name, log.msg) == (stamp, 40, "edt_sim", "it blew up")
 
     positions = awkward_floats(rng, (5, 3))[::-1] * 1e-3 + 7e6
     com = positions.mean(axis=0)

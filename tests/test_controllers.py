@@ -29,6 +29,7 @@ from edt_controller_ros.state import ControllerState
 REPO = Path(__file__).resolve().parent.parent
 PKG = REPO / "src" / "edt_controller_ros"
 ROS_MODULES = {"rclpy", "edt_msgs_py", "std_msgs", "geometry_msgs", "nav_msgs", "rosgraph_msgs",
+               "sensor_msgs", "rcl_interfaces",
                "visualization_msgs", "builtin_interfaces"}
 DOMAIN_ID = 71  # this file's ROS_DOMAIN_ID (71..79 are reserved for the controller tests)
 
@@ -102,7 +103,7 @@ def test_registry_and_console_scripts_agree():
                 and any(k.arg == "entry_points" for k in n.keywords))
     scripts = ast.literal_eval(next(k.value for k in call.keywords if k.arg == "entry_points"))
     parsed = dict(s.replace(" ", "").split("=") for s in scripts["console_scripts"])
-    assert set(parsed) == set(LAWS)
+    assert set(parsed) - {"controller"} == set(LAWS)  # one per law, and the generic one
     import importlib
     for name, target in parsed.items():
         module, func = target.split(":")
@@ -327,12 +328,11 @@ def parts_of(state_value=0.0):
     return {Part.NODES: np.zeros((2, 3)) + [[1.0, 0, 0], [2.0, 0, 0]],
             Part.COM: (np.ones(3), np.full(3, state_value)),
             Part.LORENTZ_FORCE: np.full(3, -1.0), Part.LORENTZ_TORQUE: np.full(3, 0.5),
-            Part.LIBRATION: (0.1, 0.2, 0.3)}
+            Part.CURRENT: 1.25 * state_value, Part.LIBRATION: (0.1, 0.2, 0.3)}
 
 
 def test_assembler_completes_each_stamp_once_in_any_arrival_order():
     asm = StateAssembler()
-    asm.set_current(1.25)
     a, b = parts_of(1.0), parts_of(2.0)
     queues = {p: [(p, 10, a[p]), (p, 20, b[p])] for p in Part}  # each topic in stamp order
     rng, order = random.Random(3), []
@@ -343,13 +343,13 @@ def test_assembler_completes_each_stamp_once_in_any_arrival_order():
             del queues[part]
     done = [state for outcome, state in (asm.offer(*item) for item in order) if state]
     assert [s.stamp_ns for s in done] == [10, 20]
-    assert done[0].time_s == 10e-9 and done[0].current_a == 1.25
+    assert done[0].time_s == 10e-9
+    assert (done[0].current_a, done[1].current_a) == (1.25, 2.5)  # each its own stamp's current
     assert np.array_equal(done[1].v_com_eci_mps, np.full(3, 2.0))
     for p in Part:  # a repeated topic never answers twice
         assert asm.offer(p, 20, b[p]) == (Offer.STALE, None)
-        assert asm.offer(p, 10, a[p]) == (Offer.STALE, None)
     assert np.array_equal(done[1].tau_lorentz_closed_eci_nm, np.full(3, 0.5))
-    assert asm.completed == 2 and asm.stale == 2 * len(Part)
+    assert asm.completed == 2 and asm.stale == len(Part) and asm.runs == 1
 
 
 def test_assembler_drops_older_incomplete_stamps_and_duplicates():
@@ -362,7 +362,7 @@ def test_assembler_drops_older_incomplete_stamps_and_duplicates():
     for stamp in (8, 9, 10):
         asm.offer(Part.COM, stamp, p[Part.COM])
     assert asm.incomplete_dropped == 2  # beyond max_pending the oldest goes
-    assert asm.offer(Part.NODES, 6, p[Part.NODES])[0] is Offer.STALE
+    assert asm.offer(Part.NODES, 7, p[Part.NODES])[0] is Offer.STALE
 
 
 def test_wrapper_rejects_a_law_that_does_not_answer_a_bool():
@@ -377,20 +377,19 @@ def test_wrapper_rejects_a_law_that_does_not_answer_a_bool():
     assert decide(OnOffLaw(), make_state()) is True
 
 
-def test_the_documented_user_controller_example_runs():
-    """The ~20-line example in edt_controller_ros.node's docstring (for the README) is real code."""
-    import textwrap
-
+def test_the_documented_example_law_decides_as_its_docstring_says():
+    """examples/calm_on_off.py (the node's docstring and the README point to it) is a real law:
+    closed while the force drags and the libration is within its parameter, open otherwise."""
     import edt_controller_ros.node as wrapper
+    from edt_controller_ros.plugins import build_law
 
-    code = textwrap.dedent(wrapper.__doc__.split("::\n\n", 1)[1].split("\nTo make it")[0])
-    assert len(code.strip().splitlines()) <= 25
-    namespace = {"__name__": "example"}
-    exec(compile(code, "my_controller.py", "exec"), namespace)
-    law = namespace["DragUnlessTumbling"]()
-    assert decide_of(law, make_state((0.0, -0.1, 0.0), libration=(0.1, 0.0, 0.1))) is True
-    assert decide_of(law, make_state((0.0, -0.1, 0.0), libration=(0.9, 0.0, 0.9))) is False
-    assert decide_of(law, make_state((0.0, 0.1, 0.0), libration=(0.1, 0.0, 0.1))) is False
+    assert "examples/calm_on_off.py:CalmOnOff" in wrapper.__doc__
+    law = build_law(f"{REPO / 'examples' / 'calm_on_off.py'}:CalmOnOff",
+                    ["max_libration_deg=30"])
+    calm, tumbling = (0.1, 0.0, 0.1), (0.9, 0.0, 0.9)  # rad: 5.7 and 51.6 deg
+    assert decide_of(law, make_state((0.0, -0.1, 0.0), libration=calm)) is True
+    assert decide_of(law, make_state((0.0, -0.1, 0.0), libration=tumbling)) is False
+    assert decide_of(law, make_state((0.0, 0.1, 0.0), libration=calm)) is False
 
 
 def decide_of(law, state):
@@ -409,8 +408,8 @@ def test_on_off_node_answers_each_state_exactly_once(monkeypatch):
     from rclpy.signals import SignalHandlerOptions
 
     from edt_msgs_py import convert
-    from edt_msgs_py.topics import (COM, CONTROLLER_STATE_TOPICS, CURRENT, CURRENT_CMD, LIBRATION,
-                                    LORENTZ_FORCE, LORENTZ_TORQUE, TETHER_NODES)
+    from edt_msgs_py.topics import (COM, CONTROLLER_STATE_TOPICS, CURRENT_CMD, LIBRATION,
+                                    LORENTZ_FORCE, LORENTZ_TORQUE, TETHER_CURRENT, TETHER_NODES)
 
     monkeypatch.setenv("ROS_DOMAIN_ID", str(DOMAIN_ID))
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -426,9 +425,10 @@ def test_on_off_node_answers_each_state_exactly_once(monkeypatch):
     commands = []
     try:
         pubs = {t.name: node.create_publisher(t.msg_type, t.name, t.qos)
-                for t in (*CONTROLLER_STATE_TOPICS, CURRENT)}
+                for t in CONTROLLER_STATE_TOPICS}
         node.create_subscription(CURRENT_CMD.msg_type, CURRENT_CMD.name,
-                                 lambda msg: commands.append(msg.data), CURRENT_CMD.qos)
+                                 lambda msg: commands.append(convert.command_from_joy(msg)),
+                                 CURRENT_CMD.qos)
 
         def spin_until(predicate, timeout_s):
             deadline = time.monotonic() + timeout_s
@@ -448,26 +448,28 @@ def test_on_off_node_answers_each_state_exactly_once(monkeypatch):
                     COM.name: convert.odometry((R_C, 0, 0), (0, 7600.0, 0), stamp),
                     LORENTZ_FORCE.name: convert.vector3_stamped(force, stamp),
                     LORENTZ_TORQUE.name: convert.vector3_stamped((0.0, 0.0, 1.0), stamp),
+                    TETHER_CURRENT.name: convert.tether_current(0.5, stamp),
                     LIBRATION.name: convert.libration(0.01, 0.0, 0.01, stamp)}
-            pubs[CURRENT.name].publish(convert.float64(0.5))
             for name in order or msgs:
                 pubs[name].publish(msgs[name])
 
         # (stamp ns, Lorentz force N, the law's answer: closed iff F . v_G <= 0, v_G = 7600 y)
         states = [(1_000_000_000, (0.0, -0.2, 0.0), True), (2_000_000_000, (0.0, 0.2, 0.0), False),
                   (3_000_000_000, (0.3, 0.0, 0.0), True), (4_000_000_000, (0.0, 1e-6, 0.1), False)]
-        reverse = [LIBRATION.name, LORENTZ_TORQUE.name, LORENTZ_FORCE.name, COM.name,
-                   TETHER_NODES.name]
+        reverse = [LIBRATION.name, TETHER_CURRENT.name, LORENTZ_TORQUE.name, LORENTZ_FORCE.name,
+                   COM.name, TETHER_NODES.name]
         for k, (ns, force, _) in enumerate(states):
             publish_state(ns, force, reverse if k % 2 else None)
             assert spin_until(lambda: len(commands) == k + 1, 5.0), f"no answer to state {k}"
         publish_state(*states[-1][:2])  # the last state again: no second answer
-        publish_state(500_000_000, (0.0, -0.2, 0.0))  # older than answered: stale, no answer
         spin_until(lambda: len(commands) > len(states), 0.5)
+        publish_state(500_000_000, (0.0, -0.2, 0.0))  # older than answered: a new run, answered
         publish_state(5_000_000_000, (0.0, -1.0, 0.0))
-        assert spin_until(lambda: len(commands) > len(states), 5.0)
+        assert spin_until(lambda: len(commands) > len(states) + 1, 5.0)
         spin_until(lambda: False, 0.2)  # anything extra would arrive now
-        assert commands == [s[2] for s in states] + [True]
+        # each command carries the stamp of the state it answers
+        assert commands == [(ns, closed) for ns, _, closed in states] + [
+            (500_000_000, True), (5_000_000_000, True)]
     finally:
         executor.shutdown()
         node.destroy_node()

@@ -21,6 +21,7 @@ from rclpy.node import Node
 from rosbags.highlevel import AnyReader
 
 from conftest import EDT
+from edt_msgs_py.convert import command_from_joy
 from edt_msgs_py.topics import (COM, CONTROLLER_STATE_TOPICS, CURRENT, CURRENT_CMD,
                                 LORENTZ_FORCE, SIM_PUBLISHES, SWITCH_STATE, TETHER_MARKER,
                                 TETHER_NODES)
@@ -93,6 +94,8 @@ def test_bag_holds_every_contract_topic_and_both_readers_decode_it(on_off_run):
     for topic in SIM_PUBLISHES:
         assert len(messages[topic.name]) == DURATION_S + 1, topic.name
     assert len(messages[CURRENT_CMD.name]) == DURATION_S
+    for t, msg in messages[CURRENT_CMD.name]:  # each answers the state it was received at
+        assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == t
     stamps = [t for t, _ in messages[TETHER_NODES.name]]
     assert stamps == [k * 10**9 for k in range(DURATION_S + 1)]  # log_time = sim time
     for t, msg in messages[TETHER_NODES.name]:
@@ -116,7 +119,7 @@ def test_commands_follow_the_on_off_law_and_become_the_next_switch_state(on_off_
               messages[LORENTZ_FORCE.name]]
     v_com = [np.array([m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z])
              for _, m in messages[COM.name]]
-    commands = [m.data for _, m in messages[CURRENT_CMD.name]]
+    commands = [bool(m.buttons[0]) for _, m in messages[CURRENT_CMD.name]]
     switch = [m.data for _, m in messages[SWITCH_STATE.name]]
     assert commands == [bool(f @ v <= 0) for f, v in zip(forces, v_com)][:DURATION_S]
     assert switch[1:] == commands  # lockstep: the command answering state k drives step k
@@ -142,14 +145,14 @@ def test_swapping_the_controller_changes_the_recorded_switch_and_current(tmp_pat
 def test_a_controller_fed_by_play_issues_the_recorded_commands(on_off_run, tmp_path):
     _, bag = on_off_run
     states = tmp_path / "states.mcap"
-    wanted = {t.name for t in CONTROLLER_STATE_TOPICS} | {CURRENT.name}
+    wanted = {t.name for t in CONTROLLER_STATE_TOPICS}
     with BagReader(bag) as reader, BagWriter(states) as writer:
         for name in wanted:
             info = reader.topics[name]
             writer.add_topic(name, info.type, info.offered_qos_profiles)
         for message in reader.messages(sorted(wanted)):
             writer.write(message.topic, message.data, log_time_ns=message.log_time_ns)
-        recorded = [m.deserialize().data for m in reader.messages([CURRENT_CMD.name])]
+        recorded = [command_from_joy(m.deserialize()) for m in reader.messages([CURRENT_CMD.name])]
     domain_id = 84
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id))
     controller = launcher.start("edt_controller_ros", "on_off", env=env,
@@ -161,7 +164,8 @@ def test_a_controller_fed_by_play_issues_the_recorded_commands(on_off_run, tmp_p
     try:
         node = Node("graph_test_listener", context=context)
         node.create_subscription(CURRENT_CMD.msg_type, CURRENT_CMD.name,
-                                 lambda msg: received.append(msg.data), CURRENT_CMD.qos)
+                                 lambda msg: received.append(command_from_joy(msg)),
+                                 CURRENT_CMD.qos)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         def spin():

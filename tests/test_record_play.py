@@ -23,6 +23,7 @@ import pytest
 import rclpy
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Pose, PoseArray, Vector3Stamped
+from mcap.reader import make_reader
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -152,9 +153,9 @@ def test_record_stores_every_message_a_publisher_sent(tmp_path, domain_id, stop_
         assert all(sim_start_ns <= t <= sim_start_ns + N * 1000 for t in log_times)
     else:  # log time = wall time of reception
         assert all(wall_before_ns <= t <= wall_after_ns + 10**9 for t in log_times)
-    with BagReader(out) as bag:
-        publish_times = [m.publish_time_ns for m in bag.messages()]
-    assert all(wall_before_ns <= t <= wall_after_ns for t in publish_times)  # source stamps
+    with open(out, "rb") as stream:  # publish times: the mcap library (rosbags gives log times)
+        publish_times = [m.publish_time for _, _, m in make_reader(stream).iter_messages()]
+    assert publish_times and all(wall_before_ns <= t <= wall_after_ns for t in publish_times)  # source stamps
 
 
 def test_play_republishes_every_message_with_clock(tmp_path):

@@ -20,7 +20,7 @@ import sys
 from rclpy.utilities import remove_ros_args
 
 from edt_controller_ros.errors import LawError
-from edt_controller_ros.laws import LAWS, make_law
+from edt_controller_ros.laws import LAWS
 from edt_controller_ros.node import run_controller
 
 
@@ -38,7 +38,7 @@ def run_law(law, node_name, argv=None):
 
 def run_named(name, argv=None):
     """Run the registered law ``name`` as node ``<name>_controller`` (argv: ROS arguments)."""
-    run_law(make_law(name), f"{name}_controller", argv)
+    run_law(LAWS[name], f"{name}_controller", argv)
 
 
 def main(argv=None):

@@ -1,45 +1,37 @@
 """The one ROS 2 node every controller shares, and :func:`run_controller` to run a law in it.
 
 The wrapper subscribes to the sim's stamped state topics (``CONTROLLER_STATE_TOPICS`` of
-``edt_msgs_py``: nodes, com, lorentz_force, lorentz_torque, libration) and to ``/edt/current``
-(the latest value is kept). When all parts of one ``header.stamp`` have arrived it builds a
-:class:`~edt_controller_ros.state.ControllerState`, calls the law's ``command(state)`` once and
-publishes exactly one ``std_msgs/Bool`` on ``/edt/current_cmd`` (true = circuit closed). It is
-event-driven (no timer, no clock); each stamp is answered once, in increasing stamp order
-(:mod:`edt_controller_ros.assembler` has the rules).
+``edt_msgs_py``: nodes, com, lorentz_force, lorentz_torque, tether current, libration). When all
+parts of one ``header.stamp`` have arrived it builds a
+:class:`~edt_controller_ros.state.ControllerState` (every value of that stamp), calls the law's
+``command(state)`` once and publishes exactly one command on ``/edt/current_cmd`` (a
+``sensor_msgs/Joy``, buttons [1] closed or [0] open) stamped with the answered state's
+``header.stamp``. It is event-driven (no timer, no clock); each stamp is answered once, in
+increasing stamp order (:mod:`edt_controller_ros.assembler` has the rules).
+
+A new run is a new run: when the stamps jump back (a new sim), the law is replaced by a fresh
+copy of the law as it was given (``copy.deepcopy`` at start: a law must be deep-copyable), so
+one controller process answers consecutive sims, each from its first state. While it waits,
+the node answers its parameter services (``ros2 param list`` works on it).
 
 Writing your own controller
 ---------------------------
-A law is any object with ``command(state) -> bool``; it needs no ROS. Save this as
-``my_controller.py`` and run ``python my_controller.py`` in the set-up environment
-(``. tools/env.sh``), then start the sim in lockstep (it waits for a controller to connect)::
+A law is any class with ``command(state) -> bool``; it needs no ROS, and the keyword arguments
+of its ``__init__`` are its parameters (:mod:`edt_controller_ros.parameters`). Run it from its
+file, with a parameter, through the generic executable::
 
-    import numpy as np
+    ros2 run edt_controller_ros controller --ros-args \
+        -p law:=examples/calm_on_off.py:CalmOnOff -p max_libration_deg:=2.0
+    ./edt run case1 --controller examples/calm_on_off.py:CalmOnOff \
+        --controller-param max_libration_deg=2
 
-    from edt_controller_ros.node import run_controller
-
-
-    class DragUnlessTumbling:
-        \"\"\"The paper's on-off law, but open while the libration exceeds a limit.\"\"\"
-
-        def __init__(self, max_libration_rad=0.5):
-            self.max_libration_rad = max_libration_rad  # rad
-
-        def command(self, state):
-            # state: SI values, ECI (edt_controller_ros.state.ControllerState)
-            drag = np.dot(state.f_lorentz_closed_eci_n, state.v_com_eci_mps) <= 0.0
-            calm = state.libration_rad < self.max_libration_rad
-            return bool(drag and calm)  # True = circuit closed
-
-
-    if __name__ == "__main__":
-        run_controller(DragUnlessTumbling(), node_name="drag_unless_tumbling")
-
-To make it a built-in (``./edt run --controller NAME``), put the class in
-``edt_controller_ros/laws/``, add it to ``LAWS`` in ``edt_controller_ros/laws/__init__.py`` and add
-a console script to ``setup.py``.
+or give it a name from a package of your own through the entry-point group
+``edt_controller_ros.laws`` (:mod:`edt_controller_ros.plugins`); ``./edt controllers`` lists the
+laws it finds, with their parameters.  From Python, ``run_controller(MyLaw)`` (a class: its
+parameters become the node's) or ``run_controller(MyLaw(...))`` (an object, as it is).
 """
 
+import copy
 from functools import partial
 
 import numpy as np
@@ -49,11 +41,13 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 
 from edt_controller_ros.assembler import Offer, Part, StateAssembler
-from edt_msgs_py.convert import (boolean, libration_from_vector3_stamped, ns_from_stamp,
+from edt_controller_ros.ros_parameters import law_for_node
+from edt_msgs_py.convert import (command, current_from_tether_current,
+                                 libration_from_vector3_stamped, ns_from_stamp,
                                  position_velocity_from_odometry, positions_from_pose_array,
-                                 vector_from_vector3_stamped)
-from edt_msgs_py.topics import (COM, CURRENT, CURRENT_CMD, LIBRATION, LORENTZ_FORCE,
-                                LORENTZ_TORQUE, TETHER_NODES)
+                                 stamp_from_ns, vector_from_vector3_stamped)
+from edt_msgs_py.topics import (COM, CURRENT_CMD, LIBRATION, LORENTZ_FORCE, LORENTZ_TORQUE,
+                                TETHER_CURRENT, TETHER_NODES)
 from edt_msgs_py.waiting import SubscriptionWaiter
 
 #: part of a state -> (its topic, message -> SI value)
@@ -62,6 +56,7 @@ PART_SOURCES = {
     Part.COM: (COM, position_velocity_from_odometry),
     Part.LORENTZ_FORCE: (LORENTZ_FORCE, vector_from_vector3_stamped),
     Part.LORENTZ_TORQUE: (LORENTZ_TORQUE, vector_from_vector3_stamped),
+    Part.CURRENT: (TETHER_CURRENT, current_from_tether_current),
     Part.LIBRATION: (LIBRATION, libration_from_vector3_stamped),
 }
 
@@ -81,13 +76,20 @@ def decide(law, state):
     return bool(value)
 
 
+def answer(law, state):
+    """The command message answering ``state``: ``decide`` stamped with the state's stamp."""
+    return command(decide(law, state), stamp_from_ns(state.stamp_ns))
+
+
 class ControllerNode(Node):
     """Wiring only: subscriptions, one publisher; the logic is the assembler and the law.
 
     Parameters
     ----------
-    law : object with ``command(state) -> bool``
-        The control law.
+    law : object with ``command(state) -> bool``, a law class, or None
+        The control law (deep-copyable: a copy as given replaces it at each new run); a class is
+        built with its parameters declared on this node, None builds the class the node's
+        ``law`` parameter names (:func:`~edt_controller_ros.ros_parameters.law_for_node`).
     node_name : str
         ROS node name.
     **node_kwargs
@@ -96,16 +98,17 @@ class ControllerNode(Node):
 
     def __init__(self, law, node_name="edt_controller", **node_kwargs):
         super().__init__(node_name, **node_kwargs)
+        law = law_for_node(self, law)
+        self._pristine = copy.deepcopy(law)  # the law as given, for the next run
         self.law = law
         self.assembler = StateAssembler()
+        self._run = self.assembler.runs
         self.commands = 0
         self._cmd_pub = self.create_publisher(CURRENT_CMD.msg_type, CURRENT_CMD.name,
                                               CURRENT_CMD.qos)
         for part, (topic, convert) in PART_SOURCES.items():
             self.create_subscription(topic.msg_type, topic.name,
                                      partial(self._on_part, part, topic, convert), topic.qos)
-        self.create_subscription(CURRENT.msg_type, CURRENT.name,
-                                 lambda msg: self.assembler.set_current(msg.data), CURRENT.qos)
         self.get_logger().info(f"controller {type(law).__name__} waiting for states on "
                                f"{', '.join(t.name for t, _ in PART_SOURCES.values())}")
 
@@ -124,7 +127,11 @@ class ControllerNode(Node):
                     f"{msg.header.stamp.nanosec:09d} ignored (each state is answered once, in "
                     "stamp order)", throttle_duration_sec=5.0)
             return
-        self._cmd_pub.publish(boolean(decide(self.law, state)))
+        if self.assembler.runs != self._run:  # the stamps jumped back: a new sim
+            self._run = self.assembler.runs
+            self.law = copy.deepcopy(self._pristine)
+            self.get_logger().info(f"a new run from t = {state.time_s:g} s: law reset")
+        self._cmd_pub.publish(answer(self.law, state))
         self.commands += 1
 
 
@@ -133,8 +140,8 @@ def run_controller(law, *, node_name="edt_controller", args=None):
 
     Parameters
     ----------
-    law : object with ``command(state) -> bool``
-        The control law.
+    law : object with ``command(state) -> bool``, a law class, or None
+        The control law (see :class:`ControllerNode`).
     node_name : str
         ROS node name.
     args : list of str, optional

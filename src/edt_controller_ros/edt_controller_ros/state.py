@@ -38,8 +38,8 @@ class ControllerState:
     libration_in_plane_rad, libration_out_of_plane_rad, libration_rad : float
         Pitch, roll and the paper's angle, rad (MODEL.md "Libration angle").
     current_a : float
-        The latest mean tether current received, A (unstamped topic: it may belong to the
-        previous state); NaN before the first one.
+        Mean tether current actually flowing, A (0 while the switch is open), as the sim
+        published it with this state's stamp (``/edt/tether/current``).
     """
 
     stamp_ns: int

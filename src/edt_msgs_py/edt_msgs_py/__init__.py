@@ -4,7 +4,7 @@
   ROS type string, QoS, direction) for every topic, and the sets ``SIM_PUBLISHES``,
   ``SIM_SUBSCRIBES``, ``CONTROLLER_STATE_TOPICS``, ``ALL_TOPICS``.
 - :mod:`edt_msgs_py.qos`: the named QoS profiles ``LOCKSTEP_QOS``, ``CLOCK_QOS``,
-  ``VISUALIZATION_QOS``.
+  ``VISUALIZATION_QOS``, ``ROSOUT_QOS``.
 - :mod:`edt_msgs_py.frames`: the frame ids ``ECI_FRAME``, ``COM_FRAME``, ``LVLH_FRAME``.
 - :mod:`edt_msgs_py.convert`: messages <-> SI numpy arrays, stamps <-> integer nanoseconds.
 
@@ -12,16 +12,18 @@ Importing it never calls ``rclpy.init``.
 """
 
 from edt_msgs_py.frames import COM_FRAME, ECI_FRAME, LVLH_FRAME
-from edt_msgs_py.qos import CLOCK_QOS, LOCKSTEP_DEPTH, LOCKSTEP_QOS, VISUALIZATION_QOS
+from edt_msgs_py.qos import (CLOCK_QOS, LOCKSTEP_DEPTH, LOCKSTEP_QOS, ROSOUT_QOS,
+                             VISUALIZATION_QOS)
 from edt_msgs_py.topics import (ALL_TOPICS, CLOCK, COM, CONTROLLER_STATE_TOPICS, CURRENT,
                                 CURRENT_CMD, LIBRATION, LIBRATION_ANGLE, LORENTZ_FORCE,
-                                LORENTZ_TORQUE, SIM_OPTIONAL, SIM_PUBLISHES, SIM_SUBSCRIBES, SWITCH_STATE,
-                                TETHER_MARKER, TETHER_NODES, Direction, Topic, topic_by_name)
+                                LORENTZ_TORQUE, ROSOUT, SIM_LOG, SIM_OPTIONAL, SIM_PUBLISHES,
+                                SIM_SUBSCRIBES, SWITCH_STATE, TETHER_CURRENT, TETHER_MARKER,
+                                TETHER_NODES, Direction, Topic, topic_by_name)
 
 __all__ = [
     "ALL_TOPICS", "CLOCK", "CLOCK_QOS", "COM", "COM_FRAME", "CONTROLLER_STATE_TOPICS", "CURRENT",
     "CURRENT_CMD", "Direction", "ECI_FRAME", "LIBRATION", "LIBRATION_ANGLE", "LOCKSTEP_DEPTH",
-    "LOCKSTEP_QOS", "LORENTZ_FORCE", "LORENTZ_TORQUE", "LVLH_FRAME", "SIM_OPTIONAL", "SIM_PUBLISHES",
-    "SIM_SUBSCRIBES", "SWITCH_STATE", "TETHER_MARKER", "TETHER_NODES", "Topic",
-    "VISUALIZATION_QOS", "topic_by_name",
+    "LOCKSTEP_QOS", "LORENTZ_FORCE", "LORENTZ_TORQUE", "LVLH_FRAME", "ROSOUT", "ROSOUT_QOS",
+    "SIM_LOG", "SIM_OPTIONAL", "SIM_PUBLISHES", "SIM_SUBSCRIBES", "SWITCH_STATE", "TETHER_CURRENT",
+    "TETHER_MARKER", "TETHER_NODES", "Topic", "VISUALIZATION_QOS", "topic_by_name",
 ]

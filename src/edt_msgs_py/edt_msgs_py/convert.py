@@ -15,7 +15,9 @@ import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Pose, PoseArray, Vector3Stamped
 from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import Log
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Joy
 from std_msgs.msg import Bool, Float64
 from visualization_msgs.msg import Marker
 
@@ -152,6 +154,74 @@ def boolean(value):
     if not isinstance(value, (bool, np.bool_)):
         raise TypeError(f"a switch value must be a bool, got {type(value).__name__}: {value!r}")
     return Bool(data=bool(value))
+
+
+#: ``/edt/current_cmd``'s one button: pressed = circuit closed
+_BUTTON_CLOSED, _BUTTON_OPEN = 1, 0
+
+
+class Command(NamedTuple):
+    """A controller's command as SI values."""
+
+    stamp_ns: int  #: the stamp of the state it answers, integer ns of sim time
+    closed: bool  #: True = circuit closed
+
+
+def command(closed, stamp):
+    """A command -> ``sensor_msgs/msg/Joy``: header.stamp = the answered state's, buttons [1|0].
+
+    Raises
+    ------
+    TypeError
+        If ``closed`` is not a bool (a numpy bool is accepted) or ``stamp`` not a ``Time``.
+    """
+    msg = _header(Joy(), stamp, "")
+    msg.buttons = [_BUTTON_CLOSED if boolean(closed).data else _BUTTON_OPEN]
+    return msg
+
+
+def command_from_joy(msg):
+    """``sensor_msgs/msg/Joy`` of ``/edt/current_cmd`` -> :class:`Command`.
+
+    Raises
+    ------
+    ValueError
+        Unless it has exactly one button, 1 or 0, and no axes.
+    """
+    buttons = list(msg.buttons)
+    if len(msg.axes) or buttons not in ([_BUTTON_CLOSED], [_BUTTON_OPEN]):
+        raise ValueError(f"a command has buttons [1] (closed) or [0] (open) and no axes, got "
+                         f"buttons {buttons} and {len(msg.axes)} axes")
+    return Command(ns_from_stamp(msg.header.stamp), buttons == [_BUTTON_CLOSED])
+
+
+# --- the tether's current, stamped -------------------------------------------------------------
+
+def tether_current(current_a, stamp):
+    """The mean current flowing, A -> ``Vector3Stamped`` of ``/edt/tether/current`` (x; y, z 0;
+    frame '')."""
+    return vector3_stamped((current_a, 0.0, 0.0), stamp, "")
+
+
+def current_from_tether_current(msg):
+    """``Vector3Stamped`` of ``/edt/tether/current`` -> the mean current flowing, A (its x).
+
+    Raises
+    ------
+    ValueError
+        If its frame is not '' (the contract's).
+    """
+    _check_frame(msg.header.frame_id, "", "tether current Vector3Stamped")
+    return msg.vector.x
+
+
+# --- log --------------------------------------------------------------------------------------
+
+def error_log(text, logger_name, stamp):
+    """An ERROR ``rcl_interfaces/msg/Log`` (``/rosout``) of ``logger_name`` saying ``text``."""
+    if not isinstance(stamp, Time):
+        raise TypeError(f"stamp must be a builtin_interfaces.msg.Time, got {type(stamp).__name__}")
+    return Log(stamp=stamp, level=Log.ERROR, name=logger_name, msg=str(text))
 
 
 # --- tether nodes -----------------------------------------------------------------------------

@@ -3,6 +3,7 @@
 Importing this module does not initialise rclpy: a ``QoSProfile`` is a plain value object.
 """
 
+from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 #: History depth of the lockstep topics (states and commands).
@@ -14,6 +15,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 #: lag 100 control periods before anything is dropped; the memory cost is small (a PoseArray of 21
 #: nodes is ~1.2 kB, so 100 of them ~120 kB per topic).
 LOCKSTEP_DEPTH = 100
+
 
 def _reliable_volatile(depth):
     """RELIABLE, VOLATILE, KEEP_LAST ``depth``: the shape of every profile of the contract."""
@@ -38,3 +40,13 @@ CLOCK_QOS = _reliable_volatile(CLOCK_DEPTH)
 #: (RViz's default subscriber is RELIABLE, and BEST_EFFORT viewers still match).
 VISUALIZATION_DEPTH = 1
 VISUALIZATION_QOS = _reliable_volatile(VISUALIZATION_DEPTH)
+
+#: ``/rosout`` as rcl offers it (``rcl_qos_profile_rosout_default``, Jazzy): KEEP_LAST 1000,
+#: RELIABLE, TRANSIENT_LOCAL, lifespan 10 s. Our nodes never create this publisher (rclpy does);
+#: the profile is what the sim's bag records as offered for the log message it writes.
+ROSOUT_DEPTH = 1000
+ROSOUT_LIFESPAN_S = 10
+ROSOUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=ROSOUT_DEPTH,
+                        reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                        lifespan=Duration(seconds=ROSOUT_LIFESPAN_S))

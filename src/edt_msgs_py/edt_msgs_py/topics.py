@@ -9,12 +9,14 @@ from dataclasses import dataclass
 
 from geometry_msgs.msg import PoseArray, Vector3Stamped
 from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import Log
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Joy
 from std_msgs.msg import Bool, Float64
 from visualization_msgs.msg import Marker
 
-from edt_msgs_py.qos import CLOCK_QOS, LOCKSTEP_QOS, VISUALIZATION_QOS
+from edt_msgs_py.qos import CLOCK_QOS, LOCKSTEP_QOS, ROSOUT_QOS, VISUALIZATION_QOS
 
 
 class Direction(enum.Enum):
@@ -41,7 +43,8 @@ class Topic:
     direction : Direction
         Who publishes it.
     stamped : bool
-        True when the message has a ``header.stamp`` equal to the simulated time of the state.
+        True when the message has a ``header.stamp``: the simulated time of the state it
+        describes (or, for a command, of the state it answers).
     content : str
         What it carries, with units.
     """
@@ -63,7 +66,14 @@ TETHER_NODES = Topic(
     "node positions, ECI (frame 'eci'), m; poses[0] main satellite, poses[-1] sub-satellite; "
     "header.stamp = sim time; orientations identity (unused)")
 CURRENT = Topic("/edt/current", Float64, "std_msgs/msg/Float64", LOCKSTEP_QOS, Direction.FROM_SIM,
-                False, "mean tether current actually flowing, A")
+                False, "mean tether current actually flowing, A (for plots and bags; a "
+                "controller takes the stamped /edt/tether/current)")
+TETHER_CURRENT = Topic(
+    "/edt/tether/current", Vector3Stamped, "geometry_msgs/msg/Vector3Stamped", LOCKSTEP_QOS,
+    Direction.FROM_SIM, True,
+    "x the mean tether current actually flowing, A (the value of /edt/current), y and z 0; "
+    "frame '' (a stamped scalar, as /edt/libration's angles are stamped numbers: it puts the "
+    "current into the controller's state of one stamp)")
 LIBRATION_ANGLE = Topic("/edt/libration_angle", Float64, "std_msgs/msg/Float64", LOCKSTEP_QOS,
                         Direction.FROM_SIM, False, "the paper's libration angle, rad")
 LIBRATION = Topic(
@@ -85,25 +95,36 @@ LORENTZ_TORQUE = Topic(
 SWITCH_STATE = Topic("/edt/switch_state", Bool, "std_msgs/msg/Bool", LOCKSTEP_QOS,
                      Direction.FROM_SIM, False,
                      "the switch state applied over the step just taken, true = closed")
-CURRENT_CMD = Topic("/edt/current_cmd", Bool, "std_msgs/msg/Bool", LOCKSTEP_QOS, Direction.TO_SIM,
-                    False, "controller command, true = circuit closed")
+#: sensor_msgs/Joy is the shipped stamped message of a command (std_msgs has no stamped Bool):
+#: header + int32 buttons, read by every ROS tool and bag reader; one button, 1 or 0.
+CURRENT_CMD = Topic(
+    "/edt/current_cmd", Joy, "sensor_msgs/msg/Joy", LOCKSTEP_QOS, Direction.TO_SIM, True,
+    "controller command: header.stamp = the stamp of the state it answers; buttons = [1] "
+    "circuit closed, [0] open; axes empty; frame ''")
 TETHER_MARKER = Topic(
     "/edt/tether/marker", Marker, "visualization_msgs/msg/Marker", VISUALIZATION_QOS,
     Direction.FROM_SIM, True,
     "optional (sim parameter publish_marker): LINE_STRIP of the tether, frame 'com', m")
+ROSOUT = Topic(
+    "/rosout", Log, "rcl_interfaces/msg/Log", ROSOUT_QOS, Direction.FROM_SIM, False,
+    "ROS log (every node publishes it); the sim's bag holds the ERROR that stopped a run "
+    "(stamp = sim time of the last state)")
 
 #: Every topic the sim always publishes, in the order it publishes them each control period:
 #: the unstamped values first, then the stamped topics a controller waits for (LIBRATION last).
 SIM_PUBLISHES = (CLOCK, CURRENT, LIBRATION_ANGLE, SWITCH_STATE, TETHER_NODES, COM, LORENTZ_FORCE,
-                 LORENTZ_TORQUE, LIBRATION)
+                 LORENTZ_TORQUE, TETHER_CURRENT, LIBRATION)
 #: Published by the sim only when its ``publish_marker`` parameter is true.
 SIM_OPTIONAL = (TETHER_MARKER,)
 #: What the sim subscribes to.
 SIM_SUBSCRIBES = (CURRENT_CMD,)
 #: The stamped topics that together make one controller state (all with the same header.stamp).
-CONTROLLER_STATE_TOPICS = (TETHER_NODES, COM, LORENTZ_FORCE, LORENTZ_TORQUE, LIBRATION)
+CONTROLLER_STATE_TOPICS = (TETHER_NODES, COM, LORENTZ_FORCE, LORENTZ_TORQUE, TETHER_CURRENT,
+                           LIBRATION)
+#: Written to the sim's bag when a run stops on an error (the live /rosout is rclpy's).
+SIM_LOG = (ROSOUT,)
 #: Every topic of the contract.
-ALL_TOPICS = SIM_PUBLISHES + SIM_OPTIONAL + SIM_SUBSCRIBES
+ALL_TOPICS = SIM_PUBLISHES + SIM_OPTIONAL + SIM_SUBSCRIBES + SIM_LOG
 
 _BY_NAME = {t.name: t for t in ALL_TOPICS}
 

@@ -3,9 +3,14 @@
 The lockstep round trip (sim publishes a state, a controller answers it) is dominated by the
 Python of rclpy's default executor, which rebuilds a wait set over every entity of the node on
 each ``spin_once`` (measured ~0.5 ms per call here).  :class:`SubscriptionWaiter` does what
-``rclpy.wait_for_message`` does, with the wait set built once: wait on the given subscriptions
-and the SIGINT guard condition only, then take what is ready.  Callbacks of other entities
-(timers, services) are not run; the sim and the controllers have none that matter.
+``rclpy.wait_for_message`` does, with the wait set built once: wait on the given subscriptions,
+the node's services and the SIGINT guard condition only, then take what is ready.
+
+The node's services (rclpy's parameter services, ``get_type_description``) are in the wait set
+and answered when a request wakes it; a call that does not wait (messages already there, or a
+zero timeout) looks at them if :data:`SERVE_PERIOD_S` has passed since the last look.  So
+``ros2 param`` gets its answer while the node runs, at no measurable cost to the lockstep round
+trip.  Timers are not run; the sim and the controllers have none.
 """
 
 import time
@@ -15,16 +20,29 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerGuardCondition
 from rclpy.utilities import timeout_sec_to_nsec
 
+#: wall clock between two looks at the services while messages come without a wait, s
+SERVE_PERIOD_S = 0.1
+
 
 class SubscriptionWaiter:
-    """Wait on a fixed set of subscriptions and take their messages in arrival batches."""
+    """Wait on a fixed set of subscriptions (and the node's services); take messages in batches.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        Its services at construction are the ones answered.
+    subscriptions : iterable of rclpy.subscription.Subscription
+    """
 
     def __init__(self, node, subscriptions):
         self._subscriptions = list(subscriptions)
+        self._services = list(node.services)
         self._context = node.context
         self._sigint = SignalHandlerGuardCondition(context=node.context)
-        self._wait_set = _rclpy.WaitSet(len(self._subscriptions), 1, 0, 0, 0, 0,
+        self._wait_set = _rclpy.WaitSet(len(self._subscriptions), 1, 0, 0, len(self._services), 0,
                                         node.context.handle)
+        self.requests_served = 0  #: service requests answered so far
+        self._served_at = time.monotonic()
 
     def take(self):
         """``[(subscription, message), ...]`` of everything received and not yet taken."""
@@ -34,10 +52,23 @@ class SubscriptionWaiter:
                 taken.append((sub, item[0]))
         return taken
 
+    def serve(self):
+        """Answer every service request that has arrived (rclpy executor's way: callback, send)."""
+        self._served_at = time.monotonic()
+        for srv in self._services:
+            while True:
+                with srv.handle:
+                    request, header = srv.handle.service_take_request(srv.srv_type.Request)
+                if header is None:
+                    break
+                srv.send_response(srv.callback(request, srv.srv_type.Response()), header)
+                self.requests_served += 1
+
     def wait(self, timeout_s=None):
         """Messages received within ``timeout_s`` of wall clock (None: wait until one comes).
 
-        Returns an empty list on timeout.
+        Returns an empty list on timeout (``timeout_s`` 0: what is there now).  Service
+        requests that arrive meanwhile are answered (see the module's doc).
 
         Raises
         ------
@@ -45,6 +76,8 @@ class SubscriptionWaiter:
             On SIGINT or a shutdown of the context.
         """
         taken = self.take()
+        if time.monotonic() - self._served_at > SERVE_PERIOD_S:  # also when nothing will wait
+            self.serve()
         deadline = None if timeout_s is None else time.monotonic() + timeout_s
         while not taken:
             remaining = None if deadline is None else deadline - time.monotonic()
@@ -55,10 +88,14 @@ class SubscriptionWaiter:
             self._wait_set.clear_entities()
             for sub in self._subscriptions:
                 self._wait_set.add_subscription(sub.handle)
+            for srv in self._services:
+                self._wait_set.add_service(srv.handle)
             self._wait_set.add_guard_condition(self._sigint.handle)
             self._wait_set.wait(-1 if remaining is None else timeout_sec_to_nsec(remaining))
             if self._sigint.handle.pointer in self._wait_set.get_ready_entities("guard_condition"):
                 raise ExternalShutdownException()
+            if self._wait_set.get_ready_entities("service"):
+                self.serve()
             taken = self.take()
         return taken
 

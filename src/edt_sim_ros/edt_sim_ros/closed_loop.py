@@ -10,8 +10,26 @@ to a bag (log_time = sim time).  Where the messages go and where the commands co
   contract's topics and waits for ``/edt/current_cmd`` from a controller process;
 - :class:`InProcessTransport` hands the same messages to a control law in this process, converted
   and assembled into a :class:`~edt_controller_ros.state.ControllerState` exactly as the
-  controller node does it (its ``PART_SOURCES`` conversions and its ``StateAssembler``), so the
-  law sees bit for bit the state it would see through the graph.
+  controller node does it (its ``PART_SOURCES`` conversions, its ``StateAssembler`` and its
+  ``answer``), so the law sees bit for bit the state it would see through the graph and answers
+  with the same stamped command message.
+
+The protocol (lockstep)
+-----------------------
+- A command carries the stamp of the state it answers (``header.stamp``).  After publishing the
+  state stamped t the loop applies only the first command stamped t; a command stamped otherwise
+  (late: an earlier state; early: a later one; duplicate: t again) or malformed is dropped and
+  counted (``late_commands``; a throttled warning says why).
+- No answer within ``command_timeout_s``: a miss (``missed_commands``).  While a controller
+  still publishes commands the loop holds the last command and steps on; if none is left it
+  waits ``connect_timeout_s`` for one, sends the present state again to the one that came and
+  goes on as if it had been there; else the run stops: ``controller_lost``.
+- Exactly one controller: a second publisher of commands stops the run (its nodes named).
+- Free-run applies the latest command received, whatever its stamp.
+
+A run that stops on an error (the state turned non-finite, a lost or second controller) still
+returns its summary, with the message in ``error``; a bag gets the message as an ERROR on
+``/rosout`` (stamped with the last state's time) and the summary, and is closed.
 
 :func:`run_in_process` is the Python API (sweeps call it); ``./edt simulate --controller NAME``
 is a thin command over it.  Both record with :func:`run_recorded`, as the sim node does, so a bag
@@ -30,9 +48,10 @@ from rclpy.serialization import serialize_message
 
 from edt_controller_ros.assembler import StateAssembler
 from edt_controller_ros.laws import LAWS, make_law
-from edt_controller_ros.node import PART_SOURCES, decide
-from edt_msgs_py.convert import ns_from_stamp, seconds_to_ns
-from edt_msgs_py.topics import CURRENT, CURRENT_CMD, SIM_OPTIONAL, SIM_PUBLISHES
+from edt_controller_ros.node import PART_SOURCES, answer
+from edt_msgs_py.convert import (command_from_joy, error_log, ns_from_stamp, seconds_to_ns,
+                                 stamp_from_ns)
+from edt_msgs_py.topics import CURRENT_CMD, ROSOUT, SIM_OPTIONAL, SIM_PUBLISHES
 from edt_sim_ros.bag.writer import BagWriter
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.core.run import RunTracker
@@ -44,6 +63,10 @@ _TIME_EPS_S = 1e-9
 #: where a run's wall time goes: the physics, the transport (building, publishing and answering
 #: the messages; named "ros" as in the graph), the bag
 WALL_PARTS = ("physics", "ros", "recording")
+#: the sim's node name, and the logger name of the error it records in a bag
+SIM_NODE_NAME = "edt_sim"
+#: least wall-clock time between two warnings about dropped commands, s
+DROP_WARNING_PERIOD_S = 5.0
 
 
 def published_topics(with_marker=False):
@@ -54,18 +77,26 @@ def published_topics(with_marker=False):
 class Transport(Protocol):
     """Where the loop's states go and where its commands come from."""
 
-    def connect(self):
-        """Wait until a controller is there to answer (lockstep only)."""
+    def wait_for_controller(self, timeout_s):
+        """Wait up to ``timeout_s`` (wall clock) until a controller is there to answer; True if
+        one is."""
+
+    def command_publishers(self):
+        """How many publishers of commands there are now (cheap: asked before every state)."""
+
+    def command_publisher_names(self):
+        """The fully qualified names of the nodes publishing commands."""
 
     def send(self, messages, serialized=None):
         """Deliver one state: ``[(topic, message), ...]``, and the same as CDR bytes when a bag
         records the run (``[(topic, bytes), ...]``, else None)."""
 
     def receive(self, wait_s):
-        """The commands (bools, oldest first) that arrived within ``wait_s`` s of wall clock."""
+        """The command messages (``CURRENT_CMD.msg_type``, oldest first) that arrived within
+        ``wait_s`` s of wall clock (returns as soon as there are some)."""
 
     def warn(self, text):
-        """Report a problem that does not stop the run (a missed command)."""
+        """Report a problem that does not stop the run (a missed or dropped command)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -76,6 +107,7 @@ class LoopSettings:
     control_period_s: float = 1.0  # simulated time between two states / commands
     lockstep: bool = True  # wait for one command after each state before stepping on
     command_timeout_s: float = 5.0  # wall clock: how long lockstep waits for a command
+    connect_timeout_s: float = 60.0  # wall clock: how long lockstep waits for a controller
     real_time_factor: float = 0.0  # free-run only: sim seconds per wall second, 0 = flat out
     publish_marker: bool = False  # also the tether as a Marker
     progress: bool = False  # print progress (sim time, real-time factor) to stderr
@@ -92,31 +124,44 @@ class ClosedLoop:
         Where states go and commands come from.
     settings : LoopSettings
     bag : BagWriter, optional
-        Records every published state and every command taken (log_time = sim time, ns).
+        Records every published state and every command received (log_time = sim time, ns).
     """
 
     def __init__(self, sim, transport, settings, bag=None):
         self.sim, self.transport, self.settings, self.bag = sim, transport, settings, bag
         self.tracker = RunTracker(sim)
         self.command = False  # the circuit stays open until a controller says otherwise
-        self.commands = 0
+        self.commands = 0  # applied
+        self.late = 0  # dropped: late, early, duplicate or malformed
         self.missed = 0
+        self.controller_lost = False
+        self.error = None
         self.switch_on_s = 0.0
         self.wall = dict.fromkeys(WALL_PARTS, 0.0)
+        self._sent = None  # the last state sent: (messages, serialized)
+        self._answered_ns = None  # stamp of the last applied command
+        self._drop_warned = -math.inf  # wall clock of the last warning about a dropped command
         if bag is not None:
             for topic in published_topics(settings.publish_marker) + (CURRENT_CMD,):
                 bag.add_topic(topic.name, topic.type_string, [topic.qos])
 
+    @property
+    def stamp_ns(self):
+        """The stamp of the present state, integer ns of sim time."""
+        return seconds_to_ns(self.sim.time_s)
+
     def publish(self, switch_applied):
         """Send the present state; with a bag, serialize once and record the same bytes."""
-        stamp_ns = seconds_to_ns(self.sim.time_s)
+        stamp_ns = self.stamp_ns
         start = time.perf_counter()
         messages = state_messages(self.sim, switch_applied, self.settings.publish_marker)
         if self.bag is None:
+            self._sent = (messages, None)
             self.transport.send(messages)
             self.wall["ros"] += time.perf_counter() - start
             return
         serialized = [(topic, serialize_message(msg)) for topic, msg in messages]  # once for both
+        self._sent = (messages, serialized)
         self.transport.send(messages, serialized)
         sent = time.perf_counter()
         for topic, data in serialized:  # while the controller works on the state
@@ -124,73 +169,170 @@ class ClosedLoop:
         self.wall["ros"] += sent - start
         self.wall["recording"] += time.perf_counter() - sent
 
-    def take_command(self, wait_s):
-        """Collect commands for up to ``wait_s`` (wall clock); True if one arrived."""
+    def _receive(self, wait_s):
+        """The transport's commands within ``wait_s``, each recorded as received."""
         start = time.perf_counter()
         received = self.transport.receive(wait_s)
         self.wall["ros"] += time.perf_counter() - start
-        if not received:
-            return False
-        self.commands += len(received)
-        self.command = bool(received[-1])
         if self.bag is not None:
-            self.bag.write(CURRENT_CMD.name, CURRENT_CMD.msg_type(data=self.command),
-                           log_time_ns=seconds_to_ns(self.sim.time_s))
+            for msg in received:
+                self.bag.write(CURRENT_CMD.name, msg, log_time_ns=self.stamp_ns)
+        return received
+
+    def _drop(self, why):
+        """Count a dropped command; warn at most every DROP_WARNING_PERIOD_S of wall clock."""
+        self.late += 1
+        now = time.monotonic()
+        if now - self._drop_warned >= DROP_WARNING_PERIOD_S:
+            self._drop_warned = now
+            self.transport.warn(f"dropped a command at t = {self.sim.time_s:g} s: {why} "
+                                f"({self.late} dropped so far)")
+
+    def _accept(self, msg, state_ns):
+        """Apply ``msg`` if it answers the state stamped ``state_ns`` (None: free-run, any
+        stamp) and none has yet; else drop it.  True when applied."""
+        try:
+            stamp_ns, closed = command_from_joy(msg)
+        except ValueError as error:
+            self._drop(f"malformed: {error}")
+            return False
+        if state_ns is not None and (stamp_ns != state_ns or stamp_ns == self._answered_ns):
+            kind = ("a duplicate" if stamp_ns == self._answered_ns else
+                    "late" if stamp_ns < state_ns else "early")
+            self._drop(f"{kind}, it answers t = {stamp_ns / 1e9:g} s (lockstep applies only the "
+                       f"command stamped t = {state_ns / 1e9:g} s)")
+            return False
+        self.command, self._answered_ns = closed, stamp_ns
+        self.commands += 1
         return True
 
-    def run(self):
-        """Run ``settings.duration_s`` of simulated time; the summary dict.
+    def take_latest(self):
+        """Free-run: apply the latest command that has arrived, if any."""
+        for msg in self._receive(0.0):
+            self._accept(msg, None)
 
-        Returns
-        -------
-        dict
-            The :class:`~edt_sim_ros.core.run.RunSummary` fields, then ``commands``,
-            ``missed_commands``, ``switch_on_fraction``, ``real_time_factor``, ``wall_time_s``
-            and ``wall_<part>_s`` for each of :data:`WALL_PARTS`.
+    def take_answer(self, wait_s):
+        """Wait up to ``wait_s`` (wall clock) for the command answering the present state;
+        True when it came and was applied."""
+        state_ns = self.stamp_ns
+        deadline = time.monotonic() + wait_s
+        answered = False
+        while not answered:
+            remaining = deadline - time.monotonic()
+            for msg in self._receive(max(remaining, 0.0)):
+                answered = self._accept(msg, state_ns) or answered
+            if remaining <= 0:
+                break
+        return answered
+
+    def check_one_controller(self):
+        """Raise SimulationError if more than one node publishes commands."""
+        if self.transport.command_publishers() > 1:
+            names = self.transport.command_publisher_names()
+            raise SimulationError(
+                f"{len(names)} publishers of {CURRENT_CMD.name} at t = {self.sim.time_s:g} s "
+                f"({', '.join(names)}): lockstep takes exactly one controller (mixed commands "
+                "would be a wrong result); stop the others")
+
+    def await_command(self):
+        """Lockstep: the command for the present state, through misses and a lost controller.
 
         Raises
         ------
         SimulationError
-            The state turned non-finite, or (graph) no controller connected.
+            The controller is lost: no command publisher and none came back within
+            ``connect_timeout_s`` (``controller_lost`` is set).
         """
         s = self.settings
-        if s.lockstep:
-            self.transport.connect()
+        while not self.take_answer(s.command_timeout_s):
+            self.missed += 1
+            held = "closed" if self.command else "open"
+            if self.transport.command_publishers():
+                self.transport.warn(
+                    f"no command within {s.command_timeout_s:g} s at t = {self.sim.time_s:g} s;"
+                    f" holding {held} (miss {self.missed})")
+                return
+            self.transport.warn(
+                f"no command within {s.command_timeout_s:g} s at t = {self.sim.time_s:g} s and "
+                f"no controller publishes {CURRENT_CMD.name}: waiting up to "
+                f"{s.connect_timeout_s:g} s for one (miss {self.missed})")
+            if not self.transport.wait_for_controller(s.connect_timeout_s):
+                self.controller_lost = True
+                raise SimulationError(
+                    f"controller lost at t = {self.sim.time_s:g} s: no publisher of "
+                    f"{CURRENT_CMD.name} came back within {s.connect_timeout_s:g} s")
+            self.transport.send(*self._sent)  # the present state, for the one that came
+
+    def record_error(self, text):
+        """Write ``text`` into the bag as an ERROR on ``/rosout`` at the present sim time."""
+        self.bag.add_topic(ROSOUT.name, ROSOUT.type_string, [ROSOUT.qos])
+        self.bag.write(ROSOUT.name, error_log(text, SIM_NODE_NAME, stamp_from_ns(self.stamp_ns)),
+                       log_time_ns=self.stamp_ns)
+
+    def run(self):
+        """Run ``settings.duration_s`` of simulated time; the summary dict.
+
+        A run stopped by a SimulationError on the way (non-finite state, lost or second
+        controller) returns its summary too, with the message in ``error`` (else None).
+
+        Returns
+        -------
+        dict
+            The :class:`~edt_sim_ros.core.run.RunSummary` fields, then ``commands`` (applied),
+            ``late_commands`` (dropped), ``missed_commands``, ``controller_lost``, ``error``,
+            ``switch_on_fraction``, ``real_time_factor``, ``wall_time_s`` and ``wall_<part>_s``
+            for each of :data:`WALL_PARTS`.
+
+        Raises
+        ------
+        SimulationError
+            Lockstep and no controller connected within ``connect_timeout_s`` (nothing ran).
+        """
+        s = self.settings
+        if s.lockstep and not self.transport.wait_for_controller(s.connect_timeout_s):
+            raise SimulationError(
+                f"no controller connected within {s.connect_timeout_s:g} s "
+                "(lockstep needs one: start a controller, or set lockstep:=false)")
         end = self.sim.time_s + s.duration_s
         start_wall = time.monotonic()
-        self.publish(switch_applied=False)
         last_progress = start_wall
-        while self.sim.time_s < end - _TIME_EPS_S:
-            if s.lockstep:
-                if not self.take_command(s.command_timeout_s):
-                    self.missed += 1
-                    self.transport.warn(
-                        f"no command within {s.command_timeout_s:g} s at t = {self.sim.time_s:g} s;"
-                        f" holding {'closed' if self.command else 'open'} (miss {self.missed})")
-            else:
-                self.take_command(0.0)
-                if s.real_time_factor > 0:
-                    ahead = self.sim.time_s / s.real_time_factor - (time.monotonic() - start_wall)
-                    if ahead > 0:
-                        time.sleep(ahead)
-            step = min(s.control_period_s, end - self.sim.time_s)
-            self.sim.switch_closed = self.command
-            start = time.perf_counter()
-            self.sim.advance(step)
-            self.wall["physics"] += time.perf_counter() - start
-            self.switch_on_s += step if self.command else 0.0
-            self.publish(switch_applied=self.command)
-            self.tracker.sample(self.sim)  # while the controller works on the state
-            if s.progress and time.monotonic() - last_progress > 0.5:
-                last_progress = time.monotonic()
-                rtf = self.sim.time_s / max(last_progress - start_wall, 1e-9)
-                print(f"\rt = {self.sim.time_s:9.1f} / {end:.1f} s   real-time factor {rtf:7.0f}",
-                      end="", file=sys.stderr, flush=True)
+        try:
+            self.publish(switch_applied=False)
+            while self.sim.time_s < end - _TIME_EPS_S:
+                if s.lockstep:
+                    self.check_one_controller()
+                    self.await_command()
+                else:
+                    self.take_latest()
+                    if s.real_time_factor > 0:
+                        ahead = (self.sim.time_s / s.real_time_factor
+                                 - (time.monotonic() - start_wall))
+                        if ahead > 0:
+                            time.sleep(ahead)
+                step = min(s.control_period_s, end - self.sim.time_s)
+                self.sim.switch_closed = self.command
+                start = time.perf_counter()
+                self.sim.advance(step)
+                self.wall["physics"] += time.perf_counter() - start
+                self.switch_on_s += step if self.command else 0.0
+                self.publish(switch_applied=self.command)
+                self.tracker.sample(self.sim)  # while the controller works on the state
+                if s.progress and time.monotonic() - last_progress > 0.5:
+                    last_progress = time.monotonic()
+                    rtf = self.sim.time_s / max(last_progress - start_wall, 1e-9)
+                    print(f"\rt = {self.sim.time_s:9.1f} / {end:.1f} s   real-time factor "
+                          f"{rtf:7.0f}", end="", file=sys.stderr, flush=True)
+        except SimulationError as error:
+            self.error = str(error)
+            if self.bag is not None:
+                self.record_error(self.error)
         if s.progress:
             print(file=sys.stderr)
         wall = time.monotonic() - start_wall
         summary = dataclasses.asdict(self.tracker.summary(self.sim))
-        summary.update(commands=self.commands, missed_commands=self.missed,
+        summary.update(commands=self.commands, late_commands=self.late,
+                       missed_commands=self.missed, controller_lost=self.controller_lost,
+                       error=self.error,
                        switch_on_fraction=self.switch_on_s / max(self.sim.time_s, 1e-12),
                        real_time_factor=self.sim.time_s / max(wall, 1e-9), wall_time_s=wall,
                        **{f"wall_{part}_s": seconds for part, seconds in self.wall.items()})
@@ -201,12 +343,15 @@ def run_recorded(sim, transport, settings, bag_path=None, source=""):
     """Run a :class:`ClosedLoop`, recorded to ``bag_path`` when given; the summary dict.
 
     The bag gets the metadata records ``scenario`` (``yaml``: the scenario as loaded, ``source``:
-    where it came from) and, at the end, ``summary`` (each value as JSON).
+    where it came from) and, at the end, ``summary`` (each value as JSON), also when the run
+    stopped on an error (``summary["error"]``; the bag then holds it on ``/rosout`` too).
 
     Raises
     ------
     InputError
         The bag cannot be created.
+    SimulationError
+        Lockstep and no controller connected (:meth:`ClosedLoop.run`).
     """
     if not bag_path:
         return ClosedLoop(sim, transport, settings).run()
@@ -222,10 +367,10 @@ class InProcessTransport:
     """A control law in this process, fed the state exactly as the controller node feeds it.
 
     Each state's stamped messages are converted by the node's ``PART_SOURCES`` (topic ->
-    SI value) and offered to a :class:`~edt_controller_ros.assembler.StateAssembler`, the latest
-    ``/edt/current`` is set first (the contract publishes it before the stamped topics); when the
-    state completes the law is called once (``decide``) and its command is what :meth:`receive`
-    returns next.  The law answers every state, the last one included, as in the graph.
+    SI value) and offered to a :class:`~edt_controller_ros.assembler.StateAssembler`; when the
+    state completes the law answers it once (the node's ``answer``: the command message stamped
+    with the state's stamp) and that message is what :meth:`receive` returns next.  The law
+    answers every state, the last one included, as in the graph.
 
     Parameters
     ----------
@@ -239,8 +384,17 @@ class InProcessTransport:
                        for part, (topic, convert) in PART_SOURCES.items()}
         self._pending = []
 
-    def connect(self):
-        """Nothing to wait for: the law is here."""
+    def wait_for_controller(self, timeout_s):
+        """The law is here: True at once."""
+        return True
+
+    def command_publishers(self):
+        """One: the law."""
+        return 1
+
+    def command_publisher_names(self):
+        """The law's class name."""
+        return [type(self.law).__name__]
 
     def send(self, messages, serialized=None):
         """Assemble the state from ``messages`` and ask the law.
@@ -252,9 +406,7 @@ class InProcessTransport:
         """
         state = None
         for topic, msg in messages:
-            if topic.name == CURRENT.name:
-                self.assembler.set_current(msg.data)
-            elif topic.name in self._parts:
+            if topic.name in self._parts:
                 part, convert = self._parts[topic.name]
                 _, completed = self.assembler.offer(part, ns_from_stamp(msg.header.stamp),
                                                     convert(msg))
@@ -263,7 +415,7 @@ class InProcessTransport:
             wanted = ", ".join(topic.name for topic, _ in PART_SOURCES.values())
             raise SimulationError(f"a published state did not complete a controller state "
                                   f"(it needs {wanted}, one stamp each)")
-        self._pending.append(decide(self.law, state))
+        self._pending.append(answer(self.law, state))
 
     def receive(self, wait_s):
         """The law's answer to the last state (never waits)."""
@@ -331,7 +483,8 @@ def run_in_process(scenario, controller, duration_s=None, control_period_s=1.0, 
     InputError
         Unknown controller name, a non-positive duration or period, a bag that cannot be created.
     SimulationError
-        The state turned non-finite.
+        The run stopped on an error (the state turned non-finite); the bag, when given, is
+        closed and holds the error and the summary.
     """
     law = law_named(controller) if isinstance(controller, str) else controller
     name = controller if isinstance(controller, str) else type(controller).__name__
@@ -342,4 +495,6 @@ def run_in_process(scenario, controller, duration_s=None, control_period_s=1.0, 
     settings = LoopSettings(duration_s=_check_positive("duration_s", duration_s),
                             control_period_s=control_period_s, progress=progress)
     summary = run_recorded(sim, InProcessTransport(law), settings, bag, source)
+    if summary["error"] is not None:
+        raise SimulationError(summary["error"])
     return {**summary, "controller": name}

@@ -2,12 +2,14 @@
 
   ./edt run SCENARIO --controller NAME [--bag PATH] [--set key=value ...]
             [--duration-s S | --orbits K] [--control-period-s S] [--free-run]
-            [--publish-marker] [--json]
+            [--command-timeout-s S] [--connect-timeout-s S] [--publish-marker] [--json]
 
 Both executables are resolved through the ament index exactly as ``ros2 run`` does.  The command
 waits for the sim to finish, stops the controller cleanly and prints the run's summary (the
-keys of ``./edt simulate`` plus controller, commands, missed_commands, switch_on_fraction and
-real_time_factor).  On a terminal it shows the progress.
+keys of ``./edt simulate`` plus controller, commands, late_commands, missed_commands,
+controller_lost, error, switch_on_fraction and real_time_factor).  On a terminal it shows the
+progress.  A run the sim stopped on an error (a lost or second controller, a state that turned
+non-finite) prints its summary too and exits 1.
 
 Stopping: SIGINT (Ctrl-C), SIGTERM and SIGHUP stop the sim (which closes its bag: it reads
 whole) and then the controller, and exit with status 128 + signal (130, 143, 129).  Even a
@@ -40,6 +42,12 @@ def add_arguments(parser):
                         help="simulated time between two states / commands (default 1)")
     parser.add_argument("--free-run", action="store_true",
                         help="do not wait for each command (the default is lockstep)")
+    parser.add_argument("--command-timeout-s", type=positive_float, default=5.0, metavar="S",
+                        help="lockstep: wall-clock seconds to wait for each command before "
+                             "counting a miss (default 5)")
+    parser.add_argument("--connect-timeout-s", type=positive_float, default=60.0, metavar="S",
+                        help="lockstep: wall-clock seconds to wait for a controller at the start "
+                             "and after it is gone, before the run stops (default 60)")
     parser.add_argument("--publish-marker", action="store_true",
                         help="also publish the tether as a Marker (RViz, Foxglove)")
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON line")
@@ -51,6 +59,8 @@ def ros_arguments(args, summary_path):
         "scenario": str(resolve(args.scenario)),
         "control_period_s": args.control_period_s,
         "lockstep": not args.free_run,
+        "command_timeout_s": args.command_timeout_s,
+        "connect_timeout_s": args.connect_timeout_s,
         "publish_marker": args.publish_marker,
         "summary_path": str(summary_path),
         "progress": sys.stderr.isatty(),

@@ -3,10 +3,12 @@
   ros2 run edt_sim_ros sim --ros-args -p scenario:=case1 -p orbits:=2.0 -p bag:=run.mcap
 
 Lockstep (default; the PX4-SITL pattern): it waits until a controller is connected, and after
-each publication waits for one ``/edt/current_cmd`` before stepping on; on timeout it holds the
-last command, warns and counts the miss.  Free-run: it steps on at ``real_time_factor``
-(0 = flat out) and applies the latest command.  With ``bag`` set it records its own run
-in-process (log_time = sim time): every state it publishes and every command it receives.
+each publication waits for the ``/edt/current_cmd`` stamped with that state's stamp before
+stepping on (the protocol, with late commands, misses, a lost or a second controller, is
+:mod:`edt_sim_ros.closed_loop`'s).  Free-run: it steps on at ``real_time_factor`` (0 = flat out)
+and applies the latest command.  With ``bag`` set it records its own run in-process
+(log_time = sim time): every state it publishes and every command it receives.  It answers its
+parameter services while it runs (the parameters are read-only).
 Parameters: :class:`~edt_sim_ros.nodes.sim_settings.SimSettings`.  The loop itself is
 :class:`edt_sim_ros.closed_loop.ClosedLoop`, shared with the in-process run
 (``./edt simulate --controller``); this node gives it the graph as its transport.
@@ -23,7 +25,7 @@ from rclpy.node import Node
 
 from edt_msgs_py.topics import CONTROLLER_STATE_TOPICS, CURRENT_CMD
 from edt_msgs_py.waiting import SubscriptionWaiter
-from edt_sim_ros.closed_loop import LoopSettings, published_topics, run_recorded
+from edt_sim_ros.closed_loop import SIM_NODE_NAME, LoopSettings, published_topics, run_recorded
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.nodes.sim_settings import declare_and_read
@@ -34,17 +36,19 @@ class SimNode(Node):
     """Wiring only: parameters, publishers, the command subscription."""
 
     def __init__(self):
-        super().__init__("edt_sim")
+        super().__init__(SIM_NODE_NAME)
         self.settings = declare_and_read(self)
         self.topics = published_topics(self.settings.publish_marker)
         self.pubs = {t.name: self.create_publisher(t.msg_type, t.name, t.qos) for t in self.topics}
-        command_sub = self.create_subscription(CURRENT_CMD.msg_type, CURRENT_CMD.name,
-                                               lambda _msg: None, CURRENT_CMD.qos)
-        self.commands = SubscriptionWaiter(self, [command_sub])  # no executor: see its doc
+        self.command_sub = self.create_subscription(CURRENT_CMD.msg_type, CURRENT_CMD.name,
+                                                    lambda _msg: None, CURRENT_CMD.qos)
+        # no executor (see its doc); it answers the parameter services too
+        self.commands = SubscriptionWaiter(self, [self.command_sub])
 
     def controller_connected(self):
-        """A controller subscribes to every stamped state topic and publishes commands."""
-        return (self.count_publishers(CURRENT_CMD.name) > 0
+        """A controller's command publisher is matched with our subscription, and it subscribes
+        to every stamped state topic."""
+        return (self.command_sub.get_publisher_count() > 0
                 and all(self.pubs[t.name].get_subscription_count() > 0
                         for t in CONTROLLER_STATE_TOPICS))
 
@@ -61,22 +65,39 @@ class GraphTransport:
     def __init__(self, node):
         self.node = node
 
-    def connect(self):
-        """Wait until a controller is connected.
+    #: wall-clock period of the checks while waiting for a controller, s
+    POLL_S = 0.05
 
-        Raises
-        ------
-        SimulationError
-            None connected within the ``connect_timeout_s`` parameter.
-        """
-        timeout_s = self.node.settings.connect_timeout_s
+    def wait_for_controller(self, timeout_s):
+        """Wait up to ``timeout_s`` (wall clock) for a connected controller, answering the
+        parameter services meanwhile; True if one is connected."""
         deadline = time.monotonic() + timeout_s
         while not self.node.controller_connected():
             if time.monotonic() > deadline:
-                raise SimulationError(
-                    f"no controller connected within {timeout_s:g} s "
-                    "(lockstep needs one: start a controller, or set lockstep:=false)")
-            time.sleep(0.05)
+                return False
+            self.node.commands.serve()
+            time.sleep(self.POLL_S)
+        return True
+
+    def command_publishers(self):
+        """Publishers of commands matched with the sim's subscription."""
+        return self.node.command_sub.get_publisher_count()
+
+    #: how long to wait for the graph to learn a new publisher's node name, s
+    NAME_DISCOVERY_S = 2.0
+    _UNKNOWN_NAME = "_NODE_NAME_UNKNOWN_"  # rmw's name of a node not yet discovered
+
+    def command_publisher_names(self):
+        """``/namespace/name`` of each node publishing commands (waiting up to
+        NAME_DISCOVERY_S for the names of publishers discovered before their nodes)."""
+        deadline = time.monotonic() + self.NAME_DISCOVERY_S
+        while True:
+            infos = self.node.get_publishers_info_by_topic(CURRENT_CMD.name)
+            if time.monotonic() > deadline or all(
+                    info.node_name != self._UNKNOWN_NAME for info in infos):
+                return sorted(f"{info.node_namespace.rstrip('/')}/{info.node_name}"
+                              for info in infos)
+            time.sleep(self.POLL_S)
 
     def send(self, messages, serialized=None):
         """Publish the state (the serialized bytes when there are some: no second encoding)."""
@@ -84,8 +105,8 @@ class GraphTransport:
             self.node.pubs[topic.name].publish(msg)
 
     def receive(self, wait_s):
-        """Commands received within ``wait_s`` s of wall clock."""
-        return [bool(msg.data) for _, msg in self.node.commands.wait(wait_s)]
+        """Command messages received within ``wait_s`` s of wall clock."""
+        return [msg for _, msg in self.node.commands.wait(wait_s)]
 
     def warn(self, text):
         self.node.get_logger().warning(text)
@@ -97,12 +118,14 @@ def loop_settings(settings, orbital_period_s):
     return LoopSettings(
         duration_s=s.duration_s if s.duration_s > 0 else s.orbits * orbital_period_s,
         control_period_s=s.control_period_s, lockstep=s.lockstep,
-        command_timeout_s=s.command_timeout_s, real_time_factor=s.real_time_factor,
+        command_timeout_s=s.command_timeout_s, connect_timeout_s=s.connect_timeout_s,
+        real_time_factor=s.real_time_factor,
         publish_marker=s.publish_marker, progress=s.progress)
 
 
 def run_node(node):
-    """Build the simulation from the node's parameters, run it, write the summary."""
+    """Build the simulation from the node's parameters, run it, write the summary (also of a
+    run stopped by an error: its ``error`` says why); the summary."""
     s = node.settings
     sim = Simulation(load(s.scenario, s.overrides))
     summary = run_recorded(sim, GraphTransport(node), loop_settings(s, sim.orbital_period_s),
@@ -119,13 +142,18 @@ def main(args=None):
     SIGINT and SIGTERM stop it (rclpy's handlers wake the wait and shut the context down;
     ``run_recorded`` leaves its ``with BagWriter`` and the bag is closed, so it reads whole).
     A SIGTERM while publishing shows as an ``RCLError`` of the shut-down context: a stop too.
+    A run stopped by an error (non-finite state, lost or second controller) prints it in one
+    line and exits 1, with its bag closed and its summary written.
     """
     rclpy.init(args=args)
     node = None
     status = 0
     try:
         node = SimNode()
-        run_node(node)
+        error = run_node(node)["error"]
+        if error is not None:
+            print(f"sim: run stopped: {error}", file=sys.stderr)
+            status = 1
     except (KeyboardInterrupt, ExternalShutdownException):
         status = 130
     except _rclpy.RCLError:

@@ -51,7 +51,8 @@ def declare_and_read(node):
     """Declare every parameter of :class:`SimSettings` on ``node`` and read them back.
 
     Numbers are declared with dynamic typing so that ``orbits:=2`` is accepted for a float;
-    each value is then checked against the field's type here.
+    each value is then checked against the field's type here.  Every parameter is read-only
+    (the node reads them once): ``ros2 param set`` is refused instead of silently ignored.
 
     Raises
     ------
@@ -61,13 +62,15 @@ def declare_and_read(node):
     values = {}
     for spec in fields(SimSettings):
         if spec.name == "overrides":
-            node.declare_parameter(spec.name, Parameter.Type.STRING_ARRAY)
+            node.declare_parameter(spec.name, Parameter.Type.STRING_ARRAY,
+                                   ParameterDescriptor(read_only=True))
             try:
                 values[spec.name] = tuple(node.get_parameter(spec.name).value)
             except ParameterUninitializedException:
                 values[spec.name] = ()
             continue
-        node.declare_parameter(spec.name, spec.default, ParameterDescriptor(dynamic_typing=True))
+        node.declare_parameter(spec.name, spec.default,
+                               ParameterDescriptor(dynamic_typing=True, read_only=True))
         values[spec.name] = _checked(spec.name, node.get_parameter(spec.name).value, spec.default)
     return SimSettings(**values).validate()
 
