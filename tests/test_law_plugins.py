@@ -44,7 +44,7 @@ LAW_FILE = ROOT / "tests" / "data" / "closed_before_law.py"
 SPEC = f"{LAW_FILE}:ClosedBefore"
 SCENARIO = ["case1", "--set", "tether.elements=4"]
 DURATION_S = 10
-DOMAIN_IDS = (190, 191)
+DOMAIN_IDS = (190, 191)  # 192: the graph run below
 
 
 def edt(*args, env=None):
@@ -61,11 +61,14 @@ def bag_bools(bag, topic):
                 for c, t, raw in reader.messages(connections)]
 
 
-@pytest.mark.parametrize("until_s", [3.5, 7.0])
-def test_law_file_parameter_sets_the_recorded_switch(tmp_path, until_s):
+@pytest.mark.parametrize("verb, until_s", [("simulate", 3.5), ("simulate", 7.0), ("run", 3.5)])
+def test_law_file_parameter_sets_the_recorded_switch(tmp_path, verb, until_s):
+    """In-process (simulate) and through the graph (run: the generic controller node, the
+    parameter a ROS parameter; ROS_DOMAIN_ID 192)."""
     bag = tmp_path / "run.mcap"
-    result = edt("simulate", *SCENARIO, "--duration-s", str(DURATION_S), "--controller", SPEC,
-                 "--controller-param", f"until_s={until_s}", "--bag", str(bag), "--json")
+    result = edt(verb, *SCENARIO, "--duration-s", str(DURATION_S), "--controller", SPEC,
+                 "--controller-param", f"until_s={until_s}", "--bag", str(bag), "--json",
+                 env=dict(os.environ, ROS_DOMAIN_ID="192"))
     assert result.returncode == 0, result.stderr
     summary = json.loads(result.stdout.strip().splitlines()[-1])
     assert summary["controller"] == SPEC

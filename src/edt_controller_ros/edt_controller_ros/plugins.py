@@ -88,6 +88,11 @@ def law_class(spec):
     return checked_law_class(loaded, where)
 
 
+def is_law_spec(spec):
+    """True for a law file spec (``path/to/file.py:ClassName``) or a registered law's name."""
+    return bool(_FILE_SPEC.match(spec)) or spec in registered_laws()
+
+
 def absolute_spec(spec):
     """``spec`` with a law file's path made absolute (for a process started elsewhere)."""
     match = _FILE_SPEC.match(spec)

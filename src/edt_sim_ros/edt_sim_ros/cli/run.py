@@ -1,10 +1,13 @@
 """Run the ROS 2 graph: the sim node and a controller node, as separate processes.
 
-  ./edt run SCENARIO --controller NAME [--bag PATH] [--set key=value ...]
-            [--duration-s S | --orbits K] [--control-period-s S] [--free-run]
-            [--command-timeout-s S] [--connect-timeout-s S] [--publish-marker] [--json]
+  ./edt run SCENARIO --controller SPEC [--controller-param NAME=VALUE ...] [--bag PATH]
+            [--set key=value ...] [--duration-s S | --orbits K] [--control-period-s S]
+            [--free-run] [--command-timeout-s S] [--connect-timeout-s S] [--publish-marker]
+            [--json]
 
-Both executables are resolved through the ament index exactly as ``ros2 run`` does.  The command
+SPEC is a law, a registered name (``./edt controllers``) or ``path/to/file.py:ClassName``, run in
+edt_controller_ros's generic ``controller`` executable with its parameters as ROS parameters;
+or another executable of edt_controller_ros.  Both executables are resolved through the ament index exactly as ``ros2 run`` does.  The command
 waits for the sim to finish, stops the controller cleanly and prints the run's summary (the
 keys of ``./edt simulate`` plus controller, commands, late_commands, missed_commands,
 controller_lost, error, switch_on_fraction and real_time_factor).  On a terminal it shows the
@@ -23,20 +26,28 @@ import sys
 import tempfile
 from pathlib import Path
 
+from edt_controller_ros.plugins import is_law_spec, registered_laws
 from edt_sim_ros import launcher
+from edt_sim_ros.cli.controllers import controller_ros_args
 from edt_sim_ros.cli.options import add_scenario_options, positive_float, scenario_overrides
 from edt_sim_ros.cli.simulate import print_summary
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.scenarios import resolve
 
 CONTROLLER_PACKAGE = "edt_controller_ros"
+GENERIC_CONTROLLER = "controller"  # runs the law its `law` parameter names
 
 
 def add_arguments(parser):
     add_scenario_options(parser)
-    parser.add_argument("--controller", required=True, metavar="NAME",
-                        help="executable of edt_controller_ros: on_off, passive, always_on, "
-                             "libration_damper, or your own")
+    parser.add_argument("--controller", required=True, metavar="SPEC",
+                        help="a law: a registered name (./edt controllers lists them) or "
+                             "path/to/file.py:ClassName, run in the generic controller node; or "
+                             "another executable of edt_controller_ros")
+    parser.add_argument("--controller-param", dest="controller_params", action="append",
+                        default=[], metavar="NAME=VALUE",
+                        help="a parameter of the law (repeatable; ./edt controllers SPEC lists "
+                             "them)")
     parser.add_argument("--bag", metavar="PATH", help="record the run to this MCAP file")
     parser.add_argument("--control-period-s", type=positive_float, default=1.0, metavar="S",
                         help="simulated time between two states / commands (default 1)")
@@ -80,6 +91,36 @@ def ros_arguments(args, summary_path):
     return ros_args
 
 
+def controller_command(spec, params):
+    """``(executable, ros_args)`` of the controller process for ``--controller SPEC``.
+
+    A law (a registered name or a law file) runs in the generic ``controller`` executable with
+    ``-p law:=SPEC`` and its parameters as ROS parameters, checked here first; a registered
+    name keeps its node name ``<name>_controller``.  Any other SPEC is an executable of
+    edt_controller_ros, run as it is (it takes no ``--controller-param``).
+
+    Raises
+    ------
+    InputError
+        A bad law or parameter, or no such executable (the message lists them).
+    """
+    if is_law_spec(spec):
+        ros_args = controller_ros_args(spec, params)
+        if spec in registered_laws():
+            ros_args += ["-r", f"__node:={spec}_controller"]
+        return GENERIC_CONTROLLER, ros_args
+    try:
+        launcher.resolve(CONTROLLER_PACKAGE, spec)
+    except InputError as error:
+        raise InputError(f"controller {spec!r} is not a registered law ({', '.join(registered_laws())}"
+                         f"), not path/to/file.py:ClassName, and not an executable: {error}") \
+            from None
+    if params:
+        raise InputError(f"--controller-param: {spec!r} is an executable, not a law "
+                         "(registered name or path/to/file.py:ClassName): it takes no parameters")
+    return spec, []
+
+
 def run(args):
     """Start the sim and the controller, wait for the sim, stop both; the exit status.
 
@@ -89,7 +130,7 @@ def run(args):
     """
     if args.bag:
         Path(args.bag).resolve().parent.mkdir(parents=True, exist_ok=True)
-    launcher.resolve(CONTROLLER_PACKAGE, args.controller)  # fail early, with the list
+    executable, controller_args = controller_command(args.controller, args.controller_params)
     with tempfile.TemporaryDirectory(prefix="edt-run-") as scratch, \
             launcher.StopSignals() as stop:
         summary_path = Path(scratch) / "summary.json"
@@ -97,7 +138,7 @@ def run(args):
         status = None
         try:
             sim = launcher.start("edt_sim_ros", "sim", ros_arguments(args, summary_path))
-            controller = launcher.start(CONTROLLER_PACKAGE, args.controller,
+            controller = launcher.start(CONTROLLER_PACKAGE, executable, controller_args,
                                         stdout=subprocess.DEVNULL)
             stop.arm()  # a signal that came while starting is raised here
             status = sim.wait()
