@@ -6,7 +6,8 @@
 
 SCENARIO is a file path or the name of a shipped scenario (reference, case1, case2, case3).
 Without --duration-s or --orbits it runs one orbit.  --switch sets electro.switch (the
-tether's circuit closed or open; it matters with electro.enabled=true).
+tether's circuit closed or open; it matters with electro.enabled=true).  On a terminal, stderr
+shows the progress (simulated time, real-time factor); piped, nothing.
 
   ./edt simulate SCENARIO --controller SPEC [--controller-param NAME=VALUE ...]
                  [--control-period-s S] [--bag PATH] [...]
@@ -23,12 +24,14 @@ import csv
 import dataclasses
 import json
 import sys
+import time
 from pathlib import Path
 
 from edt_sim_ros.cli.options import add_scenario_options, positive_float, scenario_overrides
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.run import TRACE_COLUMNS, run as run_simulation
 from edt_sim_ros.core.simulation import Simulation
+from edt_sim_ros.progress import StatusLine, sim_time_text
 from edt_sim_ros.scenarios import load, resolve
 
 
@@ -69,14 +72,27 @@ def run(args):
     scenario = load(args.scenario, overrides)
     sim = Simulation(scenario)
     duration = args.duration_s if args.duration_s else (args.orbits or 1.0) * sim.orbital_period_s
-    if args.trace:
-        with open(args.trace, "w", newline="") as stream:
-            writer = csv.writer(stream)
-            writer.writerow(TRACE_COLUMNS)
-            summary = run_simulation(sim, duration, args.sample_s,
-                                     lambda row: writer.writerow(f"{v:.17g}" for v in row))
-    else:
-        summary = run_simulation(sim, duration, args.sample_s)
+    progress = StatusLine()
+    start_wall = time.monotonic()
+
+    def show_progress(row):
+        progress.show(sim_time_text(row[0], duration, time.monotonic() - start_wall))
+
+    try:
+        if args.trace:
+            with open(args.trace, "w", newline="") as stream:
+                writer = csv.writer(stream)
+                writer.writerow(TRACE_COLUMNS)
+
+                def on_sample(row):
+                    writer.writerow(f"{v:.17g}" for v in row)
+                    show_progress(row)
+
+                summary = run_simulation(sim, duration, args.sample_s, on_sample)
+        else:
+            summary = run_simulation(sim, duration, args.sample_s, show_progress)
+    finally:
+        progress.close()
     print_summary(dataclasses.asdict(summary), args.json)
     return 0
 

@@ -29,6 +29,7 @@ from rclpy.signals import SignalHandlerOptions
 from edt_msgs_py.topics import CLOCK
 from edt_sim_ros.bag import BagReader, message_class, offer_for_replay
 from edt_sim_ros.core.errors import InputError
+from edt_sim_ros.progress import StatusLine
 
 NODE_NAME = "edt_play"
 CLOCK_TOPIC = CLOCK.name
@@ -72,7 +73,7 @@ class PlayStats:
 
 
 def play_messages(messages, publish, publish_clock, rate, *, ok=lambda: True,
-                  monotonic=time.monotonic, sleep=time.sleep):
+                  monotonic=time.monotonic, sleep=time.sleep, on_published=None):
     """Publish ``messages`` in order, paced by their log times; no ROS in here.
 
     Parameters
@@ -88,6 +89,8 @@ def play_messages(messages, publish, publish_clock, rate, *, ok=lambda: True,
         False stops the playback (e.g. ``context.ok``).
     monotonic, sleep : callable
         The wall clock (s) and sleep (s) used for pacing.
+    on_published : callable(PlayStats, BagMessage), optional
+        Called after each message is published (the progress line).
 
     Returns
     -------
@@ -111,6 +114,8 @@ def play_messages(messages, publish, publish_clock, rate, *, ok=lambda: True,
             stats.clock_ticks += 1
         publish(message)
         stats.messages += 1
+        if on_published is not None:
+            on_published(stats, message)
     return stats
 
 
@@ -202,6 +207,7 @@ def play(bag_path, *, rate=1.0, wait_for_subscribers_s=0.0, ack_timeout_s=ACK_TI
         rclpy.init(args=ros_args, signal_handler_options=SignalHandlerOptions.NO)
         node = None
         stats = PlayStats()
+        progress = StatusLine()  # on a terminal only
         try:
             node = PlayNode(bag.topics)
 
@@ -220,9 +226,14 @@ def play(bag_path, *, rate=1.0, wait_for_subscribers_s=0.0, ack_timeout_s=ACK_TI
             def publish_clock(time_ns):
                 node.clock_publisher.publish(clock_message(time_ns))
 
+            def show_progress(stats, message):
+                progress.show(f"play: {stats.messages} / {bag.message_count} messages, log time "
+                              f"{(message.log_time_ns - bag.start_time_ns) * 1e-9:.1f} s")
+
             stats = play_messages(
                 bag.messages(), publish,
-                publish_clock if node.clock_publisher is not None else None, rate, ok=ok)
+                publish_clock if node.clock_publisher is not None else None, rate, ok=ok,
+                on_published=show_progress)
             deadline = time.monotonic() + ack_timeout_s
             for publisher in node.all_publishers():
                 remaining = deadline - time.monotonic()
@@ -232,6 +243,7 @@ def play(bag_path, *, rate=1.0, wait_for_subscribers_s=0.0, ack_timeout_s=ACK_TI
         except (KeyboardInterrupt, ExternalShutdownException):
             stats.stopped = True
         finally:
+            progress.close()
             if node is not None:
                 node.destroy_node()
             rclpy.try_shutdown()

@@ -14,9 +14,9 @@ same path on every machine (a shared file system), since the workers read the sc
 the bags there.  Shipped scenarios are found through each worker's own ament index.
 """
 
-import sys
 import uuid
 
+from edt_sim_ros.progress import StatusLine
 from edt_sim_ros.sweep.runner import Status, execute_run, failed_row
 
 
@@ -34,13 +34,11 @@ class Progress:
     """
 
     def __init__(self, name, total, stream=None):
-        self._stream = stream if stream is not None else sys.stderr
-        self._enabled = self._stream.isatty()
+        self._line = StatusLine(stream, min_interval_s=0.0)
         self._name = name
         self._total = total
         self.done = 0
         self.failed = 0
-        self._last = ""
 
     def record(self, row):
         """Count one finished run."""
@@ -54,17 +52,11 @@ class Progress:
 
     def show(self, running):
         """Redraw the line with ``running`` runs in progress (if it changed)."""
-        text = self.text(running)
-        if self._enabled and text != self._last:
-            self._stream.write(f"\r{text} ")
-            self._stream.flush()
-            self._last = text
+        self._line.show(self.text(running))
 
     def close(self):
         """End the line."""
-        if self._enabled:
-            self._stream.write("\n")
-            self._stream.flush()
+        self._line.close()
 
 
 def run_serially(runs, out_dir, graph, ros_domain_id_base, progress):
