@@ -1,4 +1,4 @@
-"""Helpers of the bag tests that start ``./edt`` verbs as processes and talk to them over DDS.
+"""Helpers of the graph tests (bags, record/play) that start ``./edt`` verbs as processes and talk to them over DDS.
 
 Each test gives its own ROS_DOMAIN_ID (180-189); the children run this checkout's package (the
 parent folder of the imported ``edt_sim_ros`` goes first on their PYTHONPATH) through the same
@@ -31,11 +31,16 @@ def ros_env(domain_id, tmp_path):
     return env
 
 
-def start_edt(args, domain_id, tmp_path):
-    """``edt ARGS...`` as a process (stdout, stderr piped, text)."""
-    return subprocess.Popen([sys.executable, "-m", "edt_sim_ros.cli.main", *map(str, args)],
+def start_module(module, args, domain_id, tmp_path):
+    """``python -m MODULE ARGS...`` as a process (stdout, stderr piped, text)."""
+    return subprocess.Popen([sys.executable, "-m", module, *map(str, args)],
                             env=ros_env(domain_id, tmp_path), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
+
+
+def start_edt(args, domain_id, tmp_path):
+    """``edt ARGS...`` as a process, through the front door ``edt_sim_ros.cli.main``."""
+    return start_module("edt_sim_ros.cli.main", args, domain_id, tmp_path)
 
 
 @contextlib.contextmanager

@@ -12,12 +12,8 @@ context; each uses its own ROS_DOMAIN_ID (61..64) and bounded waits.
 
 import argparse
 import contextlib
-import os
 import signal
-import subprocess
-import sys
 import time
-from pathlib import Path
 
 import pytest
 import rclpy
@@ -32,7 +28,7 @@ from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
-import edt_sim_ros
+from bag_processes import killed_at_exit, start_module
 from edt_msgs_py.topics import CLOCK
 from edt_sim_ros.bag import BagMessage, BagReader, BagWriter
 from edt_sim_ros.cli import play as play_command
@@ -45,15 +41,6 @@ N = 20  # messages per topic
 TIMEOUT_S = 15.0  # bound on every wait of a graph test
 QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                  reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
-
-
-def ros_env(domain_id, tmp_path):
-    """The environment of a child process: this test's domain, this checkout's package."""
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), ROS_LOG_DIR=str(tmp_path / "ros_log"))
-    package_parent = str(Path(edt_sim_ros.__file__).resolve().parent.parent)
-    env["PYTHONPATH"] = os.pathsep.join([package_parent] + (
-        [env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
-    return env
 
 
 @contextlib.contextmanager
@@ -79,22 +66,6 @@ def wait_until(predicate, what, timeout_s=TIMEOUT_S, step=None):
         step() if step else time.sleep(0.01)
 
 
-def start(module, args, domain_id, tmp_path):
-    return subprocess.Popen([sys.executable, "-m", module, *map(str, args)],
-                            env=ros_env(domain_id, tmp_path), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-
-
-@contextlib.contextmanager
-def killed_at_exit(process):
-    try:
-        yield process
-    finally:
-        if process.poll() is None:
-            process.kill()
-            process.communicate()
-
-
 def poses(i):
     msg = PoseArray()
     msg.header.frame_id = "eci"
@@ -112,7 +83,7 @@ def test_record_stores_every_message_a_publisher_sent(tmp_path, domain_id, stop_
     args = [out, "--topics", "/rp/value", "rp/poses:geometry_msgs/msg/PoseArray"] + (
         ["--use-sim-time"] if sim_time else [])
     sim_start_ns = 1000 * 10**9
-    with killed_at_exit(start("edt_sim_ros.nodes.record", args, domain_id, tmp_path)) as proc:
+    with killed_at_exit(start_module("edt_sim_ros.nodes.record", args, domain_id, tmp_path)) as proc:
         with ros_node("rp_publisher", domain_id) as node:
             value_pub = node.create_publisher(Float64, "/rp/value", QOS)
             poses_pub = node.create_publisher(PoseArray, "/rp/poses", QOS)
@@ -183,7 +154,7 @@ def test_play_republishes_every_message_with_clock(tmp_path):
         executor = SingleThreadedExecutor(context=node.context)
         executor.add_node(node)
         args = [path, "--rate", "1", "--wait-for-subscribers-s", TIMEOUT_S]
-        with killed_at_exit(start("edt_sim_ros.nodes.play", args, domain_id, tmp_path)) as proc:
+        with killed_at_exit(start_module("edt_sim_ros.nodes.play", args, domain_id, tmp_path)) as proc:
             def spin():
                 executor.spin_once(timeout_sec=0.05)
             wait_until(lambda: len(values) == N and len(vectors) == N, "the replayed messages",

@@ -388,16 +388,6 @@ def step_within_stability(scenario):
     return None
 
 
-def orbital_period_s(scenario):
-    """Period of a circular orbit at the main satellite's altitude, s (None if not finite)."""
-    try:
-        radius = scenario.earth.equatorial_radius_m + scenario.orbit.altitude_m
-        period = 2 * math.pi * math.sqrt(radius ** 3 / scenario.earth.mu_m3_s2)
-    except (OverflowError, ZeroDivisionError, ValueError):
-        return None
-    return period if 0 < period < math.inf else None
-
-
 def step_resolves_orbit(scenario):
     """None when a generalized-alpha step is at most GA_MAX_STEP_ORBIT_FRACTION of the circular
     orbital period, else the problem.  The scheme is unconditionally stable: this bounds what a
