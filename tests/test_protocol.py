@@ -440,7 +440,7 @@ def test_edt_run_stops_when_its_controller_is_lost(tmp_path):
             run.send_signal(signal.SIGINT)
             pytest.fail(f"the run did not start: {run.communicate(timeout=15)}")
         controller, = [pid for pid in children(run.pid)
-                       if "edt_controller_ros/on_off" in Path(f"/proc/{pid}/cmdline").read_text()]
+                       if "lib/edt_controller_ros/" in Path(f"/proc/{pid}/cmdline").read_text()]
         os.kill(controller, signal.SIGTERM)
         stdout, stderr = run.communicate(timeout=TIMEOUT_S)
     finally:
