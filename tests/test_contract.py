@@ -15,6 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus
+from scipy.spatial.transform import Rotation
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSCompatibility, QoSProfile,
                        ReliabilityPolicy, qos_check_compatible)
 
@@ -42,6 +44,11 @@ ISSUE_4_TABLE = [
     ("/edt/tether/current", "geometry_msgs/msg/Vector3Stamped", Direction.FROM_SIM),
 ]
 ISSUE_4_OPTIONAL = [("/edt/tether/marker", "visualization_msgs/msg/Marker", Direction.FROM_SIM)]
+# issue 11: the latched scenario and the ROS-wide diagnostics
+ISSUE_11_LATCHED = [("/edt/scenario", "std_msgs/msg/String", Direction.FROM_SIM)]
+ISSUE_11_STATUS = [("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", Direction.FROM_SIM)]
+#: issue 11: the ROS-wide topics stay absolute under a namespace; every other one is relative
+ROS_WIDE = {"/rosout", "/diagnostics"}
 # issue 10: the sim's bag holds the error that stopped a run as a ROS log message
 ISSUE_10_LOG = [("/rosout", "rcl_interfaces/msg/Log", Direction.FROM_SIM)]
 ISSUE_4_STAMPED_STATE = {"/edt/tether/nodes", "/edt/com", "/edt/lorentz_force",
@@ -59,7 +66,8 @@ def ros_type_string(msg_type):
 # --- the table --------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("name, type_string, direction",
-                         ISSUE_4_TABLE + ISSUE_4_OPTIONAL + ISSUE_10_LOG)
+                         ISSUE_4_TABLE + ISSUE_4_OPTIONAL + ISSUE_10_LOG + ISSUE_11_LATCHED
+                         + ISSUE_11_STATUS)
 def test_every_topic_of_the_table_is_in_the_contract(name, type_string, direction):
     topic = topics.topic_by_name(name)
     assert topic.type_string == type_string
@@ -71,7 +79,10 @@ def test_every_topic_of_the_table_is_in_the_contract(name, type_string, directio
 def test_the_contract_has_exactly_the_tables_topics_and_sets():
     names = lambda ts: {t.name for t in ts}  # noqa: E731
     assert names(topics.ALL_TOPICS) == {row[0] for row in
-                                        ISSUE_4_TABLE + ISSUE_4_OPTIONAL + ISSUE_10_LOG}
+                                        ISSUE_4_TABLE + ISSUE_4_OPTIONAL + ISSUE_10_LOG
+                                        + ISSUE_11_LATCHED + ISSUE_11_STATUS}
+    assert names(topics.SIM_LATCHED) == {r[0] for r in ISSUE_11_LATCHED}
+    assert names(topics.SIM_STATUS) == {r[0] for r in ISSUE_11_STATUS}
     assert len(topics.ALL_TOPICS) == len(names(topics.ALL_TOPICS))
     assert names(topics.SIM_PUBLISHES) == {r[0] for r in ISSUE_4_TABLE
                                            if r[2] is Direction.FROM_SIM}
@@ -82,6 +93,27 @@ def test_the_contract_has_exactly_the_tables_topics_and_sets():
     assert all(t.stamped for t in topics.CONTROLLER_STATE_TOPICS)
     with pytest.raises(KeyError, match="not a topic of the contract"):
         topics.topic_by_name("/edt/nope")
+
+
+def test_nodes_use_relative_names_but_for_the_ros_wide_topics():
+    for topic in topics.ALL_TOPICS:
+        if topic.name in ROS_WIDE:
+            assert topic.ros_name == topic.name
+            assert topics.resolved(topic, "/run7") == topic.name
+        else:
+            assert topic.ros_name == topic.name[1:]  # the same name, relative
+            assert topics.resolved(topic, "/run7") == "/run7" + topic.name
+            assert topics.resolved(topic, "/") == topic.name
+
+
+def test_the_scenario_is_latched():
+    qos = topics.SCENARIO.qos
+    assert qos.durability is DurabilityPolicy.TRANSIENT_LOCAL
+    assert qos.reliability is ReliabilityPolicy.RELIABLE and qos.depth == 1
+    # a volatile late subscriber still matches (it just gets no old sample)
+    volatile = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
+    compat, why = qos_check_compatible(qos, volatile)
+    assert compat is not QoSCompatibility.ERROR, why
 
 
 def test_frames_and_package_exports():
@@ -95,7 +127,8 @@ def test_frames_and_package_exports():
 
 def test_lockstep_topics_are_reliable_volatile_keep_last():
     lockstep = [t for t in topics.ALL_TOPICS
-                if t not in (topics.CLOCK, topics.TETHER_MARKER, topics.ROSOUT)]
+                if t not in (topics.CLOCK, topics.TETHER_MARKER, topics.ROSOUT, topics.SCENARIO,
+                             topics.DIAGNOSTICS)]
     assert {t.name for t in lockstep} >= ISSUE_4_STAMPED_STATE | {topics.CURRENT_CMD.name}
     for t in lockstep:
         assert t.qos is edt_msgs_py.LOCKSTEP_QOS, t.name
@@ -238,7 +271,7 @@ def test_pose_array_round_trips_exactly():
     stamp = convert.stamp_from_ns(1_234_567_890_123)
     msg = convert.pose_array(positions, stamp)
     assert msg.header.frame_id == "eci" and msg.header.stamp == stamp
-    assert len(msg.poses) == 21 and msg.poses[0].orientation.w == 1.0
+    assert len(msg.poses) == 21
     back = convert.positions_from_pose_array(msg)
     assert back.dtype == np.float64
     assert back.tobytes() == positions.tobytes()  # bit-exact, signed zero included
@@ -247,6 +280,46 @@ def test_pose_array_round_trips_exactly():
         convert.positions_from_pose_array(msg)
     with pytest.raises(ValueError, match=r"shape \(n, 3\)"):
         convert.pose_array(np.zeros(3), stamp)
+
+
+def rotated_x(quaternions):
+    """Each quaternion's image of the x axis, by scipy (an independent quaternion convention:
+    scalar last, as geometry_msgs)."""
+    return Rotation.from_quat(quaternions).apply([1.0, 0.0, 0.0])
+
+
+def test_tether_poses_turn_x_toward_the_next_node():
+    rng = np.random.default_rng(7)
+    positions = 7e6 + rng.standard_normal((12, 3)) * 1e3
+    positions[4] = positions[3] - (250.0, 0.0, 0.0)  # along -x exactly
+    positions[6] = positions[5] + (-100.0, 1e-9, -2e-9)  # next to -x
+    msg = convert.pose_array(positions, convert.stamp_from_ns(0))
+    q = np.array([(p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w)
+                  for p in msg.poses])
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, rtol=0, atol=1e-15)
+    elements = np.diff(positions, axis=0)
+    toward = np.vstack((elements, elements[-1:]))  # the last pose: along the last element
+    toward /= np.linalg.norm(toward, axis=1)[:, None]
+    np.testing.assert_allclose(rotated_x(q), toward, rtol=0, atol=1e-15)
+    # a zero-length element and a single node: the identity
+    still = convert.along_tether_quaternions([[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]])
+    assert still.tolist() == [[0.0, 0.0, 0.0, 1.0]] * 2
+    assert convert.along_tether_quaternions([[1.0, 2.0, 3.0]]).tolist() == [[0.0, 0.0, 0.0, 1.0]]
+
+
+def test_diagnostics_message_reads_back():
+    stamp = convert.stamp_from_ns(3 * 10**9)
+    msg = convert.diagnostics(stamp, "/run7/edt_sim: run", "edt_sim", "warn", "running",
+                              {"real_time_factor": 0.1 + 0.2, "controller_connected": False,
+                               "commands": 3})
+    (status,) = msg.status
+    assert msg.header.stamp == stamp and status.level == DiagnosticStatus.WARN
+    values = {kv.key: kv.value for kv in status.values}
+    assert float(values["real_time_factor"]) == 0.1 + 0.2  # exact
+    assert values == {"real_time_factor": repr(0.1 + 0.2), "controller_connected": "false",
+                      "commands": "3"}
+    with pytest.raises(ValueError, match="level 'fine'"):
+        convert.diagnostics(stamp, "n", "h", "fine", "", {})
 
 
 def test_odometry_round_trips_exactly():

@@ -196,7 +196,7 @@ def test_a_controller_fed_by_play_issues_the_recorded_commands(on_off_run, tmp_p
 def test_free_run_with_the_marker(tmp_path):
     bag = tmp_path / "free.mcap"
     summary = run_graph(86, "always_on", bag, duration_s=10,
-                        extra=("--free-run", "--publish-marker"))
+                        extra=("--free-run", "--marker-period-s", "1"))
     assert summary["sim_time_s"] == pytest.approx(10)
     messages = by_topic(bag)
     markers = messages[TETHER_MARKER.name]
@@ -207,8 +207,9 @@ def test_free_run_with_the_marker(tmp_path):
 
 
 @pytest.mark.parametrize("parameter, words", [
-    ("orbits:=-1.0", "parameter orbits = -1.0: must be a finite number > 0"),
-    ("lockstep:=3", "parameter lockstep = 3: must be true or false"),
+    ("orbits:=-1.0", "node edt_sim: orbits = -1.0: must be > 0 orbital periods"),
+    ("lockstep:=3", "node edt_sim: lockstep = 3: expected a bool (true or false)"),
+    ("control_period_s:=.inf", "parameter control_period_s = inf: must be a finite number > 0"),
     ("scenario:=no_such_scenario", "neither a file nor a shipped scenario"),
 ])
 def test_sim_node_rejects_bad_parameters_in_one_line(parameter, words):

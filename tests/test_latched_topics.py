@@ -9,17 +9,16 @@ if ``play`` offers the topic transient_local again.
 
 import time
 
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy
 from rosbags.highlevel import AnyReader
 from std_msgs.msg import String
 
 from bag_processes import TIMEOUT_S, killed_at_exit, ros_node, start_edt, wait_until
+from edt_msgs_py.topics import SCENARIO
 from edt_sim_ros.bag import BagReader
 
-SCENARIO_TOPIC = "/edt/scenario"  # the contract's entry comes with the sim's latched topic
-LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                     reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+SCENARIO_TOPIC = SCENARIO.name  # the sim's latched topic
+LATCHED = SCENARIO.qos  # TRANSIENT_LOCAL
 SCENARIO_YAML = "model: dumbbell\ntether:\n  length_m: 5000.0\n"
 RECORD_S = 6.0  # the recorder's wall-clock duration (discovery takes about a second)
 

@@ -169,9 +169,14 @@ def test_edt_play_republishes_a_rosbag2_directory(bags, tmp_path, form, domain_i
                                      lambda m, name=topic.name: got[name].append(m), topic.qos)
         args = ["play", bags[form], "--rate", "0", "--wait-for-subscribers-s", TIMEOUT_S,
                 "--ack-timeout-s", "5"]
+        last_clock_ns = convert.seconds_to_ns(state(STATES - 1)["t"]) + 1000 * (len(TOPICS) - 1)
+
+        def all_in():  # every message, and the /clock before the last one (its own topic)
+            return all(len(got[t.name]) == STATES for t in TOPICS) and got[CLOCK.name] and \
+                convert.ns_from_stamp(got[CLOCK.name][-1].clock) == last_clock_ns
+
         with killed_at_exit(start_edt(args, domain_id, tmp_path)) as proc:
-            wait_until(lambda: all(len(got[t.name]) == STATES for t in TOPICS),
-                       "every replayed message", executor)
+            wait_until(all_in, "every replayed message and the last /clock", executor)
             stdout, stderr = proc.communicate(timeout=TIMEOUT_S)
     assert proc.returncode == 0, stderr
     total = STATES * len(TOPICS)
@@ -181,5 +186,4 @@ def test_edt_play_republishes_a_rosbag2_directory(bags, tmp_path, form, domain_i
         state(k)["libration"] for k in range(STATES)]
     assert [convert.seconds_from_stamp(m.header.stamp) for m in got[COM.name]] == [
         state(k)["t"] for k in range(STATES)]
-    assert got[CLOCK.name] and convert.ns_from_stamp(got[CLOCK.name][-1].clock) == \
-        convert.seconds_to_ns(state(STATES - 1)["t"]) + 1000 * (len(TOPICS) - 1)
+    assert convert.ns_from_stamp(got[CLOCK.name][-1].clock) == last_clock_ns

@@ -7,10 +7,12 @@
   <maintainer email="edt-sim@users.noreply.github.com">EDT simulator team</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- What its modules import at run time (tests/test_package_deps.py checks it). -->
   <exec_depend>edt_msgs_py</exec_depend>
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -7,14 +7,25 @@
   <maintainer email="edt-sim@users.noreply.github.com">EDT simulator team</maintainer>
   <license>Apache-2.0</license>
 
-
+  <!-- What its modules import at run time (tests/test_package_deps.py checks it). -->
   <exec_depend>rclpy</exec_depend>
   <exec_depend>edt_msgs_py</exec_depend>
   <exec_depend>edt_controller_ros</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>rosidl_runtime_py</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-zstandard</exec_depend>
+  <!-- Not in rosdep when written (checked without network access, so to be confirmed):
+       the conventional python3-<name>-pip keys (pip installs them; requirements.txt pins
+       the versions). -->
+  <exec_depend>python3-mcap-pip</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>python3-backports-zstd-pip</exec_depend>
+  <exec_depend>python3-distributed-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -13,6 +13,7 @@ setup(
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/config", glob("config/*.yaml")),
         ("share/" + package_name + "/sweeps", glob("sweeps/*.yaml")),
+        ("share/" + package_name + "/params", glob("params/*.yaml")),
     ],
     install_requires=["setuptools"],
     zip_safe=False,

@@ -104,13 +104,14 @@ class ControllerNode(Node):
         self.assembler = StateAssembler()
         self._run = self.assembler.runs
         self.commands = 0
-        self._cmd_pub = self.create_publisher(CURRENT_CMD.msg_type, CURRENT_CMD.name,
-                                              CURRENT_CMD.qos)
+        self._cmd_pub = self.create_publisher(CURRENT_CMD.msg_type, CURRENT_CMD.ros_name,
+                                              CURRENT_CMD.qos)  # relative: namespaces work
         for part, (topic, convert) in PART_SOURCES.items():
-            self.create_subscription(topic.msg_type, topic.name,
+            self.create_subscription(topic.msg_type, topic.ros_name,
                                      partial(self._on_part, part, topic, convert), topic.qos)
+        names = (self.resolve_topic_name(t.ros_name) for t, _ in PART_SOURCES.values())
         self.get_logger().info(f"controller {type(law).__name__} waiting for states on "
-                               f"{', '.join(t.name for t, _ in PART_SOURCES.values())}")
+                               f"{', '.join(names)}")
 
     def _on_part(self, part, topic, convert, msg):
         try:

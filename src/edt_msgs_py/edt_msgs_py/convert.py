@@ -13,12 +13,13 @@ from typing import NamedTuple
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Point, Pose, PoseArray, Vector3Stamped
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Point, Pose, PoseArray, Quaternion, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import Log
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Joy
-from std_msgs.msg import Bool, Float64
+from std_msgs.msg import Bool, Float64, String
 from visualization_msgs.msg import Marker
 
 from edt_msgs_py.frames import COM_FRAME, ECI_FRAME, LVLH_FRAME
@@ -215,6 +216,11 @@ def current_from_tether_current(msg):
     return msg.vector.x
 
 
+def text(value):
+    """``std_msgs/msg/String`` holding ``value`` (e.g. the scenario YAML of ``/edt/scenario``)."""
+    return String(data=str(value))
+
+
 # --- log --------------------------------------------------------------------------------------
 
 def error_log(text, logger_name, stamp):
@@ -226,14 +232,54 @@ def error_log(text, logger_name, stamp):
 
 # --- tether nodes -----------------------------------------------------------------------------
 
-def pose_array(positions_eci_m, stamp, frame_id=ECI_FRAME):
-    """Node positions (n, 3), m, ECI -> ``PoseArray`` (orientations identity, unused).
+def along_tether_quaternions(positions_m):
+    """Unit quaternions (n, 4), ``(x, y, z, w)``, turning the x axis toward the next node.
 
-    poses[0] is the main satellite, poses[-1] the sub-satellite (the order of the rows).
+    Row k turns x onto the direction of ``positions_m[k + 1] - positions_m[k]``; the last row
+    along the last element (the same as the row before it).  Each is the shortest rotation,
+    ``q = (1 + d_x, x cross d) / |.|`` for the unit direction ``d``, with ``1 + d_x`` computed as
+    ``(d_y^2 + d_z^2) / (1 - d_x)`` when ``d_x < 0`` (no cancellation near ``d = -x``; exactly
+    ``-x`` turns about z).  A zero-length (or non-finite) element, or a single node, gives the
+    identity.
+
+    Parameters
+    ----------
+    positions_m : array_like (n, 3)
+        Node positions, m (any frame: the rotation is in that frame).
     """
-    rows = _points(positions_eci_m, "positions_eci_m").tolist()
+    r = _points(positions_m, "positions_m")
+    quats = np.zeros((r.shape[0], 4))
+    quats[:, 3] = 1.0
+    if r.shape[0] < 2:
+        return quats
+    with np.errstate(all="ignore"):  # a non-finite or zero-length element keeps the identity
+        d = np.diff(r, axis=0)
+        d = np.vstack((d, d[-1:]))
+        length = np.linalg.norm(d, axis=1)
+        ok = np.isfinite(length) & (length > 0.0)
+        d[ok] /= length[ok, None]
+        dx, dy, dz = d[:, 0], d[:, 1], d[:, 2]
+        one_plus_dx = np.where(dx >= 0.0, 1.0 + dx, (dy * dy + dz * dz) / (1.0 - dx))
+    turned = ok & (one_plus_dx > 0.0)
+    q = np.column_stack((np.zeros_like(dx), -dz, dy, one_plus_dx))  # (x cross d, 1 + d . x)
+    quats[turned] = q[turned] / np.linalg.norm(q[turned], axis=1)[:, None]
+    quats[ok & ~turned] = (0.0, 0.0, 1.0, 0.0)  # d = -x: half a turn about z
+    return quats
+
+
+def pose_array(positions_eci_m, stamp, frame_id=ECI_FRAME):
+    """Node positions (n, 3), m, ECI -> ``PoseArray``, each pose's x axis toward the next node.
+
+    poses[0] is the main satellite, poses[-1] the sub-satellite (the order of the rows); the
+    orientations are :func:`along_tether_quaternions` (the last along the last element), so
+    viewers that draw poses as arrows draw the tether.
+    """
+    rows = _points(positions_eci_m, "positions_eci_m")
+    quats = along_tether_quaternions(rows).tolist()
     msg = _header(PoseArray(), stamp, frame_id)
-    msg.poses = [Pose(position=Point(x=x, y=y, z=z)) for x, y, z in rows]
+    msg.poses = [Pose(position=Point(x=x, y=y, z=z),
+                      orientation=Quaternion(x=qx, y=qy, z=qz, w=qw))
+                 for (x, y, z), (qx, qy, qz, qw) in zip(rows.tolist(), quats)]
     return msg
 
 
@@ -368,3 +414,51 @@ def tether_marker(positions_eci_m, com_eci_m, stamp, line_width_m=20.0,
 def points_from_marker(msg):
     """``Marker`` -> its points (n, 3), m, in the marker's frame ("com" for the tether marker)."""
     return np.array([(p.x, p.y, p.z) for p in msg.points], dtype=np.float64).reshape(-1, 3)
+
+
+# --- diagnostics ------------------------------------------------------------------------------
+
+#: level name -> the DiagnosticStatus level byte
+_LEVELS = {"ok": DiagnosticStatus.OK, "warn": DiagnosticStatus.WARN,
+           "error": DiagnosticStatus.ERROR}
+
+
+def diagnostics(stamp, name, hardware_id, level, message, values):
+    """One ``diagnostic_msgs/msg/DiagnosticArray`` holding one status.
+
+    Parameters
+    ----------
+    stamp : builtin_interfaces.msg.Time
+    name : str
+        The status name, by diagnostic_updater's convention ``"<node>: <task>"``.
+    hardware_id : str
+    level : str
+        "ok", "warn" or "error".
+    message : str
+        One line.
+    values : mapping of str to object
+        Key -> value; a float is written with ``repr`` (it reads back exactly), a bool as
+        ``true`` / ``false``, anything else with ``str``.
+
+    Raises
+    ------
+    ValueError
+        An unknown level.
+    """
+    if level not in _LEVELS:
+        raise ValueError(f"level {level!r}: must be one of {', '.join(_LEVELS)}")
+    status = DiagnosticStatus(level=_LEVELS[level], name=name, hardware_id=hardware_id,
+                              message=message,
+                              values=[KeyValue(key=key, value=_diagnostic_text(value))
+                                      for key, value in values.items()])
+    msg = _header(DiagnosticArray(), stamp, "")
+    msg.status = [status]
+    return msg
+
+
+def _diagnostic_text(value):
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    return str(value)

@@ -50,3 +50,17 @@ ROSOUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=ROSOUT_DEPTH,
                         reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL,
                         lifespan=Duration(seconds=ROSOUT_LIFESPAN_S))
+
+#: ``/edt/scenario``: published once, and every late joiner (a viewer, ``./edt record`` or
+#: ``ros2 bag record`` started later) must still get it: TRANSIENT_LOCAL ("latched"), RELIABLE,
+#: KEEP_LAST 1 (there is one scenario per run).  A subscriber must ask for TRANSIENT_LOCAL too to
+#: get the sample published before it joined; a VOLATILE one still matches, for what comes later.
+LATCHED_DEPTH = 1
+LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=LATCHED_DEPTH,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+#: ``/diagnostics``: RELIABLE, VOLATILE (as diagnostic_updater and the aggregator use it); a few
+#: samples of margin for a slow reader of a 1 Hz topic.
+DIAGNOSTICS_DEPTH = 10
+DIAGNOSTICS_QOS = _reliable_volatile(DIAGNOSTICS_DEPTH)

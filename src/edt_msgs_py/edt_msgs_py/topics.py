@@ -1,22 +1,39 @@
 """The topics of the graph contract (issue 4's table): the only place a topic name is spelled.
 
 Every node, test and tool takes a topic's name, message class, ROS type string and QoS profile
-from here, e.g. ``node.create_publisher(CURRENT_CMD.msg_type, CURRENT_CMD.name, CURRENT_CMD.qos)``.
+from here, e.g. ``node.create_publisher(CURRENT_CMD.msg_type, CURRENT_CMD.ros_name,
+CURRENT_CMD.qos)``.
+
+Names and namespaces
+--------------------
+A topic has two spellings.  ``name`` is the absolute name under the default namespace
+(``/edt/libration``): the one of the contract table, of every bag the sim writes and of the
+analysis.  ``ros_name`` is what the nodes create their publishers and subscriptions with: the
+graph's own topics are relative (``edt/libration``), so ``--ros-args -r __ns:=/run7`` moves a
+whole graph to ``/run7/edt/libration`` and several graphs share one ROS domain; ``/rosout`` and
+``/diagnostics`` stay absolute (they are the ROS-wide log and diagnostics topics that the
+standard tools read; a namespaced sim tells itself apart there by its node's full name).
+``/clock`` is relative too (``/run7/clock``): two graphs' sim times must not mix.  rclpy's and
+rclcpp's time source subscribe to the absolute ``/clock``, so a ``use_sim_time`` node in the
+namespace remaps it: ``--ros-args -r __ns:=/run7 -r /clock:=/run7/clock``.
+:func:`resolved` gives a topic's name under a namespace.
 """
 
 import enum
 from dataclasses import dataclass
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import Log
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Joy
-from std_msgs.msg import Bool, Float64
+from std_msgs.msg import Bool, Float64, String
 from visualization_msgs.msg import Marker
 
-from edt_msgs_py.qos import CLOCK_QOS, LOCKSTEP_QOS, ROSOUT_QOS, VISUALIZATION_QOS
+from edt_msgs_py.qos import (CLOCK_QOS, DIAGNOSTICS_QOS, LATCHED_QOS, LOCKSTEP_QOS, ROSOUT_QOS,
+                             VISUALIZATION_QOS)
 
 
 class Direction(enum.Enum):
@@ -33,7 +50,7 @@ class Topic:
     Attributes
     ----------
     name : str
-        Absolute topic name.
+        Absolute topic name under the default namespace (the contract table's, bags', analysis').
     msg_type : type
         The generated rclpy message class.
     type_string : str
@@ -47,6 +64,9 @@ class Topic:
         describes (or, for a command, of the state it answers).
     content : str
         What it carries, with units.
+    namespaced : bool
+        True (the graph's own topics): the nodes use the relative ``ros_name``, resolved under
+        their namespace; False (``/rosout``, ``/diagnostics``): absolute everywhere.
     """
 
     name: str
@@ -56,6 +76,25 @@ class Topic:
     direction: Direction
     stamped: bool
     content: str
+    namespaced: bool = True
+
+    @property
+    def ros_name(self):
+        """The name nodes create publishers and subscriptions with (relative if namespaced)."""
+        return self.name.lstrip("/") if self.namespaced else self.name
+
+
+def resolved(topic, namespace):
+    """The fully qualified name of ``topic`` in a graph under ``namespace`` (e.g. "/run7").
+
+    Parameters
+    ----------
+    topic : Topic
+    namespace : str
+        Absolute ROS namespace; "" or "/" is the default namespace (then this is ``topic.name``).
+    """
+    prefix = namespace.rstrip("/")
+    return f"{prefix}{topic.name}" if topic.namespaced else topic.name
 
 
 CLOCK = Topic("/clock", Clock, "rosgraph_msgs/msg/Clock", CLOCK_QOS, Direction.FROM_SIM, False,
@@ -64,7 +103,8 @@ TETHER_NODES = Topic(
     "/edt/tether/nodes", PoseArray, "geometry_msgs/msg/PoseArray", LOCKSTEP_QOS,
     Direction.FROM_SIM, True,
     "node positions, ECI (frame 'eci'), m; poses[0] main satellite, poses[-1] sub-satellite; "
-    "header.stamp = sim time; orientations identity (unused)")
+    "header.stamp = sim time; each orientation turns x toward the next node (the last pose: "
+    "along the last element), so viewers draw the tether")
 CURRENT = Topic("/edt/current", Float64, "std_msgs/msg/Float64", LOCKSTEP_QOS, Direction.FROM_SIM,
                 False, "mean tether current actually flowing, A (for plots and bags; a "
                 "controller takes the stamped /edt/tether/current)")
@@ -104,18 +144,33 @@ CURRENT_CMD = Topic(
 TETHER_MARKER = Topic(
     "/edt/tether/marker", Marker, "visualization_msgs/msg/Marker", VISUALIZATION_QOS,
     Direction.FROM_SIM, True,
-    "optional (sim parameter publish_marker): LINE_STRIP of the tether, frame 'com', m")
+    "LINE_STRIP of the tether, frame 'com', m; with a state every marker_period_s of sim time "
+    "(sim parameter, default 10; 0 = off)")
+SCENARIO = Topic(
+    "/edt/scenario", String, "std_msgs/msg/String", LATCHED_QOS, Direction.FROM_SIM, False,
+    "the scenario YAML as loaded (every key), published once at the start, latched "
+    "(TRANSIENT_LOCAL): a late joiner and a recording started later get it")
+DIAGNOSTICS = Topic(
+    "/diagnostics", DiagnosticArray, "diagnostic_msgs/msg/DiagnosticArray", DIAGNOSTICS_QOS,
+    Direction.FROM_SIM, True,
+    "about 1 Hz of wall clock and at the end: one status '<node full name>: run' with "
+    "real-time factor, controller connected, commands, missed and late commands, energy "
+    "drift, integrator method and step (header.stamp = sim time)", namespaced=False)
 ROSOUT = Topic(
     "/rosout", Log, "rcl_interfaces/msg/Log", ROSOUT_QOS, Direction.FROM_SIM, False,
     "ROS log (every node publishes it); the sim's bag holds the ERROR that stopped a run "
-    "(stamp = sim time of the last state)")
+    "(stamp = sim time of the last state)", namespaced=False)
 
 #: Every topic the sim always publishes, in the order it publishes them each control period:
 #: the unstamped values first, then the stamped topics a controller waits for (LIBRATION last).
 SIM_PUBLISHES = (CLOCK, CURRENT, LIBRATION_ANGLE, SWITCH_STATE, TETHER_NODES, COM, LORENTZ_FORCE,
                  LORENTZ_TORQUE, TETHER_CURRENT, LIBRATION)
-#: Published by the sim only when its ``publish_marker`` parameter is true.
+#: Published by the sim with a state every ``marker_period_s`` of sim time (0: never).
 SIM_OPTIONAL = (TETHER_MARKER,)
+#: Published by the sim once, at the start, latched (and the first message of its bag).
+SIM_LATCHED = (SCENARIO,)
+#: The sim's health, about 1 Hz of wall clock (not recorded in its bag: wall-clock data).
+SIM_STATUS = (DIAGNOSTICS,)
 #: What the sim subscribes to.
 SIM_SUBSCRIBES = (CURRENT_CMD,)
 #: The stamped topics that together make one controller state (all with the same header.stamp).
@@ -124,7 +179,7 @@ CONTROLLER_STATE_TOPICS = (TETHER_NODES, COM, LORENTZ_FORCE, LORENTZ_TORQUE, TET
 #: Written to the sim's bag when a run stops on an error (the live /rosout is rclpy's).
 SIM_LOG = (ROSOUT,)
 #: Every topic of the contract.
-ALL_TOPICS = SIM_PUBLISHES + SIM_OPTIONAL + SIM_SUBSCRIBES + SIM_LOG
+ALL_TOPICS = SIM_PUBLISHES + SIM_OPTIONAL + SIM_LATCHED + SIM_STATUS + SIM_SUBSCRIBES + SIM_LOG
 
 _BY_NAME = {t.name: t for t in ALL_TOPICS}
 

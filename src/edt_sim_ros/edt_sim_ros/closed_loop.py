@@ -31,6 +31,15 @@ A run that stops on an error (the state turned non-finite, a lost or second cont
 returns its summary, with the message in ``error``; a bag gets the message as an ERROR on
 ``/rosout`` (stamped with the last state's time) and the summary, and is closed.
 
+Status and pictures
+-------------------
+- With a ``report`` callable the loop hands it a :class:`LoopStatus` about once a second of
+  wall clock (``settings.status_period_s``) and once at the end, with the summary's values
+  (the sim node publishes it on ``/diagnostics``).  Between two reports the loop only reads the
+  monotonic clock.
+- The tether marker goes with a state every ``settings.marker_period_s`` of simulated time
+  (deterministic: a bag holds the same markers however fast the run went; 0 = none).
+
 :func:`run_in_process` is the Python API (sweeps call it); ``./edt simulate --controller NAME``
 is a thin command over it.  Both record with :func:`run_recorded`, as the sim node does, so a bag
 holds the same topics and metadata (``scenario`` and ``summary``) whichever way it was made.
@@ -41,7 +50,7 @@ import json
 import math
 import sys
 import time
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import yaml
 from rclpy.serialization import serialize_message
@@ -50,8 +59,8 @@ from edt_controller_ros.assembler import StateAssembler
 from edt_controller_ros.laws import LAWS, make_law
 from edt_controller_ros.node import PART_SOURCES, answer
 from edt_msgs_py.convert import (command_from_joy, error_log, ns_from_stamp, seconds_to_ns,
-                                 stamp_from_ns)
-from edt_msgs_py.topics import CURRENT_CMD, ROSOUT, SIM_OPTIONAL, SIM_PUBLISHES
+                                 stamp_from_ns, text)
+from edt_msgs_py.topics import CURRENT_CMD, ROSOUT, SCENARIO, SIM_OPTIONAL, SIM_PUBLISHES
 from edt_sim_ros.bag.writer import BagWriter
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.core.run import RunTracker
@@ -67,6 +76,27 @@ WALL_PARTS = ("physics", "ros", "recording")
 SIM_NODE_NAME = "edt_sim"
 #: least wall-clock time between two warnings about dropped commands, s
 DROP_WARNING_PERIOD_S = 5.0
+#: the sim-time period of the tether marker by default, s (at the graph's usual real-time factor
+#: of about 200 some 20 markers per wall-clock second; one state in ten of a bag has one)
+MARKER_PERIOD_S = 10.0
+#: the summary keys a :class:`LoopStatus` carries (``/diagnostics`` values), in its order
+STATUS_KEYS = ("sim_time_s", "real_time_factor", "commands", "missed_commands", "late_commands",
+               "controller_lost", "energy_rel_drift", "integrator_method", "max_step_s", "steps")
+
+
+class LoopStatus(NamedTuple):
+    """The loop's health as it runs (and at the end): what ``/diagnostics`` shows."""
+
+    level: str  #: "ok", "warn" (a missed or dropped command, no controller) or "error"
+    message: str  #: one line: "running", "finished" or the error that stopped the run
+    values: dict  #: ``controller_connected`` (bool), then :data:`STATUS_KEYS` of the summary
+    final: bool  #: True for the report at the end (its values are the returned summary's)
+
+
+def scenario_yaml(scenario):
+    """The scenario as loaded, every key, as YAML (the bag's ``scenario`` record and
+    ``/edt/scenario``)."""
+    return yaml.safe_dump(scenario_to_dict(scenario))
 
 
 def published_topics(with_marker=False):
@@ -109,8 +139,9 @@ class LoopSettings:
     command_timeout_s: float = 5.0  # wall clock: how long lockstep waits for a command
     connect_timeout_s: float = 60.0  # wall clock: how long lockstep waits for a controller
     real_time_factor: float = 0.0  # free-run only: sim seconds per wall second, 0 = flat out
-    publish_marker: bool = False  # also the tether as a Marker
+    marker_period_s: float = MARKER_PERIOD_S  # sim time between two tether markers, 0 = none
     progress: bool = False  # print progress (sim time, real-time factor) to stderr
+    status_period_s: float = 1.0  # wall clock between two status reports
 
 
 class ClosedLoop:
@@ -125,10 +156,14 @@ class ClosedLoop:
     settings : LoopSettings
     bag : BagWriter, optional
         Records every published state and every command received (log_time = sim time, ns).
+    report : callable, optional
+        Called with a :class:`LoopStatus` every ``settings.status_period_s`` of wall clock and
+        at the end.
     """
 
-    def __init__(self, sim, transport, settings, bag=None):
+    def __init__(self, sim, transport, settings, bag=None, report=None):
         self.sim, self.transport, self.settings, self.bag = sim, transport, settings, bag
+        self.report = report
         self.tracker = RunTracker(sim)
         self.command = False  # the circuit stays open until a controller says otherwise
         self.commands = 0  # applied
@@ -141,8 +176,11 @@ class ClosedLoop:
         self._sent = None  # the last state sent: (messages, serialized)
         self._answered_ns = None  # stamp of the last applied command
         self._drop_warned = -math.inf  # wall clock of the last warning about a dropped command
+        self._marker_period_ns = seconds_to_ns(settings.marker_period_s)
+        self._next_marker_ns = -math.inf  # the first state has a marker (if any)
+        self._start_wall = None
         if bag is not None:
-            for topic in published_topics(settings.publish_marker) + (CURRENT_CMD,):
+            for topic in published_topics(settings.marker_period_s > 0) + (CURRENT_CMD,):
                 bag.add_topic(topic.name, topic.type_string, [topic.qos])
 
     @property
@@ -154,7 +192,10 @@ class ClosedLoop:
         """Send the present state; with a bag, serialize once and record the same bytes."""
         stamp_ns = self.stamp_ns
         start = time.perf_counter()
-        messages = state_messages(self.sim, switch_applied, self.settings.publish_marker)
+        with_marker = self._marker_period_ns > 0 and stamp_ns >= self._next_marker_ns
+        if with_marker:
+            self._next_marker_ns = stamp_ns + self._marker_period_ns
+        messages = state_messages(self.sim, switch_applied, with_marker)
         if self.bag is None:
             self._sent = (messages, None)
             self.transport.send(messages)
@@ -269,6 +310,31 @@ class ClosedLoop:
         self.bag.write(ROSOUT.name, error_log(text, SIM_NODE_NAME, stamp_from_ns(self.stamp_ns)),
                        log_time_ns=self.stamp_ns)
 
+    def summary(self):
+        """The summary dict of the run so far (the keys of :meth:`run`)."""
+        wall = time.monotonic() - self._start_wall
+        summary = dataclasses.asdict(self.tracker.summary(self.sim))
+        summary.update(commands=self.commands, late_commands=self.late,
+                       missed_commands=self.missed, controller_lost=self.controller_lost,
+                       error=self.error,
+                       switch_on_fraction=self.switch_on_s / max(self.sim.time_s, 1e-12),
+                       real_time_factor=self.sim.time_s / max(wall, 1e-9), wall_time_s=wall,
+                       **{f"wall_{part}_s": seconds for part, seconds in self.wall.items()})
+        return summary
+
+    def status(self, summary, final=False):
+        """The :class:`LoopStatus` of ``summary`` (a :meth:`summary` dict)."""
+        connected = self.transport.command_publishers() > 0
+        if summary["error"] is not None:
+            level, message = "error", f"stopped: {summary['error']}"
+        else:
+            troubled = (summary["missed_commands"] or summary["late_commands"]
+                        or (self.settings.lockstep and not connected and not final))
+            level, message = ("warn" if troubled else "ok"), ("finished" if final else "running")
+        values = {"controller_connected": connected,
+                  **{key: summary[key] for key in STATUS_KEYS}}
+        return LoopStatus(level, message, values, final)
+
     def run(self):
         """Run ``settings.duration_s`` of simulated time; the summary dict.
 
@@ -294,8 +360,9 @@ class ClosedLoop:
                 f"no controller connected within {s.connect_timeout_s:g} s "
                 "(lockstep needs one: start a controller, or set lockstep:=false)")
         end = self.sim.time_s + s.duration_s
-        start_wall = time.monotonic()
+        start_wall = self._start_wall = time.monotonic()
         last_progress = start_wall
+        next_status = start_wall if self.report is not None else math.inf
         try:
             self.publish(switch_applied=False)
             while self.sim.time_s < end - _TIME_EPS_S:
@@ -317,6 +384,9 @@ class ClosedLoop:
                 self.switch_on_s += step if self.command else 0.0
                 self.publish(switch_applied=self.command)
                 self.tracker.sample(self.sim)  # while the controller works on the state
+                if time.monotonic() >= next_status:
+                    next_status = time.monotonic() + s.status_period_s
+                    self.report(self.status(self.summary()))
                 if s.progress and time.monotonic() - last_progress > 0.5:
                     last_progress = time.monotonic()
                     rtf = self.sim.time_s / max(last_progress - start_wall, 1e-9)
@@ -328,23 +398,34 @@ class ClosedLoop:
                 self.record_error(self.error)
         if s.progress:
             print(file=sys.stderr)
-        wall = time.monotonic() - start_wall
-        summary = dataclasses.asdict(self.tracker.summary(self.sim))
-        summary.update(commands=self.commands, late_commands=self.late,
-                       missed_commands=self.missed, controller_lost=self.controller_lost,
-                       error=self.error,
-                       switch_on_fraction=self.switch_on_s / max(self.sim.time_s, 1e-12),
-                       real_time_factor=self.sim.time_s / max(wall, 1e-9), wall_time_s=wall,
-                       **{f"wall_{part}_s": seconds for part, seconds in self.wall.items()})
+        summary = self.summary()
+        if self.report is not None:
+            self.report(self.status(summary, final=True))
         return summary
 
 
-def run_recorded(sim, transport, settings, bag_path=None, source=""):
+def run_recorded(sim, transport, settings, bag_path=None, source="", *, namespace="/",
+                 report=None):
     """Run a :class:`ClosedLoop`, recorded to ``bag_path`` when given; the summary dict.
 
     The bag gets the metadata records ``scenario`` (``yaml``: the scenario as loaded, ``source``:
-    where it came from) and, at the end, ``summary`` (each value as JSON), also when the run
-    stopped on an error (``summary["error"]``; the bag then holds it on ``/rosout`` too).
+    where it came from), ``graph`` (``namespace``: the ROS namespace of the graph that ran it;
+    the bag's topic names are the contract's, those of the default namespace, whatever it was)
+    and, at the end, ``summary`` (each value as JSON), also when the run stopped on an error
+    (``summary["error"]``; the bag then holds it on ``/rosout`` too).  Its first message is the
+    scenario YAML on ``/edt/scenario`` (latched, at the start time), as the sim publishes it.
+
+    Parameters
+    ----------
+    sim, transport, settings
+        As :class:`ClosedLoop`'s.
+    bag_path : str or os.PathLike, optional
+    source : str
+        Where the scenario came from.
+    namespace : str
+        The graph's namespace, for the ``graph`` record.
+    report : callable, optional
+        The loop's status reports (:class:`ClosedLoop`).
 
     Raises
     ------
@@ -354,11 +435,14 @@ def run_recorded(sim, transport, settings, bag_path=None, source=""):
         Lockstep and no controller connected (:meth:`ClosedLoop.run`).
     """
     if not bag_path:
-        return ClosedLoop(sim, transport, settings).run()
+        return ClosedLoop(sim, transport, settings, report=report).run()
     with BagWriter(bag_path) as bag:
-        bag.add_metadata("scenario", {"yaml": yaml.safe_dump(scenario_to_dict(sim.scenario)),
-                                      "source": str(source)})
-        summary = ClosedLoop(sim, transport, settings, bag).run()
+        scenario = scenario_yaml(sim.scenario)
+        bag.add_metadata("scenario", {"yaml": scenario, "source": str(source)})
+        bag.add_metadata("graph", {"namespace": namespace})
+        bag.add_topic(SCENARIO.name, SCENARIO.type_string, [SCENARIO.qos])
+        bag.write(SCENARIO.name, text(scenario), log_time_ns=seconds_to_ns(sim.time_s))
+        summary = ClosedLoop(sim, transport, settings, bag, report).run()
         bag.add_metadata("summary", {k: json.dumps(v) for k, v in summary.items()})
     return summary
 

@@ -2,8 +2,8 @@
 
   ./edt run SCENARIO --controller SPEC [--controller-param NAME=VALUE ...] [--bag PATH]
             [--set key=value ...] [--duration-s S | --orbits K] [--control-period-s S]
-            [--free-run] [--command-timeout-s S] [--connect-timeout-s S] [--publish-marker]
-            [--json]
+            [--free-run] [--command-timeout-s S] [--connect-timeout-s S] [--marker-period-s S]
+            [--namespace NS] [--json]
 
 SPEC is a law, a registered name (``./edt controllers``) or ``path/to/file.py:ClassName``, run in
 edt_controller_ros's generic ``controller`` executable with its parameters as ROS parameters;
@@ -14,12 +14,18 @@ controller_lost, error, switch_on_fraction and real_time_factor).  On a terminal
 progress.  A run the sim stopped on an error (a lost or second controller, a state that turned
 non-finite) prints its summary too and exits 1.
 
+``--namespace NS`` runs both nodes under the ROS namespace NS (``--ros-args -r __ns:=NS``): their
+topics become ``NS/edt/...`` and ``NS/clock``, so several graphs share one ROS domain; the bag
+keeps the contract's names (those of the default namespace) and records NS in its ``graph``
+metadata.
+
 Stopping: SIGINT (Ctrl-C), SIGTERM and SIGHUP stop the sim (which closes its bag: it reads
 whole) and then the controller, and exit with status 128 + signal (130, 143, 129).  Even a
 SIGKILL leaves no node behind: each child gets SIGTERM when its parent dies
 (:mod:`edt_sim_ros.launcher`) and stops as on Ctrl-C.
 """
 
+import argparse
 import json
 import subprocess
 import sys
@@ -29,13 +35,30 @@ from pathlib import Path
 from edt_controller_ros.plugins import is_law_spec, registered_laws
 from edt_sim_ros import launcher
 from edt_sim_ros.cli.controllers import controller_ros_args
-from edt_sim_ros.cli.options import add_scenario_options, positive_float, scenario_overrides
+from rclpy.exceptions import InvalidNamespaceException
+from rclpy.validate_namespace import validate_namespace
+
+from edt_sim_ros.cli.options import (add_scenario_options, non_negative_float, positive_float,
+                                     scenario_overrides)
 from edt_sim_ros.cli.simulate import print_summary
+from edt_sim_ros.closed_loop import MARKER_PERIOD_S
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.scenarios import resolve
 
 CONTROLLER_PACKAGE = "edt_controller_ros"
 GENERIC_CONTROLLER = "controller"  # runs the law its `law` parameter names
+
+
+def namespace(text):
+    """argparse type: a ROS namespace; a relative one ("run7") is taken from the root."""
+    absolute = text if text.startswith("/") else "/" + text
+    try:
+        validate_namespace(absolute)
+    except InvalidNamespaceException as error:
+        reason = str(error).splitlines()[0].rstrip(":").strip()
+        raise argparse.ArgumentTypeError(f"{text!r} is not a ROS namespace ({reason}); e.g. "
+                                         "run7 or /fleet/run7") from None
+    return absolute
 
 
 def add_arguments(parser):
@@ -59,8 +82,12 @@ def add_arguments(parser):
     parser.add_argument("--connect-timeout-s", type=positive_float, default=60.0, metavar="S",
                         help="lockstep: wall-clock seconds to wait for a controller at the start "
                              "and after it is gone, before the run stops (default 60)")
-    parser.add_argument("--publish-marker", action="store_true",
-                        help="also publish the tether as a Marker (RViz, Foxglove)")
+    parser.add_argument("--marker-period-s", type=non_negative_float, default=MARKER_PERIOD_S,
+                        metavar="S", help="simulated time between two tether markers for RViz "
+                                          f"and Foxglove (default {MARKER_PERIOD_S:g}; 0 = none)")
+    parser.add_argument("--namespace", type=namespace, metavar="NS",
+                        help="run both nodes under this ROS namespace (-r __ns:=NS), e.g. run7: "
+                             "several graphs can then share one ROS domain")
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON line")
 
 
@@ -72,7 +99,7 @@ def ros_arguments(args, summary_path):
         "lockstep": not args.free_run,
         "command_timeout_s": args.command_timeout_s,
         "connect_timeout_s": args.connect_timeout_s,
-        "publish_marker": args.publish_marker,
+        "marker_period_s": args.marker_period_s,
         "summary_path": str(summary_path),
         "progress": sys.stderr.isatty(),
         "bag": str(Path(args.bag).resolve()) if args.bag else "",
@@ -88,7 +115,12 @@ def ros_arguments(args, summary_path):
         ros_args += ["-p", f"{name}:={text}"]
     if overrides:
         ros_args += ["-p", "overrides:=" + json.dumps(list(overrides))]
-    return ros_args
+    return ros_args + namespace_arguments(args)
+
+
+def namespace_arguments(args):
+    """``["-r", "__ns:=NS"]`` for ``--namespace NS``, else nothing (both nodes get it)."""
+    return ["-r", f"__ns:={args.namespace}"] if args.namespace else []
 
 
 def controller_command(spec, params):
@@ -138,7 +170,8 @@ def run(args):
         status = None
         try:
             sim = launcher.start("edt_sim_ros", "sim", ros_arguments(args, summary_path))
-            controller = launcher.start(CONTROLLER_PACKAGE, executable, controller_args,
+            controller = launcher.start(CONTROLLER_PACKAGE, executable,
+                                        controller_args + namespace_arguments(args),
                                         stdout=subprocess.DEVNULL)
             stop.arm()  # a signal that came while starting is raised here
             status = sim.wait()

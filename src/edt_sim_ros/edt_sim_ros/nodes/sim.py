@@ -12,6 +12,13 @@ parameter services while it runs (the parameters are read-only).
 Parameters: :class:`~edt_sim_ros.nodes.sim_settings.SimSettings`.  The loop itself is
 :class:`edt_sim_ros.closed_loop.ClosedLoop`, shared with the in-process run
 (``./edt simulate --controller``); this node gives it the graph as its transport.
+
+Standard tools: its topics are relative (``--ros-args -r __ns:=/run7`` moves the whole graph);
+it publishes the scenario once, latched, on ``edt/scenario``, its health on ``/diagnostics``
+about once a second of wall clock and at the end (status ``<node full name>: run``), and logs
+its summary at the end (INFO).  Its parameters carry descriptions, units and bounds
+(``ros2 param describe``); ``share/edt_sim_ros/params/sim.yaml`` lists them with their
+defaults for ``--params-file``.
 """
 
 import json
@@ -23,9 +30,11 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 
-from edt_msgs_py.topics import CONTROLLER_STATE_TOPICS, CURRENT_CMD
+from edt_msgs_py import convert
+from edt_msgs_py.topics import CONTROLLER_STATE_TOPICS, CURRENT_CMD, DIAGNOSTICS, SCENARIO
 from edt_msgs_py.waiting import SubscriptionWaiter
-from edt_sim_ros.closed_loop import SIM_NODE_NAME, LoopSettings, published_topics, run_recorded
+from edt_sim_ros.closed_loop import (SIM_NODE_NAME, LoopSettings, published_topics, run_recorded,
+                                     scenario_yaml)
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.nodes.sim_settings import declare_and_read
@@ -33,14 +42,19 @@ from edt_sim_ros.scenarios import load
 
 
 class SimNode(Node):
-    """Wiring only: parameters, publishers, the command subscription."""
+    """Wiring only: parameters, publishers, the command subscription.
+
+    Every endpoint uses the topic's ``ros_name`` (relative: resolved under the node's namespace;
+    ``/diagnostics`` absolute).
+    """
 
     def __init__(self):
         super().__init__(SIM_NODE_NAME)
         self.settings = declare_and_read(self)
-        self.topics = published_topics(self.settings.publish_marker)
-        self.pubs = {t.name: self.create_publisher(t.msg_type, t.name, t.qos) for t in self.topics}
-        self.command_sub = self.create_subscription(CURRENT_CMD.msg_type, CURRENT_CMD.name,
+        self.topics = published_topics(self.settings.marker_period_s > 0)
+        self.pubs = {t.name: self.create_publisher(t.msg_type, t.ros_name, t.qos)
+                     for t in self.topics + (SCENARIO, DIAGNOSTICS)}
+        self.command_sub = self.create_subscription(CURRENT_CMD.msg_type, CURRENT_CMD.ros_name,
                                                     lambda _msg: None, CURRENT_CMD.qos)
         # no executor (see its doc); it answers the parameter services too
         self.commands = SubscriptionWaiter(self, [self.command_sub])
@@ -92,7 +106,8 @@ class GraphTransport:
         NAME_DISCOVERY_S for the names of publishers discovered before their nodes)."""
         deadline = time.monotonic() + self.NAME_DISCOVERY_S
         while True:
-            infos = self.node.get_publishers_info_by_topic(CURRENT_CMD.name)
+            infos = self.node.get_publishers_info_by_topic(
+                self.node.resolve_topic_name(CURRENT_CMD.ros_name))
             if time.monotonic() > deadline or all(
                     info.node_name != self._UNKNOWN_NAME for info in infos):
                 return sorted(f"{info.node_namespace.rstrip('/')}/{info.node_name}"
@@ -111,6 +126,16 @@ class GraphTransport:
     def warn(self, text):
         self.node.get_logger().warning(text)
 
+    def report(self, status):
+        """Publish a :class:`~edt_sim_ros.closed_loop.LoopStatus` on ``/diagnostics``: one
+        status named ``<node full name>: run`` (diagnostic_updater's naming), stamped with the
+        present sim time."""
+        node = self.node
+        stamp = convert.stamp_from_seconds(status.values["sim_time_s"])
+        node.pubs[DIAGNOSTICS.name].publish(convert.diagnostics(
+            stamp, f"{node.get_fully_qualified_name()}: run", SIM_NODE_NAME, status.level,
+            status.message, status.values))
+
 
 def loop_settings(settings, orbital_period_s):
     """The :class:`~edt_sim_ros.closed_loop.LoopSettings` of the node's parameters."""
@@ -120,16 +145,33 @@ def loop_settings(settings, orbital_period_s):
         control_period_s=s.control_period_s, lockstep=s.lockstep,
         command_timeout_s=s.command_timeout_s, connect_timeout_s=s.connect_timeout_s,
         real_time_factor=s.real_time_factor,
-        publish_marker=s.publish_marker, progress=s.progress)
+        marker_period_s=s.marker_period_s, progress=s.progress)
+
+
+def summary_line(summary):
+    """The summary in one line for the log, e.g. ``run finished: 5400 s simulated in 25.1 s
+    (real-time factor 215), 5400 commands, 0 missed, 0 late, libration max 3.2 deg, energy
+    drift 1.2e-09, switch closed 48 %``."""
+    s = summary
+    outcome = "finished" if s["error"] is None else f"stopped ({s['error']})"
+    return (f"run {outcome}: {s['sim_time_s']:g} s simulated in {s['wall_time_s']:.3g} s "
+            f"(real-time factor {s['real_time_factor']:.3g}), {s['commands']} commands, "
+            f"{s['missed_commands']} missed, {s['late_commands']} late, libration max "
+            f"{s['libration_deg_max']:.3g} deg, energy drift {s['energy_rel_drift']:.2g}, "
+            f"switch closed {100 * s['switch_on_fraction']:.0f} %")
 
 
 def run_node(node):
-    """Build the simulation from the node's parameters, run it, write the summary (also of a
-    run stopped by an error: its ``error`` says why); the summary."""
+    """Build the simulation from the node's parameters, publish the scenario (latched), run it,
+    log and write the summary (also of a run stopped by an error: its ``error`` says why); the
+    summary."""
     s = node.settings
     sim = Simulation(load(s.scenario, s.overrides))
-    summary = run_recorded(sim, GraphTransport(node), loop_settings(s, sim.orbital_period_s),
-                           s.bag, s.scenario)
+    node.pubs[SCENARIO.name].publish(convert.text(scenario_yaml(sim.scenario)))
+    transport = GraphTransport(node)
+    summary = run_recorded(sim, transport, loop_settings(s, sim.orbital_period_s), s.bag,
+                           s.scenario, namespace=node.get_namespace(), report=transport.report)
+    node.get_logger().info(summary_line(summary))
     if s.summary_path:
         with open(s.summary_path, "w") as stream:
             json.dump(summary, stream)
