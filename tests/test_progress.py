@@ -47,15 +47,16 @@ def test_sim_time_text_gives_the_real_time_factor():
     assert sim_time_text(500.0, 1000.0, 2.0) == "t =     500.0 / 1000.0 s   real-time factor     250"
 
 
-def simulate_stderr(on_terminal):
-    args = [EDT, "simulate", "reference", *MECHANICS, "--duration-s", "20000", "--json"]
+def stderr_of(args, on_terminal):
+    """The stderr of ``args`` run on a pseudo-terminal, or on a pipe."""
+    env = dict(os.environ, ROS_DOMAIN_ID="232")  # ./edt run's graph
     if not on_terminal:
-        result = subprocess.run(args, capture_output=True, text=True, timeout=300)
+        result = subprocess.run(args, capture_output=True, text=True, timeout=300, env=env)
         assert result.returncode == 0, result.stderr
         return result.stderr
     leader, follower = pty.openpty()
     try:
-        process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=follower)
+        process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=follower, env=env)
         os.close(follower)
         chunks = []
         while True:
@@ -74,6 +75,16 @@ def simulate_stderr(on_terminal):
 
 
 def test_simulate_shows_progress_on_a_terminal_and_nothing_when_piped():
-    shown = simulate_stderr(on_terminal=True)
+    args = [EDT, "simulate", "reference", *MECHANICS, "--duration-s", "20000", "--json"]
+    shown = stderr_of(args, on_terminal=True)
     assert "real-time factor" in shown and "/ 20000.0 s" in shown and shown.endswith("\n")
-    assert simulate_stderr(on_terminal=False) == ""
+    assert stderr_of(args, on_terminal=False) == ""
+
+
+def test_run_shows_the_sims_progress_on_a_terminal_only():
+    """./edt run passes the terminal on to the sim node (its ``progress`` parameter)."""
+    args = [EDT, "run", "reference", *MECHANICS, "--controller", "passive", "--duration-s", "30",
+            "--json"]
+    progress_line = "\rt = "  # the line redrawn in place (the sim's closing log is not it)
+    assert progress_line in stderr_of(args, on_terminal=True)
+    assert progress_line not in stderr_of(args, on_terminal=False)

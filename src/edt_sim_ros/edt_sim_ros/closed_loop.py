@@ -67,6 +67,7 @@ from edt_sim_ros.core.run import RunTracker
 from edt_sim_ros.core.scenario_loader import scenario_to_dict
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.nodes.state_messages import state_messages
+from edt_sim_ros.progress import StatusLine, sim_time_text
 
 _TIME_EPS_S = 1e-9
 #: where a run's wall time goes: the physics, the transport (building, publishing and answering
@@ -361,7 +362,7 @@ class ClosedLoop:
                 "(lockstep needs one: start a controller, or set lockstep:=false)")
         end = self.sim.time_s + s.duration_s
         start_wall = self._start_wall = time.monotonic()
-        last_progress = start_wall
+        progress = StatusLine(enabled=s.progress)
         next_status = start_wall if self.report is not None else math.inf
         try:
             self.publish(switch_applied=False)
@@ -387,17 +388,14 @@ class ClosedLoop:
                 if time.monotonic() >= next_status:
                     next_status = time.monotonic() + s.status_period_s
                     self.report(self.status(self.summary()))
-                if s.progress and time.monotonic() - last_progress > 0.5:
-                    last_progress = time.monotonic()
-                    rtf = self.sim.time_s / max(last_progress - start_wall, 1e-9)
-                    print(f"\rt = {self.sim.time_s:9.1f} / {end:.1f} s   real-time factor "
-                          f"{rtf:7.0f}", end="", file=sys.stderr, flush=True)
+                if s.progress:
+                    progress.show(sim_time_text(self.sim.time_s, end,
+                                                time.monotonic() - start_wall))
         except SimulationError as error:
             self.error = str(error)
             if self.bag is not None:
                 self.record_error(self.error)
-        if s.progress:
-            print(file=sys.stderr)
+        progress.close()
         summary = self.summary()
         if self.report is not None:
             self.report(self.status(summary, final=True))
