@@ -8,6 +8,7 @@ subscriber gets only a TRANSIENT_LOCAL sample), and rosbags' reader.  ROS_DOMAIN
 """
 
 import json
+import signal
 import subprocess
 import sys
 import time
@@ -57,6 +58,12 @@ SHARED_DOMAIN = 221
 
 
 def test_two_namespaced_graphs_share_one_domain_and_record_their_own_runs(tmp_path):
+    """And ``./edt record --namespace run_a --use-sim-time`` of one of them, from outside."""
+    recorded = tmp_path / "recorded_run_a.mcap"
+    recorder = edt_process(["record", recorded, "--namespace", "run_a", "--use-sim-time",
+                            "--topics", *(t.name for t in SIM_PUBLISHES + (SCENARIO,))],
+                           SHARED_DOMAIN, tmp_path, "recorder")
+    time.sleep(2.0)  # the recorder's node is up and searching before the graphs start
     started = {}
     for ns, (scenario, law, duration_s) in GRAPHS.items():
         args = ["run", scenario, "--controller", law, "--namespace", ns, "--duration-s",
@@ -89,6 +96,22 @@ def test_two_namespaced_graphs_share_one_domain_and_record_their_own_runs(tmp_pa
     switched = {ns: [closed for _, closed in commands_of(tmp_path / f"{law}.mcap")]
                 for ns, (_, law, _) in GRAPHS.items()}
     assert switched["run_a"][:9] != switched["/fleet/run_b"]  # each its own law's switching
+    recorder.send_signal(signal.SIGINT)
+    with killed_at_exit(recorder):
+        recorder.communicate(timeout=30)
+    assert recorder.returncode == 0, (tmp_path / "recorder.log").read_text()
+    own = states_by_topic(tmp_path / "on_off.mcap")  # run_a's own bag: the oracle
+    got = states_by_topic(recorded)
+    assert set(got) == {t.name for t in SIM_PUBLISHES + (SCENARIO,)}  # contract names only
+    for topic in SIM_PUBLISHES:  # run_a's messages, none of run_b's; maybe not the first few
+        bits = [b for _, b in got[topic.name]]
+        assert len(bits) >= GRAPHS["run_a"][2] - 2, topic.name
+        assert bits == [b for _, b in own[topic.name]][-len(bits):], topic.name
+    end_ns = GRAPHS["run_a"][2] * 10**9
+    assert all(0 < t <= end_ns for topic in SIM_PUBLISHES for t, _ in got[topic.name][1:])  # on
+    # run_a's own clock (/run_a/clock), not the wall clock nor a clock that never came
+    with BagReader(recorded) as reader:
+        assert reader.metadata["graph"]["namespace"] == "/run_a"
 
 
 def test_namespace_option_is_checked_and_resolves_the_contract_names():

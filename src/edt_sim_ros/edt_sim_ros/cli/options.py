@@ -67,3 +67,18 @@ def add_scenario_options(parser):
 def scenario_overrides(args):
     """The --set overrides, with --model appended last so it wins."""
     return list(args.overrides) + ([f"model={args.model}"] if args.model else [])
+
+
+def namespace(text):
+    """argparse type: a ROS namespace; a relative one ("run7") is taken from the root."""
+    from rclpy.exceptions import InvalidNamespaceException  # rclpy: only for the verbs that use it
+    from rclpy.validate_namespace import validate_namespace
+
+    absolute = text if text.startswith("/") else "/" + text
+    try:
+        validate_namespace(absolute)
+    except InvalidNamespaceException as error:
+        reason = str(error).splitlines()[0].rstrip(":").strip()
+        raise argparse.ArgumentTypeError(f"{text!r} is not a ROS namespace ({reason}); e.g. "
+                                         "run7 or /fleet/run7") from None
+    return absolute

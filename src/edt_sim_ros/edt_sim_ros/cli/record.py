@@ -3,9 +3,11 @@
 Each topic is recorded raw once a publisher of it appears, with its type from the graph (or
 TOPIC:pkg/msg/Type) and its publishers' QoS. Log times are receive times on the node's clock:
 wall time, or sim time with --use-sim-time. Ctrl-C (SIGINT) or SIGTERM stops and closes the bag.
+--namespace NS records a graph started with ``./edt run --namespace NS`` under the contract's
+names, so ``./edt analyze`` reads the bag as it reads the sim's own.
 """
 
-from edt_sim_ros.cli.options import positive_float
+from edt_sim_ros.cli.options import namespace, positive_float
 
 
 def add_arguments(parser):
@@ -18,6 +20,9 @@ def add_arguments(parser):
     parser.add_argument("--use-sim-time", action="store_true",
                         help="run on /clock, so that log times are sim times")
     parser.add_argument("--overwrite", action="store_true", help="replace OUT.mcap if it exists")
+    parser.add_argument("--namespace", type=namespace, metavar="NS",
+                        help="record a graph run with ./edt run --namespace NS: its topics "
+                             "(/NS/edt/...) go into the bag under the contract's names")
 
 
 def run(args):
@@ -31,4 +36,5 @@ def run(args):
     from edt_sim_ros.nodes.record import record
     return record(args.output, args.topics, duration_s=args.duration_s,
                   use_sim_time=args.use_sim_time, overwrite=args.overwrite,
+                  namespace=args.namespace or "",
                   ros_args=getattr(args, "ros_args", None))

@@ -25,7 +25,6 @@ SIGKILL leaves no node behind: each child gets SIGTERM when its parent dies
 (:mod:`edt_sim_ros.launcher`) and stops as on Ctrl-C.
 """
 
-import argparse
 import json
 import subprocess
 import sys
@@ -35,11 +34,8 @@ from pathlib import Path
 from edt_controller_ros.plugins import is_law_spec, registered_laws
 from edt_sim_ros import launcher
 from edt_sim_ros.cli.controllers import controller_ros_args
-from rclpy.exceptions import InvalidNamespaceException
-from rclpy.validate_namespace import validate_namespace
-
-from edt_sim_ros.cli.options import (add_scenario_options, non_negative_float, positive_float,
-                                     scenario_overrides)
+from edt_sim_ros.cli.options import (add_scenario_options, namespace, non_negative_float,
+                                     positive_float, scenario_overrides)
 from edt_sim_ros.cli.simulate import print_summary
 from edt_sim_ros.closed_loop import MARKER_PERIOD_S
 from edt_sim_ros.core.errors import InputError, SimulationError
@@ -47,18 +43,6 @@ from edt_sim_ros.scenarios import resolve
 
 CONTROLLER_PACKAGE = "edt_controller_ros"
 GENERIC_CONTROLLER = "controller"  # runs the law its `law` parameter names
-
-
-def namespace(text):
-    """argparse type: a ROS namespace; a relative one ("run7") is taken from the root."""
-    absolute = text if text.startswith("/") else "/" + text
-    try:
-        validate_namespace(absolute)
-    except InvalidNamespaceException as error:
-        reason = str(error).splitlines()[0].rstrip(":").strip()
-        raise argparse.ArgumentTypeError(f"{text!r} is not a ROS namespace ({reason}); e.g. "
-                                         "run7 or /fleet/run7") from None
-    return absolute
 
 
 def add_arguments(parser):

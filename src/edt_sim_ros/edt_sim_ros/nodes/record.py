@@ -33,6 +33,7 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.validate_full_topic_name import validate_full_topic_name
 
+from edt_msgs_py.topics import CLOCK, resolved, topic_by_name
 from edt_sim_ros.bag import BagWriter, message_class, normalize_type_name, request_for_recording
 from edt_sim_ros.core.errors import InputError
 
@@ -109,6 +110,20 @@ def choose_type(request, graph_types):
     return None, None
 
 
+def graph_name(topic, namespace):
+    """The name ``topic`` (as it is to be recorded) has in a graph under ``namespace``.
+
+    A contract topic resolves as the nodes resolve it (:func:`edt_msgs_py.topics.resolved`:
+    /rosout and /diagnostics stay absolute); any other absolute name gets the namespace prefix.
+    """
+    if not namespace or namespace == "/":
+        return topic
+    try:
+        return resolved(topic_by_name(topic), namespace)
+    except KeyError:
+        return namespace.rstrip("/") + topic
+
+
 class RecordNode(Node):
     """Wiring only: a wall-clock discovery timer and one raw subscription per found topic.
 
@@ -121,17 +136,21 @@ class RecordNode(Node):
     writer : edt_sim_ros.bag.BagWriter
         The open bag; the caller closes it after destroying this node.
     requests : list of TopicRequest
+    namespace : str
+        Record a graph running under this ROS namespace: each topic is subscribed under its name
+        there (:func:`graph_name`) and recorded under the name requested (the contract's).
     discovery_period_s : float
         Period of the graph search for topics not subscribed yet, s (wall clock).
     **node_kwargs
         Passed to ``rclpy.node.Node`` (e.g. ``context``, ``parameter_overrides``).
     """
 
-    def __init__(self, writer, requests, *, discovery_period_s=DISCOVERY_PERIOD_S,
+    def __init__(self, writer, requests, *, namespace="", discovery_period_s=DISCOVERY_PERIOD_S,
                  **node_kwargs):
         super().__init__(node_kwargs.pop("node_name", NODE_NAME), **node_kwargs)
         self.writer = writer
         self.pending = {r.topic: r for r in requests}
+        self.graph_names = {r.topic: graph_name(r.topic, namespace) for r in requests}
         self.recording = {}  # topic -> subscription
         self._warned = set()
         self._discovery = self.create_timer(
@@ -149,11 +168,12 @@ class RecordNode(Node):
             return
         graph = dict(self.get_topic_names_and_types())
         for topic, request in list(self.pending.items()):
-            publishers = self.get_publishers_info_by_topic(topic)
+            name = self.graph_names[topic]
+            publishers = self.get_publishers_info_by_topic(name)
             if not publishers:
                 continue
             type_name, warning = choose_type(request, [normalize_type_name(t)
-                                                       for t in graph.get(topic, [])])
+                                                       for t in graph.get(name, [])])
             self._warn_once(warning)
             if type_name is None:
                 continue
@@ -167,10 +187,10 @@ class RecordNode(Node):
                 continue
             qos = request_for_recording(profiles)
             self.recording[topic] = self.create_subscription(
-                msg_class, topic, self._callback_for(topic), qos, raw=True)
+                msg_class, name, self._callback_for(topic), qos, raw=True)
             del self.pending[topic]
             self.get_logger().info(
-                f"recording {topic} ({type_name}, {qos.reliability.name.lower()}, "
+                f"recording {name}" + (f" as {topic}" if name != topic else "") + f" ({type_name}, {qos.reliability.name.lower()}, "
                 f"{qos.durability.name.lower()}, depth {qos.depth})")
 
     def _callback_for(self, topic):
@@ -229,7 +249,7 @@ def spin_until_stopped(node, executor, stop, duration_s=None, *, drain_s=DRAIN_S
 
 
 def record(output, topics, *, duration_s=None, use_sim_time=False, overwrite=False,
-           ros_args=None, log=print):
+           namespace="", ros_args=None, log=print):
     """Record ``topics`` to the bag ``output`` until SIGINT/SIGTERM or ``duration_s``.
 
     Parameters
@@ -244,6 +264,11 @@ def record(output, topics, *, duration_s=None, use_sim_time=False, overwrite=Fal
         Run the node on sim time, so that log times are sim times.
     overwrite : bool
         Replace an existing ``output``.
+    namespace : str
+        The ROS namespace of the graph to record ("" the default one): its topics are recorded
+        under the contract's names, the namespace goes into the bag's ``graph`` metadata record
+        (as the sim's own bag has it), and with ``use_sim_time`` the node runs on that graph's
+        clock.
     ros_args : list of str, optional
         Arguments for ``rclpy.init`` (``--ros-args ...``).
     log : callable
@@ -265,13 +290,21 @@ def record(output, topics, *, duration_s=None, use_sim_time=False, overwrite=Fal
     for request in requests:
         if request.type is not None:
             message_class(request.type)  # InputError now rather than a warning later
+    namespace = "" if namespace == "/" else namespace
+    init_args = ros_args
+    if namespace and use_sim_time:  # the graph's own clock
+        init_args = list(ros_args if ros_args is not None else sys.argv[:1]) + [
+            "--ros-args", "-r", f"{CLOCK.name}:={resolved(CLOCK, namespace)}"]
     with StopOnSignals() as stop, BagWriter(output, overwrite=overwrite) as writer:
-        rclpy.init(args=ros_args, signal_handler_options=SignalHandlerOptions.NO)
+        if namespace:
+            writer.add_metadata("graph", {"namespace": namespace})
+        rclpy.init(args=init_args, signal_handler_options=SignalHandlerOptions.NO)
         node = executor = None
         try:
             overrides = [Parameter("use_sim_time", Parameter.Type.BOOL, True)] \
                 if use_sim_time else []
-            node = RecordNode(writer, requests, parameter_overrides=overrides)
+            node = RecordNode(writer, requests, namespace=namespace,
+                              parameter_overrides=overrides)
             executor = SingleThreadedExecutor(context=node.context)
             executor.add_node(node)
             spin_until_stopped(node, executor, stop, duration_s)
