@@ -34,7 +34,8 @@ LIMIT_MEMORY_GROWTH_PCT = 10.0
 LIMIT_RTF_CHANGE_PCT = 10.0
 _PROGRESS = re.compile(r"t =\s*([0-9.]+) / ([0-9.]+) s")
 #: how the two nodes show in /proc/PID/cmdline
-_NODES = {"sim": "lib/edt_sim_ros/sim", "controller": f"lib/edt_controller_ros/{CONTROLLER}"}
+#: (a registered law runs in the generic controller executable under ./edt run)
+_NODES = {"sim": "lib/edt_sim_ros/sim", "controller": "lib/edt_controller_ros/controller"}
 
 
 def _rss_kib(pid):
