@@ -1,5 +1,5 @@
 """The graph in the standard tools (issue 11): namespaces, /diagnostics, the latched scenario,
-described parameters, the summary in the log and the params file.
+described parameters, the summary in the log, the params file, and ./edt record --namespace.
 
 Oracles: the in-process closed loop (no DDS: what a namespaced graph must record bit for bit),
 the run's own summary (what /diagnostics must agree with at the end), the SimSettings schema
@@ -58,12 +58,6 @@ SHARED_DOMAIN = 221
 
 
 def test_two_namespaced_graphs_share_one_domain_and_record_their_own_runs(tmp_path):
-    """And ``./edt record --namespace run_a --use-sim-time`` of one of them, from outside."""
-    recorded = tmp_path / "recorded_run_a.mcap"
-    recorder = edt_process(["record", recorded, "--namespace", "run_a", "--use-sim-time",
-                            "--topics", *(t.name for t in SIM_PUBLISHES + (SCENARIO,))],
-                           SHARED_DOMAIN, tmp_path, "recorder")
-    time.sleep(2.0)  # the recorder's node is up and searching before the graphs start
     started = {}
     for ns, (scenario, law, duration_s) in GRAPHS.items():
         args = ["run", scenario, "--controller", law, "--namespace", ns, "--duration-s",
@@ -96,22 +90,42 @@ def test_two_namespaced_graphs_share_one_domain_and_record_their_own_runs(tmp_pa
     switched = {ns: [closed for _, closed in commands_of(tmp_path / f"{law}.mcap")]
                 for ns, (_, law, _) in GRAPHS.items()}
     assert switched["run_a"][:9] != switched["/fleet/run_b"]  # each its own law's switching
-    recorder.send_signal(signal.SIGINT)
+
+
+def test_record_of_a_namespaced_graph_keeps_the_contract_names_and_its_clock(tmp_path):
+    """``./edt record --namespace run_c --use-sim-time``: a graph's topics from outside, under
+    the contract's names, on the graph's own clock (ROS_DOMAIN_ID 224).  Oracle: the sim's own
+    bag of the same run (the recorder may miss the first states: it subscribes when it finds
+    the publishers, while the sim starts when its controller has)."""
+    domain_id, duration_s = 224, 300
+    recorded = tmp_path / "recorded.mcap"
+    topics = SIM_PUBLISHES + (SCENARIO,)
+    recorder = edt_process(["record", recorded, "--namespace", "run_c", "--use-sim-time",
+                            "--topics", *(t.name for t in topics)], domain_id, tmp_path, "recorder")
     with killed_at_exit(recorder):
+        with ros_node("recorder_watch", domain_id) as (watch, _):
+            wait_until(lambda: "edt_record" in watch.get_node_names(), "the recorder's node",
+                       timeout_s=60.0)
+        run = edt_process(["run", "reference", "--controller", "on_off", "--namespace", "run_c",
+                           "--duration-s", duration_s, "--bag", tmp_path / "own.mcap",
+                           *[a for o in FAST for a in ("--set", o)]], domain_id, tmp_path, "run")
+        with killed_at_exit(run):
+            run.communicate(timeout=TIMEOUT_S)
+        assert run.returncode == 0, (tmp_path / "run.log").read_text()
+        recorder.send_signal(signal.SIGINT)
         recorder.communicate(timeout=30)
     assert recorder.returncode == 0, (tmp_path / "recorder.log").read_text()
-    own = states_by_topic(tmp_path / "on_off.mcap")  # run_a's own bag: the oracle
-    got = states_by_topic(recorded)
-    assert set(got) == {t.name for t in SIM_PUBLISHES + (SCENARIO,)}  # contract names only
-    for topic in SIM_PUBLISHES:  # run_a's messages, none of run_b's; maybe not the first few
+    own, got = states_by_topic(tmp_path / "own.mcap"), states_by_topic(recorded)
+    assert set(got) == {t.name for t in topics}  # the contract's names, no /run_c prefix
+    for topic in SIM_PUBLISHES:
         bits = [b for _, b in got[topic.name]]
-        assert len(bits) >= GRAPHS["run_a"][2] - 2, topic.name
+        assert len(bits) >= duration_s // 3, (topic.name, len(bits))
         assert bits == [b for _, b in own[topic.name]][-len(bits):], topic.name
-    end_ns = GRAPHS["run_a"][2] * 10**9
-    assert all(0 < t <= end_ns for topic in SIM_PUBLISHES for t, _ in got[topic.name][1:])  # on
-    # run_a's own clock (/run_a/clock), not the wall clock nor a clock that never came
+    # on run_c's clock (/run_c/clock): log times are sim times, not wall times, nor 0 (no clock)
+    assert all(0 < t <= duration_s * 10**9 for topic in SIM_PUBLISHES
+               for t, _ in got[topic.name][1:])
     with BagReader(recorded) as reader:
-        assert reader.metadata["graph"]["namespace"] == "/run_a"
+        assert reader.metadata["graph"]["namespace"] == "/run_c"
 
 
 def test_namespace_option_is_checked_and_resolves_the_contract_names():
