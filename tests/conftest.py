@@ -1,6 +1,7 @@
 """Shared helpers of the test suite (the suite runs against the colcon install/ overlay)."""
 
 import dataclasses
+import time
 from pathlib import Path
 
 import numpy as np
@@ -46,3 +47,13 @@ def scenario_leaves(instance, prefix=""):
 
 
 EDT = str(Path(__file__).resolve().parent.parent / "edt")  # the repository's front door
+
+
+def wait_until(condition, timeout_s, period_s=0.05):
+    """Poll ``condition`` every ``period_s`` until true or ``timeout_s`` (wall clock) ran out."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(period_s)
+    return condition()

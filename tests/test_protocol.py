@@ -31,7 +31,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 from rosbags.highlevel import AnyReader
 
-from conftest import EDT
+from conftest import EDT, wait_until
 from edt_controller_ros.assembler import Offer, Part, StateAssembler
 from edt_controller_ros.node import ControllerNode
 from edt_msgs_py import convert
@@ -306,15 +306,6 @@ def processes():
     yield start
     for process in started:
         launcher.stop(process, timeout_s=5.0)
-
-
-def wait_until(condition, timeout_s, period_s=0.05):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(period_s)
-    return condition()
 
 
 def running(bag, process):

@@ -11,7 +11,6 @@ which must both read it to the end and agree on what it holds.
 import os
 import signal
 import subprocess
-import time
 import uuid
 from pathlib import Path
 
@@ -19,7 +18,7 @@ import pytest
 from mcap_ros2.reader import read_ros2_messages
 from rosbags.highlevel import AnyReader
 
-from conftest import EDT
+from conftest import EDT, wait_until
 from edt_msgs_py.topics import COM, CURRENT_CMD
 
 MARK = "EDT_TEST_STOPPING_RUN"
@@ -42,15 +41,6 @@ def processes_marked(mark):
         if needle in environ.split(b"\0"):
             pids.append(int(entry.name))
     return pids
-
-
-def wait_until(condition, timeout_s, period_s=0.1):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(period_s)
-    return condition()
 
 
 def restore_sigint():
