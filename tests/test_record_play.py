@@ -11,24 +11,19 @@ context; each uses its own ROS_DOMAIN_ID (61..64) and bounded waits.
 """
 
 import argparse
-import contextlib
 import signal
 import time
 
 import pytest
-import rclpy
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Pose, PoseArray, Vector3Stamped
 from mcap.reader import make_reader
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
 from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
-from bag_processes import killed_at_exit, start_module
+from bag_processes import killed_at_exit, ros_node, start_module, wait_until
 from edt_msgs_py.topics import CLOCK
 from edt_sim_ros.bag import BagMessage, BagReader, BagWriter
 from edt_sim_ros.cli import play as play_command
@@ -41,29 +36,6 @@ N = 20  # messages per topic
 TIMEOUT_S = 15.0  # bound on every wait of a graph test
 QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                  reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
-
-
-@contextlib.contextmanager
-def ros_node(name, domain_id):
-    """A node in its own rclpy context on ``domain_id`` (no signal handlers of rclpy's)."""
-    context = Context()
-    rclpy.init(context=context, domain_id=domain_id,
-               signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node(name, context=context)
-    try:
-        yield node
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
-
-
-def wait_until(predicate, what, timeout_s=TIMEOUT_S, step=None):
-    """Poll ``predicate`` (calling ``step`` between polls) until true; fail after the timeout."""
-    deadline = time.monotonic() + timeout_s
-    while not predicate():
-        if time.monotonic() > deadline:
-            raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
-        step() if step else time.sleep(0.01)
 
 
 def poses(i):
@@ -84,7 +56,7 @@ def test_record_stores_every_message_a_publisher_sent(tmp_path, domain_id, stop_
         ["--use-sim-time"] if sim_time else [])
     sim_start_ns = 1000 * 10**9
     with killed_at_exit(start_module("edt_sim_ros.nodes.record", args, domain_id, tmp_path)) as proc:
-        with ros_node("rp_publisher", domain_id) as node:
+        with ros_node("rp_publisher", domain_id) as (node, _):
             value_pub = node.create_publisher(Float64, "/rp/value", QOS)
             poses_pub = node.create_publisher(PoseArray, "/rp/poses", QOS)
             publishers = [value_pub, poses_pub]
@@ -92,7 +64,7 @@ def test_record_stores_every_message_a_publisher_sent(tmp_path, domain_id, stop_
                 clock_pub = node.create_publisher(Clock, CLOCK.name, QOS)
                 publishers.append(clock_pub)
             wait_until(lambda: all(p.get_subscription_count() for p in publishers),
-                       "record to subscribe")
+                       "record to subscribe", timeout_s=TIMEOUT_S)
             if sim_time:
                 clock_pub.publish(Clock(clock=Time(sec=1000)))
                 time.sleep(0.3)  # the recorder's clock is at 1000 s before the first message
@@ -144,24 +116,19 @@ def test_play_republishes_every_message_with_clock(tmp_path):
             bag.write("/pp/vector", vector, start_ns + i * step_ns + step_ns // 2)
             log_times += [start_ns + i * step_ns, start_ns + i * step_ns + step_ns // 2]
     values, vectors, clock = [], [], []
-    with ros_node("pp_subscriber", domain_id) as node:
+    with ros_node("pp_subscriber", domain_id) as (node, executor):
         node.create_subscription(Float64, "/pp/value", lambda m: values.append(m.data), QOS)
         node.create_subscription(Vector3Stamped, "/pp/vector",
                                  lambda m: vectors.append(m.vector.x), QOS)
         node.create_subscription(
             Clock, CLOCK.name,
             lambda m: clock.append(m.clock.sec * 10**9 + m.clock.nanosec), QOS)
-        executor = SingleThreadedExecutor(context=node.context)
-        executor.add_node(node)
         args = [path, "--rate", "1", "--wait-for-subscribers-s", TIMEOUT_S]
         with killed_at_exit(start_module("edt_sim_ros.nodes.play", args, domain_id, tmp_path)) as proc:
-            def spin():
-                executor.spin_once(timeout_sec=0.05)
             wait_until(lambda: len(values) == N and len(vectors) == N, "the replayed messages",
-                       step=spin)
-            wait_until(lambda: proc.poll() is not None, "play to exit", step=spin)
+                       executor, TIMEOUT_S)
+            wait_until(lambda: proc.poll() is not None, "play to exit", executor, TIMEOUT_S)
             stdout, stderr = proc.communicate(timeout=TIMEOUT_S)
-        executor.shutdown(timeout_sec=0)
     assert proc.returncode == 0, stderr
     assert f"play: {2 * N} of {2 * N} messages, {2 * N} /clock ticks" in stdout
     assert values == [float(i) for i in range(N)]
@@ -175,7 +142,7 @@ def test_play_republishes_a_recorded_clock_instead_of_making_one(tmp_path):
     with BagWriter(path) as bag:
         bag.add_topic(CLOCK.name, "rosgraph_msgs/msg/Clock", [QOS])
         bag.add_topic("/pp/value", "std_msgs/msg/Float64", [])
-    with BagReader(path) as bag, ros_node("pp_check", 64) as node:
+    with BagReader(path) as bag, ros_node("pp_check", 64) as (node, _):
         player = play_node.PlayNode(bag.topics, context=node.context)
         try:
             assert player.clock_publisher is None
