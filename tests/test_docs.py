@@ -4,8 +4,8 @@ Oracles: the code itself (the graph contract's topics, the scenario dataclasses,
 argparse parser, the Makefile's rules, the packages' console scripts, the benchmark registry)
 and the file tree.  Nothing here starts a process or a ROS node.
 
-- the topic table (docs/graph.md) and the scenario-key tables (docs/scenarios.md) equal what
-  ``tools/docs_tables.py`` generates now; independently of that script, every topic and every
+- the topic and sim-parameter tables (docs/graph.md) and the scenario-key tables
+  (docs/scenarios.md) equal what ``tools/docs_tables.py`` generates now; independently of that script, every topic and every
   scenario key with its default appears, and every ``/edt/...`` name the docs mention is a
   topic of the contract;
 - every relative link of README.md, CHANGELOG.md, docs/ and the package READMEs resolves,
@@ -16,7 +16,8 @@ and the file tree.  Nothing here starts a process or a ROS node.
   and each flag exist in the CLI), ``make TARGET`` (a rule of the Makefile), ``python -m MODULE``
   (the module exists; ``bench.run --only NAME``: a registered benchmark), ``ros2 run PKG EXE``
   (a console script of the package), and every repository file named;
-- README.md is at most 150 lines and has a line for every verb; docs/cli.md a section for each.
+- README.md is at most 150 lines and has a line for every verb; docs/cli.md a section for each;
+  every field of a law's state and every analysis metric is explained.
 """
 
 import ast
@@ -230,7 +231,7 @@ def test_docs_exist():
         assert (ROOT / "src" / package / "README.md").exists(), f"{package} has no README.md"
 
 
-@pytest.mark.parametrize("block", ["topics", "scenario-keys"])
+@pytest.mark.parametrize("block", ["topics", "scenario-keys", "sim-parameters"])
 def test_generated_tables_are_current(block):
     committed, generated = _load_tool().committed_and_generated(block)
     assert committed == generated, (
@@ -272,6 +273,14 @@ def test_scenario_tables_hold_every_key_with_its_default():
     for key, value in leaves(Scenario()):
         row = f"| `{key}` | `{tool._default_text(value)}` | {tool._unit(key, value)} |"
         assert row in text, f"docs/scenarios.md lacks {row}"
+
+
+def test_controller_page_names_every_state_field():
+    from edt_controller_ros.state import ControllerState
+
+    text = (ROOT / "docs/controllers.md").read_text()
+    for spec in dataclasses.fields(ControllerState):
+        assert f"`{spec.name}`" in text, f"docs/controllers.md does not explain state.{spec.name}"
 
 
 def test_analysis_page_names_every_metric():

@@ -3,11 +3,13 @@
     python tools/docs_tables.py --check    # exit 1 and name the stale blocks (tests/test_docs.py)
     python tools/docs_tables.py --write    # rewrite them in place
 
-Two tables would go stale if written by hand:
+Three tables would go stale if written by hand:
 
 - ``docs/graph.md``, the topic table: every topic of the graph contract (``edt_msgs_py.topics``)
   with its message type, direction, QoS profile (from ``edt_msgs_py.qos``), stamp and content,
   and the order the sim publishes a state in;
+- ``docs/graph.md``, the sim node's parameters: every field of its settings dataclass with
+  default, unit, bound and description (what ``ros2 param describe`` shows);
 - ``docs/scenarios.md``, the scenario keys: every field of the scenario dataclasses
   (``edt_sim_ros.core.scenario``) with its default, its unit (from the key's unit suffix), what
   the loader allows (from its validators) and the schema's own comment on the field.
@@ -248,10 +250,42 @@ def scenarios_block():
     return "\n".join(out).strip("\n")
 
 
+# ------------------------------------------------------------------------- sim parameters
+#: Where the sim node's parameters are declared (a frozen dataclass whose fields carry
+#: ``description``, ``units`` and ``bound`` metadata).  If the schema moves, change this line.
+SIM_SETTINGS = ("edt_sim_ros.nodes.sim_settings", "SimSettings")
+
+
+def sim_parameters_block():
+    """The sim node's parameter table of docs/graph.md, from its settings dataclass."""
+    import importlib
+
+    module, name = SIM_SETTINGS
+    settings = getattr(importlib.import_module(module), name)
+    lines = ["| parameter | default | unit | bound | meaning |", "|---|---|---|---|---|"]
+    for spec in dataclasses.fields(settings):
+        meta = spec.metadata
+        default = spec.default
+        if isinstance(default, tuple):
+            default_text = "none" if not default else ", ".join(map(str, default))
+        elif isinstance(default, str) and default == "":
+            default_text = '`""`'
+        elif isinstance(default, float):  # ROS parameters are typed: 1.0, not 1
+            default_text = f"`{default!r}`"
+        else:
+            default_text = f"`{_default_text(default)}`"
+        bound = meta.get("bound")
+        bound_text = "" if bound is None else f"{bound[0]} {bound[1]:g}"
+        lines.append(f"| `{spec.name}` | {default_text} | {_cell(meta.get('units', ''))} | "
+                     f"{bound_text} | {_cell(meta.get('description', ''))} |")
+    return "\n".join(lines)
+
+
 # ---------------------------------------------------------------------------------- blocks
 BLOCKS = {
     "topics": ("docs/graph.md", topics_block),
     "scenario-keys": ("docs/scenarios.md", scenarios_block),
+    "sim-parameters": ("docs/graph.md", sim_parameters_block),
 }
 
 
