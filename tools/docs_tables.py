@@ -296,13 +296,14 @@ def _pattern(name):
 
 
 def committed_and_generated(name):
-    """(the block as committed, the block as generated now) for one block."""
+    """(the block as committed, the block as generated now) for one block; a blank line
+    separates each marker from the table, so every Markdown renderer sees a table."""
     path, make = BLOCKS[name]
     text = (ROOT / path).read_text()
     match = _pattern(name).search(text)
     if match is None:
         raise SystemExit(f"docs_tables: {path} lacks the markers of block {name!r}")
-    return match.group(2), make()
+    return match.group(2), f"\n{make()}\n"
 
 
 def write(name):
@@ -311,7 +312,7 @@ def write(name):
     text = file.read_text()
     if _pattern(name).search(text) is None:
         raise SystemExit(f"docs_tables: {path} lacks the markers of block {name!r}")
-    new = _pattern(name).sub(lambda m: f"{m.group(1)}\n{make()}\n{m.group(3)}", text, count=1)
+    new = _pattern(name).sub(lambda m: f"{m.group(1)}\n\n{make()}\n\n{m.group(3)}", text, count=1)
     if new != text:
         file.write_text(new)
         return True
