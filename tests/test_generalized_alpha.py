@@ -14,6 +14,7 @@ import re
 
 import numpy as np
 import pytest
+import scipy.linalg
 
 from conftest import MECHANICS, crossing_times, simulate
 from edt_sim_ros.core.block_tridiagonal import factor, solve
@@ -166,18 +167,68 @@ def test_generalized_alpha_is_second_order():
     assert coarse / fine == pytest.approx(4.0, rel=0.15)
 
 
-@pytest.mark.parametrize("rho_inf, limit", [(0.0, 1e-6), (0.8, 1e-9), (1.0, 1e-12)])
-def test_energy_drift_without_damping_over_one_orbit(rho_inf, limit):
-    """Conservation law: alpha = 0, no Lorentz force.  The issue's bound is 1e-6; measured
-    1.8e-8 at the default rho_inf = 0, 2.4e-11 at 0.8 (the scheme's own dissipation,
-    O((omega h)^3) per period at the orbit's and the libration's frequencies) and 1e-13 at
-    rho_inf = 1 (the trapezoidal rule)."""
+@pytest.mark.parametrize("rho_inf, low, high", [(0.0, -5e-8, -5e-9), (0.8, -1e-10, -8e-12),
+                                                 (1.0, -1e-13, 1e-13)])
+def test_energy_drift_without_damping_over_one_orbit(rho_inf, low, high):
+    """Conservation law: alpha = 0, no Lorentz force.  The issue's bound is 1e-6.  The scheme's
+    own dissipation, O((omega h)^3) per period at the orbit's and the libration's frequencies,
+    only removes energy, and less as rho_inf grows: measured (2026-12-18) -1.76e-8 at the
+    default rho_inf = 0, -2.42e-11 at 0.8 and -1.0e-15 at rho_inf = 1 (the trapezoidal rule).
+    The bounds are about three times these on either side, so a stepper that ignores rho_inf
+    (dissipating as the trapezoidal rule does) fails the lower ones."""
     sim = Simulation(load("reference", MECHANICS + GA + [
         "tether.damping_s=0", f"integrator.spectral_radius={rho_inf}",
         "initial.in_plane_offset_rad=0.05", "initial.out_of_plane_offset_rad=0.02"]))
     energy0 = sim.energy_j()
     sim.advance(sim.orbital_period_s)
-    assert abs(sim.energy_j() - energy0) / abs(energy0) < limit
+    assert low < (sim.energy_j() - energy0) / abs(energy0) < high
+
+
+@pytest.mark.parametrize("rho_inf", [0.0, 0.5, 1.0])
+def test_an_unresolved_axial_mode_is_damped_as_chung_hulbert_amplify_it(rho_inf):
+    """Oracle: the amplification of Chung & Hulbert's scheme (:func:`amplification`, tested
+    above against their spectral radius and the trapezoidal rule) for the mode's omega h.
+
+    One element, undamped and without the slack clip, so stiff (E = 1e15 Pa) that its axial mode
+    has omega h ~ 20 at the automatic 1 s step: the two end masses and the consistent element
+    mass on a spring of E A / L, omega from scipy's generalized eigenproblem.  The sub-satellite
+    is pulled 1 mm along the line; the stretch, minus that of the same run unpulled (the
+    gravity-gradient stretch and the orbit cancel), is the mode's displacement, and each step
+    must map (q, h v, h^2 a, h^2 abar) by the amplification matrix (the scheme starts with
+    abar = a: the pull leaves the velocity zero)."""
+    youngs_pa, pull_m, steps = 1e15, 1e-3, 12
+    scenario = load("reference", MECHANICS + GA + [
+        "tether.elements=1", "tether.damping_s=0", "tether.slack=false",
+        f"tether.youngs_modulus_pa={youngs_pa!r}", f"integrator.spectral_radius={rho_inf}",
+        "integrator.newton_tolerance_m=1e-8"])
+
+    def stretches(pull):
+        sim = Simulation(scenario)
+        line = sim.pos_eci[-1] - sim.pos_eci[0]
+        sim.pos_eci[-1] += pull * line / np.linalg.norm(line)
+        lengths = []
+        for _ in range(steps):
+            lengths.append(np.linalg.norm(sim.pos_eci[-1] - sim.pos_eci[0]))
+            sim.advance(sim.max_step_s)
+        return np.array(lengths), sim.max_step_s
+
+    pulled, step = stretches(pull_m)
+    measured = pulled - stretches(0.0)[0]
+    tether = scenario.tether
+    area = math.pi * tether.diameter_m ** 2 / 4
+    element_kg = tether.density_kg_m3 * area * tether.length_m
+    mass = np.array([[scenario.main.mass_kg + element_kg / 3, element_kg / 6],
+                     [element_kg / 6, scenario.sub.mass_kg + element_kg / 3]])
+    stiffness = youngs_pa * area / tether.length_m * np.array([[1.0, -1.0], [-1.0, 1.0]])
+    omega = math.sqrt(scipy.linalg.eigh(stiffness, mass, eigvals_only=True)[1])
+    assert omega * step > 10.0  # unresolved: the scheme's damping is rho_inf's
+    matrix = amplification(omega * step, rho_inf)
+    state = np.array([pull_m, 0.0, -(omega * step) ** 2 * pull_m, -(omega * step) ** 2 * pull_m])
+    expected = []
+    for _ in range(steps):
+        expected.append(state[0])
+        state = matrix @ state
+    np.testing.assert_allclose(measured, expected, rtol=0, atol=1e-4 * pull_m)
 
 
 @pytest.mark.parametrize("axis, offset_key, column, rate_factor", [
@@ -212,21 +263,24 @@ def rk4_reference_orbit():
 
 
 def test_reference_orbit_with_electrodynamics_follows_rk4(rk4_reference_orbit):
-    """The issue's first accuracy target: 5 deg in-plane tilt, one orbit, Lorentz force on;
-    the in-plane libration sampled every 10 s within 0.5 % of its amplitude at every sample
-    and the mean current within 0.1 % of RK4's (measured with the force at the predicted end
-    of each step, the default: 0.0095 % and 3e-4 %)."""
+    """The issue's first accuracy target (0.5 % of the amplitude, 0.1 % of the current): 5 deg
+    in-plane tilt, one orbit, Lorentz force on, the defaults (rho_inf, the step, where the
+    force is evaluated).  Measured (2026-12-18) with the force at the predicted end of each
+    step, the default: the in-plane libration sampled every 10 s within 0.0095 % of the
+    amplitude of RK4's, the mean current within 3.3e-4 % of RK4's; the bounds are two to three times
+    these (with the force at the step's start: 0.052 % and 4.0e-4 %)."""
     rk4, rk4_rows = rk4_reference_orbit
     ga, ga_rows = _reference_orbit(GA)
     assert rk4.integrator_method == "rk4" and ga.integrator_method == "generalized_alpha"
     amplitude = np.max(np.abs(rk4_rows[:, 2]))
     assert amplitude > math.radians(4.0)
-    assert np.max(np.abs(ga_rows[:, 2] - rk4_rows[:, 2])) < 0.005 * amplitude
-    assert ga.current_mean_a == pytest.approx(rk4.current_mean_a, rel=1e-3)
+    assert np.max(np.abs(ga_rows[:, 2] - rk4_rows[:, 2])) < 2e-4 * amplitude
+    assert ga.current_mean_a == pytest.approx(rk4.current_mean_a, rel=1e-5)
 
 
 @pytest.mark.parametrize("force_at, low, high", [("predicted_end", 3.0, 5.0),
-                                                 ("step_start", 1.7, 2.4)])
+                                                 ("step_start", 1.7, 2.4),
+                                                 (None, 3.0, 5.0)])  # the default
 def test_the_order_of_the_coupled_run_depends_on_where_the_lorentz_force_is_evaluated(
         rk4_reference_orbit, force_at, low, high):
     """Against RK4 (the oracle; its own error here is 6e-4 % of the amplitude, against RK4 at
@@ -234,14 +288,16 @@ def test_the_order_of_the_coupled_run_depends_on_where_the_lorentz_force_is_eval
     2 to 1 s with the force held over each step evaluated at the scheme's predicted end of
     the step (second order; measured 3.6), two-fold with it at the step's start (a lag of h:
     first order; measured 2.06).  rho_inf = 0.8 keeps the scheme's own damping of the
-    libration (at rho_inf = 0: 0.003 % at 1 s) below the coupling error."""
+    libration (at rho_inf = 0: 0.003 % at 1 s) below the coupling error.  ``force_at`` None
+    leaves the scenario's default, which must be the second-order one."""
     _, rk4_rows = rk4_reference_orbit
     amplitude = np.max(np.abs(rk4_rows[:, 2]))
+    where = [] if force_at is None else [
+        f"integrator.generalized_alpha_lorentz_force_at={force_at}"]
     errors = []
     for step in (2.0, 1.0):
-        _, rows = _reference_orbit(GA + [
-            f"integrator.step_s={step}", "integrator.spectral_radius=0.8",
-            f"integrator.generalized_alpha_lorentz_force_at={force_at}"])
+        _, rows = _reference_orbit(GA + where + [
+            f"integrator.step_s={step}", "integrator.spectral_radius=0.8"])
         errors.append(np.max(np.abs(rows[:, 2] - rk4_rows[:, 2])) / amplitude)
     assert low < errors[0] / errors[1] < high
 
@@ -253,14 +309,15 @@ def _amplitude_per_orbit(rows, period, orbits):
 
 def test_case1_captured_at_the_main_satellite_librates_like_rk4_for_three_orbits():
     """The capture is an impulse at a step boundary (the scheme restarts there); the paper
-    angle's largest value in each orbit within 1 % of RK4's."""
+    angle's largest value in each orbit within 0.03 % of RK4's (measured 2026-12-18 at the
+    defaults: 8.8e-5 at most; with the Lorentz force at the step's start 6.5e-4)."""
     overrides = ["capture.node=main"]
     period = Simulation(load("case1", overrides)).orbital_period_s
     _, _, rk4_rows = simulate("case1", overrides, duration_s=3 * period, sample_s=5.0)
     _, _, ga_rows = simulate("case1", overrides + GA, duration_s=3 * period, sample_s=5.0)
     rk4 = _amplitude_per_orbit(rk4_rows, period, 3)
     assert min(rk4) > math.radians(1.0)
-    np.testing.assert_allclose(_amplitude_per_orbit(ga_rows, period, 3), rk4, rtol=0.01)
+    np.testing.assert_allclose(_amplitude_per_orbit(ga_rows, period, 3), rk4, rtol=3e-4)
 
 
 def test_a_tether_going_slack_converges_and_follows_rk4_as_the_step_falls():
