@@ -5,6 +5,9 @@ The only outcomes allowed: a valid Scenario (finite, physically sensible), or th
 InputError whose message is one line naming where (the file or the --set) and what is allowed.
 Examples per run (derandomized, so CI is reproducible): 400 trees + 200 byte strings + 100
 non-UTF-8 texts + 50 deep nestings + 300 override lists + 3 x 150 command-line numbers = 1,500.
+The tree and override strategies write mostly plausible values, so that more than a third of
+their examples are valid scenarios and the promises of a returned scenario are checked; every
+key that is positive by its physics refuses 0 and negatives (a list of the test's own).
 """
 
 import argparse
@@ -21,8 +24,10 @@ from hypothesis import strategies as st
 from conftest import scenario_leaves
 from edt_sim_ros.cli.options import non_negative_float, positive_float, whole_number
 from edt_sim_ros.core.errors import InputError
-from edt_sim_ros.core.scenario import (CAPTURE_NODES, GA_MAX_STEP_ORBIT_FRACTION,
-                                       MIN_ALTITUDE_M, Scenario)
+from edt_sim_ros.core.scenario import (CAPTURE_NODES, DUMBBELL_LOADS, FIELD_MODELS,
+                                       GA_LORENTZ_FORCE_AT, GA_MAX_STEP_ORBIT_FRACTION,
+                                       INTEGRATOR_METHODS, MIN_ALTITUDE_M, MODELS, SPEED_FRAMES,
+                                       Scenario)
 from edt_sim_ros.core.scenario_loader import (INFINITE_ALLOWED, ancf_stable_step_s,
                                               load_scenario, orbital_period_s)
 
@@ -55,19 +60,68 @@ values = st.recursive(scalars, lambda inner: st.lists(inner, max_size=3)
                       max_leaves=8)
 
 
+# Physics, not the loader's table (core/scenario_loader.py VALIDATORS): the keys whose value
+# has no meaning at zero or below (masses, lengths, material constants, step sizes, counts) and
+# those that may be zero but not negative (a damping, a time, a speed, a resistance).
+POSITIVE_ONLY = [
+    "earth.gravitational_constant_m3_kg_s2", "earth.mass_kg", "earth.equatorial_radius_m",
+    "tether.length_m", "tether.diameter_m", "tether.density_kg_m3", "tether.youngs_modulus_pa",
+    "tether.elements", "tether.gauss_points", "main.mass_kg", "sub.mass_kg", "orbit.altitude_m",
+    "integrator.stability_fraction", "integrator.dumbbell_step_s",
+    "integrator.generalized_alpha_step_s", "integrator.newton_tolerance_m",
+    "integrator.max_newton_iterations", "integrator.max_strain", "capture.mass_kg",
+    "electro.conductivity_s_m", "electro.electron_density_m3", "electro.ion_mass_kg",
+    "electro.oml_steps"]
+NON_NEGATIVE = [
+    "tether.damping_s", "integrator.step_s", "integrator.spectral_radius",
+    "integrator.constraint_rate_rad_s", "capture.time_s", "capture.speed_mps",
+    "electro.cathode_drop_v", "electro.emitter_impedance_ohm", "electro.update_period_s"]
+# The text keys that take one of a few words, and epochs inside IGRF-13
+CHOICES = {"model": MODELS, "integrator.method": INTEGRATOR_METHODS,
+           "integrator.generalized_alpha_lorentz_force_at": GA_LORENTZ_FORCE_AT,
+           "capture.node": CAPTURE_NODES, "capture.speed_frame": SPEED_FRAMES,
+           "electro.field_model": FIELD_MODELS, "electro.dumbbell_load": DUMBBELL_LOADS,
+           "electro.epoch": ("2024-01-01T00:00:00Z", "2016-07-01T12:30:00+02:00",
+                             "2023-12-31T23:59:59Z")}
+
+
+def plausible(key):
+    """Values a user would write for ``key``: one of its words, either boolean, or its default
+    scaled by a modest factor or with its sign flipped (0 or a small value when the default is
+    0); mostly valid, some not alone (a negative mass) or once combined (a step beyond RK4's
+    limit, a fraction above 1)."""
+    default = DEFAULTS[key]
+    if key in CHOICES:
+        return st.sampled_from(CHOICES[key])
+    if isinstance(default, bool):
+        return st.booleans()
+    if isinstance(default, str):
+        return st.text(max_size=20)
+    if isinstance(default, int):
+        return st.sampled_from([0.5, 1.0, 1.5, 2.0]).map(lambda f: max(1, round(default * f)))
+    if default == 0.0:
+        return st.sampled_from([0.0, 0.01, 0.1])
+    return st.sampled_from([0.5, 0.8, 1.0, 1.25, 2.0, -1.0]).map(lambda f: default * f)
+
+
+def valid_share(results):
+    """The fraction of fuzz examples that loaded (not an InputError)."""
+    return sum(result is not None for result in results) / len(results)
+
+
 @st.composite
 def scenario_trees(draw):
-    """Mostly real keys with their default, a random value or a random sub-tree; some unknown
-    keys, wrong section shapes and non-string keys."""
+    """Real keys with a plausible value (seven in eight), else a random value or sub-tree; in
+    one tree in five an unknown key, a wrong section shape or a non-string key."""
     tree = {}
     for key in draw(st.lists(st.sampled_from(KEYS), max_size=6, unique=True)):
-        value = draw(st.one_of(st.just(DEFAULTS[key]), values))
+        value = draw(values if draw(st.integers(0, 7)) == 7 else plausible(key))
         *sections, leaf = key.split(".")
         node = tree
         for section in sections:
             node = node.setdefault(section, {})
         node[leaf] = value
-    if draw(st.integers(0, 3)) == 0:  # an unknown key, or a whole section replaced
+    if draw(st.integers(0, 4)) == 4:  # an unknown key, or a whole section replaced
         where = draw(st.sampled_from(SECTIONS) | st.text(max_size=6) | st.integers())
         tree[where] = draw(values)
     return tree
@@ -94,6 +148,10 @@ def assert_physically_sensible(scenario):
         assert type(value) is type(DEFAULTS[key]), (key, value)
         if isinstance(value, float):
             assert math.isfinite(value) or (key in INFINITE_ALLOWED and value == math.inf)
+        if key in POSITIVE_ONLY:
+            assert value > 0, (key, value)
+        if key in NON_NEGATIVE:
+            assert value >= 0, (key, value)
     assert scenario.orbit.altitude_m >= MIN_ALTITUDE_M
     assert scenario.orbit.altitude_m > scenario.tether.length_m
     assert scenario.capture.node in CAPTURE_NODES
@@ -118,11 +176,33 @@ def load_bytes(scratch, data, overrides=()):
     return accepted_or_one_line_error(lambda: load_scenario(scratch, overrides), str(scratch))
 
 
-@fuzz(400)
-@given(tree=scenario_trees())
-def test_random_scenario_trees_give_a_scenario_or_one_line(scratch, tree):
-    text = yaml.safe_dump(tree, allow_unicode=True)
-    load_bytes(scratch, text.encode())
+def test_random_scenario_trees_give_a_scenario_or_one_line(scratch):
+    """400 trees; at least a third of them must be valid scenarios, so that what the loader
+    promises of a scenario it returns is checked often (measured 2026-12-18: 50 %)."""
+    results = []
+
+    @fuzz(400)
+    @given(tree=scenario_trees())
+    def check(tree):
+        text = yaml.safe_dump(tree, allow_unicode=True)
+        results.append(load_bytes(scratch, text.encode()))
+    check()
+    assert valid_share(results) > 1 / 3
+
+
+NEGATIVES = ["-1", "-1e-300", "-1e300"]
+
+
+@pytest.mark.parametrize("key, value", [(key, value) for key in POSITIVE_ONLY
+                                        for value in ["0"] + NEGATIVES]
+                         + [(key, value) for key in NON_NEGATIVE for value in NEGATIVES])
+def test_positive_only_keys_refuse_zero_and_negatives_in_one_line(key, value):
+    override = f"{key}={value}"
+    with pytest.raises(InputError) as error:
+        load_scenario(None, [override])
+    message = str(error.value)
+    assert message.startswith(f"--set {override}: {key} = "), message
+    assert "must" in message and "\n" not in message, message
 
 
 def test_the_tree_strategy_reaches_valid_scenarios_too(scratch):
@@ -173,14 +253,37 @@ override_values = st.one_of(
     st.integers(min_value=-10 ** 400, max_value=10 ** 400).map(str),
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
     st.integers(1, 1500).map(lambda n: "[" * n), values.map(lambda v: yaml.safe_dump(v)))
-overrides = st.tuples(st.sampled_from(KEYS) | st.text(max_size=12),
-                      st.sampled_from(["=", "", "==", " = "]), override_values).map("".join)
+garbage_overrides = st.tuples(st.sampled_from(KEYS) | st.text(max_size=12),
+                              st.sampled_from(["=", "", "==", " = "]),
+                              override_values).map("".join)
 
 
-@fuzz(300)
-@given(settings_=st.lists(overrides, min_size=1, max_size=4))
-def test_random_overrides_give_a_scenario_or_one_line(settings_):
-    accepted_or_one_line_error(lambda: load_scenario(None, settings_), "--set ")
+def as_text(value):
+    """What a user types after ``key=``: YAML's words for booleans, Python's repr for floats
+    (1e-06: the loader reads YAML 1.1's dotless exponents as numbers), the rest as is."""
+    return {True: "true", False: "false"}.get(value, value) if isinstance(value, bool) else (
+        repr(value) if isinstance(value, float) else str(value))
+
+
+plausible_overrides = st.sampled_from(KEYS).flatmap(
+    lambda key: plausible(key).map(lambda value: f"{key}={as_text(value)}"))
+# Seven in eight a plausible key=value, else garbage
+overrides = st.integers(0, 7).flatmap(
+    lambda n: garbage_overrides if n == 7 else plausible_overrides)
+
+
+def test_random_overrides_give_a_scenario_or_one_line():
+    """300 lists of overrides; at least a third must give a valid scenario (measured
+    2026-12-18: 62 %)."""
+    results = []
+
+    @fuzz(300)
+    @given(settings_=st.lists(overrides, min_size=1, max_size=4))
+    def check(settings_):
+        results.append(accepted_or_one_line_error(lambda: load_scenario(None, settings_),
+                                                  "--set "))
+    check()
+    assert valid_share(results) > 1 / 3
 
 
 numbers = st.one_of(st.text(max_size=30), st.floats().map(repr), st.integers().map(str),
