@@ -2,7 +2,9 @@
 
 Oracles: the sweep file format of issue 8 (written out by hand below); for the table, the same
 runs made one by one in this process through the public APIs the sweep builds on
-(``closed_loop.run_in_process`` and ``analysis``), since the runs are deterministic.
+(``closed_loop.run_in_process`` and ``analysis``), since the runs are deterministic; for the
+graph mode, the in-process sweep (the graph records the same bags).  The workers are checked
+by the addresses the rows give.
 """
 
 import io
@@ -132,6 +134,9 @@ def test_local_cluster_of_two_workers_gives_the_table_of_runs_one_by_one(tmp_pat
         got = {k: v for k, v in row.items() if k in expected and k not in TIMING}
         assert got == {k: v for k, v in expected.items() if k not in TIMING}
         assert row["sim_time_s"] == 100.0
+    # both workers of the local cluster ran runs (each row names the worker that made it)
+    workers = {row["worker"] for row in rows}
+    assert len(workers) == 2 and all(worker.startswith("tcp://") for worker in workers), workers
     # an override out of range is that run's failed row; the others completed
     failed = rows[3]
     assert failed["status"] == "failed"
@@ -157,9 +162,40 @@ def test_a_failed_run_through_the_command_line_is_a_row_and_exit_status_1(tmp_pa
     assert [(r["label"], r["status"]) for r in rows] == [("below ground", "failed"),
                                                          ("reference", "ok")]
     assert "orbit.altitude_m" in rows[0]["error"] and rows[0]["bag"] is None
+    assert [r["worker"] for r in rows] == [None, None]  # --workers 0: in this process
     assert rows[1]["switch_on_fraction"] == 0.0  # passive: the switch stays open
     assert math.isclose(rows[1]["sim_time_s"], 20.0)
     assert "below ground" in capsys.readouterr().out
+
+
+GRAPH_DOMAIN_BASE = 196  # this file's ROS_DOMAIN_IDs: 196 and 197
+
+
+@pytest.mark.graph
+def test_a_graph_sweep_on_two_workers_gives_the_rows_of_the_in_process_sweep(tmp_path,
+                                                                             monkeypatch):
+    """Two short runs through ``edt run`` (sim and controller processes, one ROS_DOMAIN_ID per
+    run) on two Dask workers.  Oracle: the in-process closed loop records the same bag as the
+    graph bit for bit (tests/test_closed_loop.py), so every column but the machine's (timing,
+    worker) must equal the in-process sweep's.  That the graph ran: each run's controller node
+    logged its start to the ROS log folder (the in-process loop has no node)."""
+    sweep = write(tmp_path / "graph.yaml", {
+        "name": "graph", "scenario": "reference", "duration_s": 20, "set": DUMBBELL,
+        "grid": {"tether.length_m": [5000, 10000]}, "controllers": ["energy_rate"]})
+    ros_log = tmp_path / "ros_log"
+    monkeypatch.setenv("ROS_LOG_DIR", str(ros_log))  # the workers and their children inherit it
+    graph_rows = run_sweep(sweep, tmp_path / "graph", workers=2, graph=True,
+                           ros_domain_id_base=GRAPH_DOMAIN_BASE)
+    in_process_rows = run_sweep(sweep, tmp_path / "in-process", workers=0)
+    assert [row["status"] for row in graph_rows] == ["ok", "ok"], graph_rows
+    assert len({row["worker"] for row in graph_rows}) == 2
+    controllers = [log for log in ros_log.glob("*.log")
+                   if "waiting for states" in log.read_text()]
+    assert len(controllers) == 2, sorted(ros_log.glob("*"))
+    machine = TIMING | {"worker"}
+    assert [{k: v for k, v in row.items() if k not in machine} for row in graph_rows] == \
+           [{k: v for k, v in row.items() if k not in machine} for row in in_process_rows]
+    assert all(row["sim_time_s"] == 20.0 for row in graph_rows)
 
 
 @pytest.mark.parametrize("change, words", [

@@ -163,10 +163,20 @@ def base_row(run):
             **dict(run.grid_values), "overrides": list(run.overrides)}
 
 
-def failed_row(run, message, wall_time_s=None, bag=None):
+def failed_row(run, message, wall_time_s=None, bag=None, worker=None):
     """The row of a run that failed with ``message``."""
     return {**base_row(run), "status": Status.FAILED.value, "error": message,
-            "wall_time_s": wall_time_s, "bag": bag}
+            "wall_time_s": wall_time_s, "bag": bag, "worker": worker}
+
+
+def worker_address():
+    """The address of the Dask worker running this task (``tcp://host:port``), None outside one
+    (a sweep run in this process)."""
+    try:
+        from distributed import get_worker
+        return get_worker().address
+    except (ImportError, ValueError):  # ValueError: not in a worker's task
+        return None
 
 
 def execute_run(run, out_dir, graph=False, ros_domain_id_base=1):
@@ -187,10 +197,11 @@ def execute_run(run, out_dir, graph=False, ros_domain_id_base=1):
     dict
         ``run``, ``label``, ``controller``, the grid's keys, ``overrides``, ``status``
         (:class:`Status` value), ``error`` (None if ok), ``wall_time_s`` (run and analysis, s),
-        ``bag``, then the metrics of :func:`edt_sim_ros.analysis.metrics.metrics` (none if failed;
+        ``bag``, ``worker`` (:func:`worker_address`), then the metrics of :func:`edt_sim_ros.analysis.metrics.metrics` (none if failed;
         a metric named like one of the columns before it is left out).
     """
     row = base_row(run)
+    worker = worker_address()
     bag_path = Path(out_dir) / run.bag
     start = time.perf_counter()
     try:
@@ -204,8 +215,8 @@ def execute_run(run, out_dir, graph=False, ros_domain_id_base=1):
         metrics = run_metrics(load_run(bag_path, with_nodes=False))
     except Exception as error:  # any failure is this run's row, not the sweep's end
         return failed_row(run, _message(error), time.perf_counter() - start,
-                          run.bag if bag_path.exists() else None)
+                          run.bag if bag_path.exists() else None, worker)
     row.update(status=Status.OK.value, error=None, wall_time_s=time.perf_counter() - start,
-               bag=run.bag)
+               bag=run.bag, worker=worker)
     row.update((key, value) for key, value in metrics.items() if key not in row)
     return row

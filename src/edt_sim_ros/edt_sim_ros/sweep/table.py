@@ -3,9 +3,10 @@
 CSV encoding (one row per run, a header row first):
 
 - columns: ``run``, ``label``, ``controller``, one column per grid key (its value), ``overrides``,
-  ``status``, ``error``, ``wall_time_s``, ``bag``, then every metric in the order the rows first
-  give them;
-- a text column (label, controller, status, error, bag) holds its text;
+  ``status``, ``error``, ``wall_time_s``, ``bag``, ``worker`` (the Dask worker's address; empty
+  for a run in the sweep's own process), then every metric in the order the rows first give
+  them;
+- a text column (label, controller, status, error, bag, worker) holds its text;
 - every other cell holds its value as JSON: numbers with all their digits (``repr``, so a float
   reads back exactly), ``true``/``false``, ``NaN``/``Infinity``, and a list-valued metric (e.g.
   ``libration_amplitude_deg_per_orbit``) or the ``overrides`` list as a JSON array, e.g.
@@ -19,10 +20,10 @@ import json
 from pathlib import Path
 
 #: the columns of :func:`edt_sim_ros.sweep.runner.execute_run` that hold text
-TEXT_COLUMNS = ("label", "controller", "status", "error", "bag")
+TEXT_COLUMNS = ("label", "controller", "status", "error", "bag", "worker")
 #: the columns before the grid's keys, and those between them and the metrics
 LEAD_COLUMNS = ("run", "label", "controller")
-RUN_COLUMNS = ("overrides", "status", "error", "wall_time_s", "bag")
+RUN_COLUMNS = ("overrides", "status", "error", "wall_time_s", "bag", "worker")
 
 
 def columns(rows, grid_keys=()):
