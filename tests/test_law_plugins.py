@@ -168,7 +168,7 @@ BAD = {
     ("energy_rate", ["inertia_kg_m2=0"], "inertia_kg_m2 = 0.0: must be > 0 kg m^2"),
     ("energy_rate", ["dwell_s=[1"], "dwell_s = '[1': not a YAML value"),
     ("energy_rate", ["dwell_s=.inf"],
-     "EnergyRateLaw rejected its parameters: dwell_s must be a finite number >= 0, got inf"),
+     "EnergyRateLaw rejected its parameters: dwell_s = inf: must be a finite number >= 0"),
 ])
 def test_bad_specs_and_params_are_one_line_and_exit_2(tmp_path, capsys, spec, params, words):
     for name, text in BAD.items():
@@ -326,8 +326,8 @@ def test_controller_ros_args_give_the_generic_controller_the_same_law(monkeypatc
     """What ``./edt run`` would pass the ``controller`` executable, read back by rclpy."""
     monkeypatch.chdir(ROOT)  # the law file's relative path is relative to here
     if expected is None:  # the law's own check runs before any process would start
-        with pytest.raises(InputError, match="rejected its parameters: dwell_s must be a "
-                                             "finite number >= 0, got inf"):
+        with pytest.raises(InputError, match="rejected its parameters: dwell_s = inf: must be "
+                                             "a finite number >= 0"):
             controller_ros_args(spec, params)
         return
     ros_args = controller_ros_args(spec, params)

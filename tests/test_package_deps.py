@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 SRC = Path(__file__).resolve().parent.parent / "src"
-PACKAGES = ("edt_msgs_py", "edt_controller_ros", "edt_sim_ros")
+PACKAGES = ("edt_validation", "edt_msgs_py", "edt_controller_ros", "edt_sim_ros")
 #: import name -> rosdep key, for what is not a ROS package of the same name
 PYTHON_KEYS = {
     "numpy": "python3-numpy", "numba": "python3-numba", "yaml": "python3-yaml",

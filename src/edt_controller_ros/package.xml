@@ -9,6 +9,7 @@
 
   <!-- What its modules import at run time (tests/test_package_deps.py checks it). -->
   <exec_depend>edt_msgs_py</exec_depend>
+  <exec_depend>edt_validation</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -10,6 +10,7 @@
   <!-- What its modules import at run time (tests/test_package_deps.py checks it). -->
   <exec_depend>rclpy</exec_depend>
   <exec_depend>edt_msgs_py</exec_depend>
+  <exec_depend>edt_validation</exec_depend>
   <exec_depend>edt_controller_ros</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>

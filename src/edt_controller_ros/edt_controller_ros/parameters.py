@@ -3,8 +3,10 @@
 Every argument of a law's ``__init__`` (after ``self``) must have a default; the default's type
 is the parameter's type: bool, int, float or str.  A default of None means "unset" (the law
 then uses its own fallback); the type comes from the docstring's type line then, e.g.
-``inertia_kg_m2 : float or None``.  Values are checked by :func:`check_value`: an int parameter
-takes an int only, a float parameter an int too (as a float), bool and str only themselves.
+``inertia_kg_m2 : float or None``.  Values are checked by :func:`check_value` with the typing
+rules of the scenario files (:func:`edt_validation.typed.typed`): an int parameter takes an int
+only, a float parameter an int too (as a float) or text that spells a number, bool and str only
+themselves (and a YAML timestamp, as its text).
 
 The description is the first sentence of the argument's entry in the numpydoc "Parameters"
 section of the class docstring (or of ``__init__``'s).  Written in the project's style,
@@ -24,7 +26,9 @@ from typing import NamedTuple, Optional
 
 import yaml
 
-from edt_controller_ros.errors import LawError, one_line
+from edt_controller_ros.errors import LawError
+from edt_validation.typed import WrongType, typed
+from edt_validation.validators import one_line, refusal
 
 #: parameter type -> how messages name it
 TYPE_NAMES = {bool: "a bool (true or false)", int: "an int (a whole number)",
@@ -154,14 +158,14 @@ def check_value(param, value, where):
     """
     if value is None and param.default is None:
         return None
-    if param.type is float and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
-    if not isinstance(value, param.type) or (param.type is not bool and isinstance(value, bool)):
-        raise LawError(f"{where}: {param.name} = {one_line(repr(value))}: expected "
-                       f"{TYPE_NAMES[param.type]}" + (" or unset" if param.default is None else ""))
+    try:
+        value = typed(value, param.type)
+    except WrongType:
+        raise LawError(refusal(param.name, value, f"expected {TYPE_NAMES[param.type]}" + (
+            " or unset" if param.default is None else ""), where)) from None
     if param.bound is not None and not _BOUND_CHECKS[param.bound[0]](value, param.bound[1]):
-        raise LawError(f"{where}: {param.name} = {value!r}: must be "
-                       f"{param.constraint()}" + (f" {param.units}" if param.units else ""))
+        raise LawError(refusal(param.name, value, f"must be {param.constraint()}" + (
+            f" {param.units}" if param.units else ""), where))
     return value
 
 
@@ -195,14 +199,5 @@ def parse_law_params(items, law_class, where="--controller-param"):
             problem = getattr(error, "problem", None) or error
             raise LawError(f"{where}: {name} = {one_line(repr(text))}: not a YAML value "
                            f"({one_line(problem)})") from None
-        if params[name].type is float and isinstance(value, str):
-            value = _number_or_text(value)
         kwargs[name] = check_value(params[name], value, where)
     return kwargs
-
-
-def _number_or_text(text):
-    try:
-        return float(text)
-    except ValueError:
-        return text

@@ -22,9 +22,10 @@ import sys
 from pathlib import Path
 from typing import NamedTuple
 
-from edt_controller_ros.errors import LawError, one_line
+from edt_controller_ros.errors import LawError
 from edt_controller_ros.laws import LAWS
 from edt_controller_ros.parameters import law_parameters, parse_law_params
+from edt_validation.validators import one_line
 
 #: the entry-point group of laws (name -> "module:Class")
 ENTRY_POINT_GROUP = "edt_controller_ros.laws"

@@ -68,6 +68,7 @@ from edt_sim_ros.core.scenario_loader import scenario_to_dict
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.nodes.state_messages import state_messages
 from edt_sim_ros.progress import StatusLine, sim_time_text
+from edt_validation.validators import finite_positive, require
 
 _TIME_EPS_S = 1e-9
 #: where a run's wall time goes: the physics, the transport (building, publishing and answering
@@ -522,10 +523,7 @@ def law_named(name):
 
 
 def _check_positive(name, value):
-    if not (isinstance(value, (int, float)) and not isinstance(value, bool)
-            and math.isfinite(value) and value > 0):
-        raise InputError(f"{name} = {value!r}: must be a finite number > 0")
-    return float(value)
+    return float(require(value, finite_positive, name, InputError))
 
 
 def run_in_process(scenario, controller, duration_s=None, control_period_s=1.0, bag=None, *,

@@ -58,6 +58,7 @@ import numpy as np
 from edt_controller_ros.laws.libration import (LibrationRate, libration_hamiltonian,
                                                libration_power, lvlh_axes, mean_line_direction,
                                                orbital_rate_vector, pitch_roll, pitch_roll_rates)
+from edt_validation.validators import finite_non_negative, refusal, require
 
 _TIME_TOLERANCE_S = 1e-9  # one nanosecond: the resolution of the stamps
 
@@ -70,10 +71,7 @@ def check_non_negative_finite(value, what):
     ValueError
         Otherwise (the message names ``what`` and the value).
     """
-    value = float(value)
-    if not (math.isfinite(value) and value >= 0.0):
-        raise ValueError(f"{what} must be a finite number >= 0, got {value}")
-    return value
+    return require(float(value), finite_non_negative, what, ValueError)
 
 
 def energy_of_pitch_amplitude(amplitude_rad, n_rad_s):
@@ -159,7 +157,8 @@ class EnergyRateLaw:
         if inertia_kg_m2 is not None:
             self.inertia_kg_m2 = check_non_negative_finite(inertia_kg_m2, "inertia_kg_m2")
             if self.inertia_kg_m2 == 0.0:
-                raise ValueError("inertia_kg_m2 must be > 0 (None leaves the term out), got 0.0")
+                raise ValueError(refusal("inertia_kg_m2", 0.0, "must be > 0 (None leaves the "
+                                                                "term out)"))
         self._rate = LibrationRate()
         self.reset()
 

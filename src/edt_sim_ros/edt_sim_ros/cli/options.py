@@ -2,38 +2,33 @@
 
 import argparse
 import math
-import reprlib
 
 from edt_sim_ros.core.scenario import MODELS
-
-_SHOWN = reprlib.Repr()
-_SHOWN.maxstring = 60
+from edt_validation.validators import finite_non_negative, finite_positive, shown
 
 
-def _shown(text):
-    """The user's text as a short repr (one line: repr escapes newlines)."""
-    return _SHOWN.repr(text)
-
-
-def _number(text, allowed, what):
+def _number(text, check):
+    """``text`` as the float it spells if ``check`` (a validator) allows it.  argparse names the
+    option: the message is the value and what is allowed."""
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"{_shown(text)} is not a number; must be a finite number {what}") from None
-    if not (math.isfinite(value) and allowed(value)):
-        raise argparse.ArgumentTypeError(f"{_shown(text)} must be a finite number {what}")
+            f"{shown(text)} is not a number; {check(math.nan)}") from None
+    allowed = check(value)
+    if allowed:
+        raise argparse.ArgumentTypeError(f"{shown(text)} {allowed}")
     return value
 
 
 def positive_float(text):
     """argparse type: a finite number > 0."""
-    return _number(text, lambda v: v > 0, "> 0")
+    return _number(text, finite_positive)
 
 
 def non_negative_float(text):
     """argparse type: a finite number >= 0."""
-    return _number(text, lambda v: v >= 0, ">= 0")
+    return _number(text, finite_non_negative)
 
 
 def whole_number(low, high):
@@ -43,9 +38,9 @@ def whole_number(low, high):
             value = int(text)
         except ValueError:  # also more than sys.get_int_max_str_digits() digits
             raise argparse.ArgumentTypeError(
-                f"{_shown(text)} is not a whole number; must be one in [{low}, {high}]") from None
+                f"{shown(text)} is not a whole number; must be one in [{low}, {high}]") from None
         if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"{_shown(text)} must be a whole number in "
+            raise argparse.ArgumentTypeError(f"{shown(text)} must be a whole number in "
                                              f"[{low}, {high}]")
         return value
     return check

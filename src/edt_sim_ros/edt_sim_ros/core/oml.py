@@ -20,6 +20,8 @@ import numpy as np
 
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.core.jit import kernel
+from edt_validation.validators import (count, finite_non_negative, finite_number,
+                                       finite_positive, positive_or_infinite, require)
 
 __all__ = [
     "ALUMINIUM_CONDUCTIVITY_S_M", "DEFAULT_STEPS", "ELECTRON_MASS_KG", "ELEMENTARY_CHARGE_C",
@@ -345,11 +347,8 @@ def check_positive(name, value, allow_infinite=False):
     InputError
         Naming ``name``, the value and what is allowed.
     """
-    value = float(value)
-    if not (value > 0.0 and (allow_infinite or math.isfinite(value))):
-        allowed = "a number > 0 (inf allowed)" if allow_infinite else "a finite number > 0"
-        raise InputError(f"{name} = {value!r}: must be {allowed}")
-    return value
+    return require(float(value), positive_or_infinite if allow_infinite else finite_positive,
+                   name, InputError)
 
 
 def check_non_negative(name, value):
@@ -360,10 +359,7 @@ def check_non_negative(name, value):
     InputError
         Naming ``name``, the value and what is allowed.
     """
-    value = float(value)
-    if not (value >= 0.0 and math.isfinite(value)):
-        raise InputError(f"{name} = {value!r}: must be a finite number >= 0")
-    return value
+    return require(float(value), finite_non_negative, name, InputError)
 
 
 def check_finite(name, value):
@@ -374,10 +370,7 @@ def check_finite(name, value):
     InputError
         Naming ``name``, the value and what is allowed.
     """
-    value = float(value)
-    if not math.isfinite(value):
-        raise InputError(f"{name} = {value!r}: must be a finite number")
-    return value
+    return require(float(value), finite_number, name, InputError)
 
 
 def check_count(name, value):
@@ -388,9 +381,7 @@ def check_count(name, value):
     InputError
         Naming ``name``, the value and what is allowed.
     """
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise InputError(f"{name} = {value!r}: must be an integer >= 1")
-    return int(value)
+    return int(require(value, count, name, InputError))
 
 
 @dataclass(frozen=True)

@@ -13,8 +13,6 @@ limit for the ANCF tether and a generalized-alpha step that resolves the orbit.
 
 import dataclasses
 import math
-import reprlib
-from datetime import datetime
 from pathlib import Path
 
 import numpy as np
@@ -28,37 +26,9 @@ from edt_sim_ros.core.scenario import (CAPTURE_NODES, DUMBBELL_LOADS, FIELD_MODE
                                        GA_MAX_STEP_ORBIT_FRACTION, INTEGRATOR_METHODS,
                                        GA_LORENTZ_FORCE_AT, MIN_ALTITUDE_M, MODELS, SPEED_FRAMES,
                                        Scenario)
-
-
-# --- small named validators: each returns None when the value is fine, else what is allowed ---
-def at_least(low, why):
-    def check(value):
-        return None if value >= low else f"must be >= {low:g} ({why})"
-    return check
-
-
-def positive(value):
-    return None if value > 0 else "must be > 0"
-
-
-def non_negative(value):
-    return None if value >= 0 else "must be >= 0"
-
-
-def fraction(value):
-    return None if 0 < value <= 1 else "must be in (0, 1]"
-
-
-def within(low, high):
-    def check(value):
-        return None if low <= value <= high else f"must be in [{low:g}, {high:g}]"
-    return check
-
-
-def one_of(choices):
-    def check(value):
-        return None if value in choices else "must be one of " + ", ".join(choices)
-    return check
+from edt_validation.typed import WrongType, typed
+from edt_validation.validators import (at_least, fraction, non_negative, one_line, one_of,
+                                       positive, refusal, shown, within)
 
 
 def utc_epoch(value):
@@ -172,21 +142,6 @@ def scenario_to_dict(scenario):
 
 
 # --- one-line messages ---
-_SHOWN = reprlib.Repr()
-_SHOWN.maxstring = _SHOWN.maxother = 60
-_SHOWN.maxlong = 40
-
-
-def one_line(text):
-    """``text`` with its control characters (newlines included) escaped, for a one-line message."""
-    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
-
-
-def shown(value):
-    """A short, one-line repr of a user's value (a huge or self-referencing one is elided)."""
-    return one_line(_SHOWN.repr(value))
-
-
 def yaml_problem(error):
     """One line for a YAML error: where (line, column, 1-based), what the parser found and, if
     it says so, the construct it was in (PyYAML's own message spans six lines)."""
@@ -289,41 +244,19 @@ def _build(default, tree, prefix, source):
 
 
 def _check_value(dotted, value, kind, source):
-    if kind is float and isinstance(value, int) and not isinstance(value, bool):
-        value = _int_to_float(value)
-    if kind is float and isinstance(value, str):
-        value = _number_or_text(value)  # YAML 1.1 reads 131e9 (no dot) as text
-    if kind is str and isinstance(value, datetime):
-        value = value.isoformat()  # YAML reads an unquoted 2024-01-01T00:00:00Z as a datetime
-    if kind is int and isinstance(value, float) and value.is_integer():
-        value = int(value)
-    type_ok = isinstance(value, kind) and not (kind is not bool and isinstance(value, bool))
-    if not type_ok:
-        raise InputError(f"{source}: {dotted} = {shown(value)}: must be {_kind_name(kind)}")
+    try:
+        value = typed(value, kind, whole_floats=True)
+    except WrongType:
+        raise InputError(refusal(dotted, value, f"must be {_kind_name(kind)}", source)) from None
     if kind is float and not math.isfinite(value) and not (
             dotted in INFINITE_ALLOWED and value == math.inf):
         allowed = "a finite number or +inf" if dotted in INFINITE_ALLOWED else "a finite number"
-        raise InputError(f"{source}: {dotted} = {shown(value)}: must be {allowed}")
+        raise InputError(refusal(dotted, value, f"must be {allowed}", source))
     validator = VALIDATORS.get(dotted)
     problem = validator(value) if validator else None
     if problem:
-        raise InputError(f"{source}: {dotted} = {shown(value)}: {problem}")
+        raise InputError(refusal(dotted, value, problem, source))
     return value
-
-
-def _int_to_float(value):
-    """An int as a float; one beyond the float range (a YAML 1e999 written out) as +-inf."""
-    try:
-        return float(value)
-    except OverflowError:
-        return math.inf if value > 0 else -math.inf
-
-
-def _number_or_text(text):
-    try:
-        return float(text)
-    except ValueError:
-        return text
 
 
 def _kind_name(kind):

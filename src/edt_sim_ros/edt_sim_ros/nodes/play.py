@@ -30,6 +30,7 @@ from edt_msgs_py.topics import CLOCK
 from edt_sim_ros.bag import BagReader, message_class, offer_for_replay
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.progress import StatusLine
+from edt_validation.validators import finite_non_negative, refusal, require
 
 NODE_NAME = "edt_play"
 CLOCK_TOPIC = CLOCK.name
@@ -50,9 +51,11 @@ def check_rate(rate):
     try:
         value = float(rate)
     except (TypeError, ValueError):
-        raise InputError(f"--rate {rate!r} is not a number") from None
-    if not 0 <= value < float("inf"):
-        raise InputError(f"--rate {rate!r} must be >= 0 (0: as fast as possible, 1: real time)")
+        value = float("nan")  # not a number: refused below
+    allowed = finite_non_negative(value)
+    if allowed:
+        raise InputError(refusal("--rate", rate, f"{allowed} (0: as fast as possible, 1: real "
+                                                 "time)"))
     return value
 
 
@@ -195,8 +198,7 @@ def play(bag_path, *, rate=1.0, wait_for_subscribers_s=0.0, ack_timeout_s=ACK_TI
     rate = check_rate(rate)
     for name, value in (("--wait-for-subscribers-s", wait_for_subscribers_s),
                         ("--ack-timeout-s", ack_timeout_s)):
-        if not 0 <= value < float("inf"):
-            raise InputError(f"{name} {value} must be >= 0")
+        require(value, finite_non_negative, name, InputError)
     with StopOnSignals() as stop, BagReader(bag_path) as bag:
         for info in bag.topics.values():  # InputErrors before any ROS is started
             if info.message_encoding != "cdr":

@@ -197,8 +197,9 @@ def execute_run(run, out_dir, graph=False, ros_domain_id_base=1):
     dict
         ``run``, ``label``, ``controller``, the grid's keys, ``overrides``, ``status``
         (:class:`Status` value), ``error`` (None if ok), ``wall_time_s`` (run and analysis, s),
-        ``bag``, ``worker`` (:func:`worker_address`), then the metrics of :func:`edt_sim_ros.analysis.metrics.metrics` (none if failed;
-        a metric named like one of the columns before it is left out).
+        ``bag``, ``worker`` (:func:`worker_address`), then the metrics of
+        :func:`edt_sim_ros.analysis.metrics.metrics` (none if failed; a metric named like one of
+        the columns before it is left out).
     """
     row = base_row(run)
     worker = worker_address()

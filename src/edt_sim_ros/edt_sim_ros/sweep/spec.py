@@ -24,7 +24,6 @@ a grid point or a run are checked by the run itself, so a bad one is one failed 
 import dataclasses
 import itertools
 import json
-import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,6 +33,8 @@ import yaml
 from edt_sim_ros.analysis.metrics import METRIC_KEYS
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.scenarios import load, resolve
+from edt_validation.typed import WrongType, typed
+from edt_validation.validators import finite_positive, refusal, require
 
 #: metrics drawn as bar charts when the sweep file has no ``plots`` key
 PLOTS = ("current_mean_a", "force_mean_n", "switch_on_fraction")
@@ -93,7 +94,7 @@ class RunSpec:
 
 # --- small named validators: each returns the checked value or raises InputError -------------
 def _problem(source, key, value, allowed):
-    return InputError(f"{source}: {key} = {value!r}: {allowed}")
+    return InputError(refusal(key, value, allowed, source))
 
 
 def text(source, key, value):
@@ -112,16 +113,12 @@ def folder_name(source, key, value):
 
 
 def positive_number(source, key, value):
-    """A finite number > 0 (YAML 1.1 reads ``1e3`` as text: accepted)."""
-    if isinstance(value, str):
-        try:
-            value = float(value)
-        except ValueError:
-            pass
-    if (isinstance(value, bool) or not isinstance(value, (int, float))
-            or not math.isfinite(value) or value <= 0):
-        raise _problem(source, key, value, "must be a finite number > 0")
-    return float(value)
+    """A finite number > 0 (YAML 1.1 reads ``1e3`` as text: accepted, as in a scenario)."""
+    try:
+        value = typed(value, float)
+    except WrongType:
+        raise _problem(source, key, value, finite_positive(None)) from None
+    return require(value, finite_positive, key, InputError, source)
 
 
 def string_list(source, key, value, non_empty=False):
