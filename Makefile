@@ -8,7 +8,7 @@ BUILD_STAMP := install/.built
 SOURCES := $(shell find src -type f -not -path '*/__pycache__/*' -not -name '*.pyc') colcon.meta
 ENV := . tools/env.sh &&
 
-.PHONY: venv build test demo bench reproduce clean
+.PHONY: venv build test test-fast demo bench reproduce clean
 
 venv: $(VENV_STAMP)
 
@@ -27,6 +27,11 @@ $(BUILD_STAMP): $(VENV_STAMP) $(SOURCES)
 
 test: build
 	$(ENV) python -m pytest -q tests
+
+# A developer's quick subset: the suite without the graph tests (ROS nodes and processes) and
+# the long simulations (pytest markers "graph" and "slow", tests/conftest.py)
+test-fast: build
+	$(ENV) python -m pytest -q -m "not graph and not slow" tests
 
 # Case 1 captured at the main satellite (the reading that does not tumble), the energy-rate law
 # in its own process, a little over two orbits recorded (the capture lengthens the orbit, and the

@@ -12,6 +12,24 @@ from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
 
 
+def pytest_configure(config):
+    """The suite's markers: ``make test-fast`` runs ``-m "not graph and not slow"``."""
+    config.addinivalue_line("markers", "graph: starts ROS nodes or processes that talk DDS "
+                                       "(run inside `isolated` on a shared machine)")
+    config.addinivalue_line("markers", "slow: a long simulation (more than about 5 s here)")
+
+
+# Modules whose every test is slow but whose file another issue owns (issue 16: the energy-rate
+# module fixture simulates 85 s of orbits): marked here instead of in the file.
+SLOW_MODULES = {"test_energy_rate.py"}
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        if item.path.name in SLOW_MODULES:
+            item.add_marker(pytest.mark.slow)
+
+
 # The shipped scenarios couple the Lorentz force (electro.enabled: true); a test whose oracle is
 # the mechanics alone (Kepler, libration periods, conservation, ...) turns it off explicitly.
 MECHANICS = ["electro.enabled=false"]

@@ -119,6 +119,7 @@ def runs(tmp_path_factory):
     return out
 
 
+@pytest.mark.graph
 @pytest.mark.parametrize("law", list(LAWS))
 def test_in_process_and_graph_give_the_same_switching_and_state(runs, law):
     graph, graph_bag, local, local_bag = runs[law]
@@ -144,6 +145,7 @@ def test_in_process_and_graph_give_the_same_switching_and_state(runs, law):
     assert local["sim_time_s"] == pytest.approx(DURATION_S)
 
 
+@pytest.mark.graph
 def test_at_least_one_law_switches_so_the_comparison_means_something(runs):
     changes = {law: sum(a != b for a, b in zip(c, c[1:])) for law, c in (
         (law, [closed for _, closed in commands_of(bag)])
@@ -151,6 +153,7 @@ def test_at_least_one_law_switches_so_the_comparison_means_something(runs):
     assert max(changes.values()) >= 1, changes
 
 
+@pytest.mark.graph
 def test_in_process_bag_has_the_sim_nodes_topics_and_metadata(runs):
     graph, graph_bag, _, local_bag = runs["libration_damper"]
     with BagReader(graph_bag) as g, BagReader(local_bag) as l:
@@ -159,6 +162,7 @@ def test_in_process_bag_has_the_sim_nodes_topics_and_metadata(runs):
         assert set(l.metadata["summary"]) == set(g.metadata["summary"])
 
 
+@pytest.mark.graph
 def test_simulate_with_a_controller_prints_the_summary_keys_of_edt_run(runs, tmp_path):
     graph = runs["libration_damper"][0]
     bag = tmp_path / "cli.mcap"

@@ -41,6 +41,7 @@ def _strain_and_rate(sim):
             np.sum(d_pos * d_vel, axis=1) / length ** 2)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("damping_s", [0.0, 0.01])
 def test_a_tether_that_goes_slack_clips_its_force_and_its_energy_follows_the_clipped_law(
         damping_s):

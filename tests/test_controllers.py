@@ -400,6 +400,7 @@ def decide_of(law, state):
 
 # --- one process test: the on_off wrapper in a real graph -------------------------------------
 
+@pytest.mark.graph
 def test_on_off_node_answers_each_state_exactly_once(monkeypatch):
     """Start `on_off` as a process, publish synthetic states, expect one right command each."""
     import rclpy

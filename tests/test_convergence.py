@@ -16,6 +16,7 @@ CASE = MECHANICS + ["capture.node=main"]
 DURATION_S = 4000.0  # more than one in-plane libration period (~3240 s)
 
 
+@pytest.mark.slow
 def test_doubling_elements_and_halving_the_step_changes_the_amplitude_by_under_one_percent():
     default = Simulation(load("case1", CASE))
     _, coarse, _ = simulate("case1", CASE, DURATION_S, sample_s=2.0)
@@ -32,6 +33,7 @@ FINEST = ["tether.elements=40", "electro.oml_steps=160", "electro.field_model=mi
           "electro.update_period_s=0"]
 
 
+@pytest.mark.slow
 def test_coupled_defaults_are_converged_against_the_finest_settings():
     """With the Lorentz force on (switch closed), the default numerical settings (N = 20, 40 OML
     steps, the field linearised about the tether's centre, the force every step) against all of

@@ -57,6 +57,7 @@ GRAPHS = {"run_a": ("case1", "on_off", 14), "/fleet/run_b": ("reference", "passi
 SHARED_DOMAIN = 221
 
 
+@pytest.mark.graph
 def test_two_namespaced_graphs_share_one_domain_and_record_their_own_runs(tmp_path):
     started = {}
     for ns, (scenario, law, duration_s) in GRAPHS.items():
@@ -92,6 +93,7 @@ def test_two_namespaced_graphs_share_one_domain_and_record_their_own_runs(tmp_pa
     assert switched["run_a"][:9] != switched["/fleet/run_b"]  # each its own law's switching
 
 
+@pytest.mark.graph
 def test_record_of_a_namespaced_graph_keeps_the_contract_names_and_its_clock(tmp_path):
     """``./edt record --namespace run_c --use-sim-time``: a graph's topics from outside, under
     the contract's names, on the graph's own clock (ROS_DOMAIN_ID 224).  Oracle: the sim's own
@@ -191,6 +193,7 @@ def values_of(array):
     return {kv.key: kv.value for kv in status.values}
 
 
+@pytest.mark.graph
 def test_diagnostics_have_the_keys_and_end_with_the_summarys_values(observed_sim):
     summary = observed_sim["summary"]
     diagnostics = observed_sim["status"]
@@ -217,10 +220,12 @@ def test_diagnostics_have_the_keys_and_end_with_the_summarys_values(observed_sim
     assert stamp.sec + stamp.nanosec * 1e-9 == pytest.approx(SIM_DURATION_S)
 
 
+@pytest.mark.graph
 def test_a_late_subscriber_gets_the_latched_scenario(observed_sim):
     assert observed_sim["scenario"] == [scenario_yaml(load("reference", FAST))]
 
 
+@pytest.mark.graph
 def test_the_summary_is_logged_at_the_end(observed_sim):
     lines = [line for line in observed_sim["log"].splitlines() if "run finished" in line]
     assert len(lines) == 1
@@ -229,6 +234,7 @@ def test_the_summary_is_logged_at_the_end(observed_sim):
     assert f"{observed_sim['summary']['commands']} commands" in lines[0]
 
 
+@pytest.mark.graph
 def test_parameters_are_described_with_units_and_ranges(observed_sim):
     descriptors = observed_sim["descriptors"]
     assert set(descriptors) == {spec.name for spec in fields(SimSettings)}
@@ -256,6 +262,7 @@ def test_the_params_file_lists_every_parameter_with_its_default():
     assert "overrides" in PARAMS_FILE.read_text()  # shown, commented out
 
 
+@pytest.mark.graph
 def test_the_sim_takes_the_params_file_and_overrides_on_top(tmp_path):
     """The shipped file verbatim, then a user's file, then ``-p``: each later one wins."""
     bag = tmp_path / "params.mcap"
@@ -284,6 +291,7 @@ def test_the_sim_takes_the_params_file_and_overrides_on_top(tmp_path):
 
 # --- the sim's own bag keeps the scenario -------------------------------------------------------
 
+@pytest.mark.graph
 def test_the_sims_bag_starts_with_the_latched_scenario_and_has_throttled_markers(tmp_path):
     bag = tmp_path / "local.mcap"
     scenario = load("reference", FAST)

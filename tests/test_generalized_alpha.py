@@ -307,6 +307,7 @@ def _amplitude_per_orbit(rows, period, orbits):
     return [np.max(rows[(t >= k * period) & (t <= (k + 1) * period), 1]) for k in range(orbits)]
 
 
+@pytest.mark.slow
 def test_case1_captured_at_the_main_satellite_librates_like_rk4_for_three_orbits():
     """The capture is an impulse at a step boundary (the scheme restarts there); the paper
     angle's largest value in each orbit within 0.03 % of RK4's (measured 2026-12-18 at the

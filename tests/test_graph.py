@@ -77,6 +77,7 @@ def test_executables_resolve_through_the_ament_index_like_ros2_run():
         launcher.resolve("no_such_package", "sim")
 
 
+@pytest.mark.graph
 def test_lockstep_run_answers_every_state_once(on_off_run):
     summary, _ = on_off_run
     assert summary["controller"] == "on_off"
@@ -88,6 +89,7 @@ def test_lockstep_run_answers_every_state_once(on_off_run):
         assert key in summary
 
 
+@pytest.mark.graph
 def test_bag_holds_every_contract_topic_and_both_readers_decode_it(on_off_run):
     _, bag = on_off_run
     messages = by_topic(bag)
@@ -112,6 +114,7 @@ def test_bag_holds_every_contract_topic_and_both_readers_decode_it(on_off_run):
     assert load_scenario(scenario_file) == load("reference", ["tether.elements=4"])
 
 
+@pytest.mark.graph
 def test_commands_follow_the_on_off_law_and_become_the_next_switch_state(on_off_run):
     _, bag = on_off_run
     messages = by_topic(bag)
@@ -126,6 +129,7 @@ def test_commands_follow_the_on_off_law_and_become_the_next_switch_state(on_off_
     assert switch[0] is False  # nothing commanded before the first state
 
 
+@pytest.mark.graph
 @pytest.mark.parametrize("domain_id, controller", [(82, "passive"), (83, "always_on")])
 def test_swapping_the_controller_changes_the_recorded_switch_and_current(tmp_path, domain_id,
                                                                           controller):
@@ -142,6 +146,7 @@ def test_swapping_the_controller_changes_the_recorded_switch_and_current(tmp_pat
         assert summary["switch_on_fraction"] == 1.0
 
 
+@pytest.mark.graph
 def test_a_controller_fed_by_play_issues_the_recorded_commands(on_off_run, tmp_path):
     _, bag = on_off_run
     states = tmp_path / "states.mcap"
@@ -193,6 +198,7 @@ def test_a_controller_fed_by_play_issues_the_recorded_commands(on_off_run, tmp_p
     assert len(received) == DURATION_S + 1  # it answers the last state too
 
 
+@pytest.mark.graph
 def test_free_run_with_the_marker(tmp_path):
     bag = tmp_path / "free.mcap"
     summary = run_graph(86, "always_on", bag, duration_s=10,
@@ -212,6 +218,7 @@ def test_free_run_with_the_marker(tmp_path):
     ("control_period_s:=.inf", "parameter control_period_s = inf: must be a finite number > 0"),
     ("scenario:=no_such_scenario", "neither a file nor a shipped scenario"),
 ])
+@pytest.mark.graph
 def test_sim_node_rejects_bad_parameters_in_one_line(parameter, words):
     env = dict(os.environ, ROS_DOMAIN_ID="85")
     result = subprocess.run([str(launcher.resolve("edt_sim_ros", "sim")), "--ros-args", "-p",

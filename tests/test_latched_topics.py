@@ -9,6 +9,7 @@ if ``play`` offers the topic transient_local again.
 
 import time
 
+import pytest
 from rclpy.qos import DurabilityPolicy
 from rosbags.highlevel import AnyReader
 from std_msgs.msg import String
@@ -16,6 +17,8 @@ from std_msgs.msg import String
 from bag_processes import TIMEOUT_S, killed_at_exit, ros_node, start_edt, wait_until
 from edt_msgs_py.topics import SCENARIO
 from edt_sim_ros.bag import BagReader
+
+pytestmark = pytest.mark.graph
 
 SCENARIO_TOPIC = SCENARIO.name  # the sim's latched topic
 LATCHED = SCENARIO.qos  # TRANSIENT_LOCAL

@@ -61,7 +61,8 @@ def bag_bools(bag, topic):
                 for c, t, raw in reader.messages(connections)]
 
 
-@pytest.mark.parametrize("verb, until_s", [("simulate", 3.5), ("simulate", 7.0), ("run", 3.5)])
+@pytest.mark.parametrize("verb, until_s", [("simulate", 3.5), ("simulate", 7.0),
+                                           pytest.param("run", 3.5, marks=pytest.mark.graph)])
 def test_law_file_parameter_sets_the_recorded_switch(tmp_path, verb, until_s):
     """In-process (simulate) and through the graph (run: the generic controller node, the
     parameter a ROS parameter; ROS_DOMAIN_ID 192)."""
@@ -213,6 +214,7 @@ ENERGY_RATE_DESCRIPTIONS = {
 }
 
 
+@pytest.mark.graph
 def test_declare_law_parameters_round_trip(ros_context):
     node = Node("energy_rate_test", context=ros_context, parameter_overrides=[
         Parameter("dwell_s", value=20), Parameter("energy_floor_s2", value=1e-9)])
@@ -244,6 +246,7 @@ def test_declare_law_parameters_round_trip(ros_context):
     (Parameter("dwell_s", value=-2.0), "dwell_s = -2.0: must be >= 0 s"),
     (Parameter("inertia_kg_m2", value="big"), "expected a float (a number) or unset"),
 ])
+@pytest.mark.graph
 def test_declare_law_parameters_rejects_a_wrong_type_in_one_line(ros_context, override, words):
     node = Node("energy_rate_bad", context=ros_context, parameter_overrides=[override])
     try:
@@ -256,6 +259,7 @@ def test_declare_law_parameters_rejects_a_wrong_type_in_one_line(ros_context, ov
         node.destroy_node()
 
 
+@pytest.mark.graph
 def test_generic_controller_reads_law_and_its_parameters_from_ros_args():
     """``controller --ros-args -p law:=FILE.py:Class -p until_s:=3``, as ros2 run passes them."""
     context = Context()
@@ -275,6 +279,7 @@ def test_generic_controller_reads_law_and_its_parameters_from_ros_args():
         rclpy.try_shutdown(context=context)
 
 
+@pytest.mark.graph
 def test_generic_controller_without_a_law_says_how_to_give_one(ros_context):
     node = Node("edt_controller", context=ros_context)
     try:
@@ -321,6 +326,7 @@ def test_example_law_of_the_readme_runs_with_its_parameter():
     ("energy_rate", ["dwell_s=.inf"], None),
     ("tests/data/closed_before_law.py:ClosedBefore", ["until_s=.inf"], {"until_s": math.inf}),
 ])
+@pytest.mark.graph
 def test_controller_ros_args_give_the_generic_controller_the_same_law(monkeypatch, spec, params,
                                                                      expected):
     """What ``./edt run`` would pass the ``controller`` executable, read back by rclpy."""
@@ -345,6 +351,7 @@ def test_controller_ros_args_give_the_generic_controller_the_same_law(monkeypatc
         rclpy.try_shutdown(context=context)
 
 
+@pytest.mark.graph
 @pytest.mark.parametrize("value", [True, False, 3, -2, 2.5, 1e-9, math.inf, -math.inf, math.nan,
                                    "20", "true", "a b", "1e-3", ""])
 def test_ros_value_reads_back_as_the_same_value_and_type(value):

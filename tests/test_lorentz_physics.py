@@ -65,6 +65,7 @@ def test_energy_falls_at_the_rate_of_the_lorentz_power(model, extra):
     assert sim.electro_integrals()["work_j"] == pytest.approx(change, rel=1e-5)
 
 
+@pytest.mark.slow
 def test_ancf_and_dumbbell_share_the_mean_current_of_one_oml_solver():
     """Oracle: self-consistency, not the paper.  Both models solve the same OML problem on a
     nearly straight tether in the same orbit, so their orbit-mean currents must agree (the

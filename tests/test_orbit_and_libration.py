@@ -54,6 +54,7 @@ def test_small_out_of_plane_libration_period_is_2pi_over_2n(model):
     assert period == pytest.approx(2 * math.pi / (2 * sim.orbit_rate_rad_s), rel=0.01)
 
 
+@pytest.mark.slow
 def test_very_stiff_tether_librates_like_the_dumbbell():
     """Oracle: the rigid-rod limit.  A 1000x stiffer ANCF tether follows the dumbbell."""
     offset = f"initial.in_plane_offset_rad={math.radians(5.0)}"

@@ -9,6 +9,8 @@ import os
 import pty
 import subprocess
 
+import pytest
+
 from conftest import EDT
 from edt_sim_ros.progress import StatusLine, sim_time_text
 
@@ -74,6 +76,7 @@ def stderr_of(args, on_terminal):
     return b"".join(chunks).decode()
 
 
+@pytest.mark.slow
 def test_simulate_shows_progress_on_a_terminal_and_nothing_when_piped():
     args = [EDT, "simulate", "reference", *MECHANICS, "--duration-s", "20000", "--json"]
     shown = stderr_of(args, on_terminal=True)
@@ -81,6 +84,7 @@ def test_simulate_shows_progress_on_a_terminal_and_nothing_when_piped():
     assert stderr_of(args, on_terminal=False) == ""
 
 
+@pytest.mark.graph
 def test_run_shows_the_sims_progress_on_a_terminal_only():
     """./edt run passes the terminal on to the sim node (its ``progress`` parameter)."""
     args = [EDT, "run", "reference", *MECHANICS, "--controller", "passive", "--duration-s", "30",

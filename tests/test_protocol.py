@@ -354,6 +354,7 @@ class StallingAlternator:
         return round(state.time_s) % 2 == 0
 
 
+@pytest.mark.graph
 def test_a_stalled_controllers_late_answer_is_dropped_and_every_state_is_whole(tmp_path,
                                                                                processes):
     """The issue's case: a 1.6 s stall with a 1 s command timeout, answered late."""
@@ -386,6 +387,7 @@ def test_a_stalled_controllers_late_answer_is_dropped_and_every_state_is_whole(t
     assert len(law_here.currents) == 9 and len(set(law_here.currents.values())) > 1
 
 
+@pytest.mark.graph
 def test_a_second_controller_stops_the_run_naming_the_nodes(tmp_path, processes):
     bag, summary_path = tmp_path / "two.mcap", tmp_path / "two.json"
     processes("edt_controller_ros", "on_off", 161)
@@ -418,6 +420,7 @@ def children(pid):
     return found
 
 
+@pytest.mark.graph
 def test_edt_run_stops_when_its_controller_is_lost(tmp_path):
     """``./edt run --command-timeout-s --connect-timeout-s``: the controller killed, none back."""
     bag = tmp_path / "lost.mcap"
@@ -449,6 +452,7 @@ def test_edt_run_stops_when_its_controller_is_lost(tmp_path):
     assert entry.msg == summary["error"] and log_time == messages[TETHER_NODES.name][-1][0]
 
 
+@pytest.mark.graph
 def test_a_controller_started_after_the_first_is_gone_is_picked_up(tmp_path, processes):
     bag, summary_path = tmp_path / "back.mcap", tmp_path / "back.json"
     first = processes("edt_controller_ros", "on_off", 163)
@@ -480,6 +484,7 @@ class ClosedForItsFirstStates:
         return self.seen <= self.count
 
 
+@pytest.mark.graph
 def test_one_controller_answers_two_consecutive_sims_each_from_its_first_state(tmp_path,
                                                                               processes):
     law_here = ClosedForItsFirstStates()
@@ -508,6 +513,7 @@ def call(node, executor, client, request, timeout_s=5.0):
     return future.result()
 
 
+@pytest.mark.graph
 def test_parameter_services_answer_during_a_run(tmp_path):
     bag = tmp_path / "params.mcap"
     run = subprocess.Popen([EDT, "run", "reference", "--controller", "on_off", "--set", FAST[0],
@@ -542,6 +548,7 @@ def test_parameter_services_answer_during_a_run(tmp_path):
         run.wait(timeout=15)
 
 
+@pytest.mark.graph
 def test_a_blow_up_in_the_graph_stops_with_the_error_in_the_bag(tmp_path):
     bag = tmp_path / "blow_up.mcap"
     args = [arg for override in BLOW_UP for arg in ("--set", override)]

@@ -47,6 +47,7 @@ def poses(i):
     return msg
 
 
+@pytest.mark.graph
 @pytest.mark.parametrize("domain_id, stop_signal, sim_time", [
     (61, signal.SIGINT, False), (62, signal.SIGTERM, True)])
 def test_record_stores_every_message_a_publisher_sent(tmp_path, domain_id, stop_signal,
@@ -101,6 +102,7 @@ def test_record_stores_every_message_a_publisher_sent(tmp_path, domain_id, stop_
     assert publish_times and all(wall_before_ns <= t <= wall_after_ns for t in publish_times)  # source stamps
 
 
+@pytest.mark.graph
 def test_play_republishes_every_message_with_clock(tmp_path):
     domain_id = 63
     path = tmp_path / "to_play.mcap"
@@ -137,6 +139,7 @@ def test_play_republishes_every_message_with_clock(tmp_path):
     assert clock[-1] == log_times[-1]
 
 
+@pytest.mark.graph
 def test_play_republishes_a_recorded_clock_instead_of_making_one(tmp_path):
     path = tmp_path / "with_clock.mcap"
     with BagWriter(path) as bag:

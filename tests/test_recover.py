@@ -208,6 +208,7 @@ def _sims_of(mark):
     return pids
 
 
+@pytest.mark.graph
 def test_sigkill_of_a_real_sim_node_and_recover(tmp_path, capsys):
     """``edt run ... --bag``, the sim process alone killed once two chunks are out."""
     bag, mark = tmp_path / "sim.mcap", uuid.uuid4().hex

@@ -5,6 +5,8 @@ Oracles: the verdict each hand-built table must get by the claim's own definitio
 the test), and the files a report must have.
 """
 
+import pytest
+
 from edt_sim_ros.reproduce import claims as c
 from edt_sim_ros.reproduce.claims import Results, Verdict
 from edt_sim_ros.reproduce.report import reproduce
@@ -111,6 +113,7 @@ def test_a_section_not_run_is_reported_as_such():
     assert all(claim.verdict is Verdict.NOT_RUN and "--section" in claim.why for claim in claims)
 
 
+@pytest.mark.slow
 def test_quick_reproduction_writes_the_report_with_every_claim_and_figure(tmp_path):
     """The whole pipeline in miniature (sweeps through the in-process loop, analysis, claims,
     figures, tables); every section's claims get a verdict other than 'not run'."""

@@ -160,6 +160,7 @@ def test_edt_analyze_reads_each_form(bags, capsys):
             sum(state(k)["switch"] for k in range(1, STATES)) / (STATES - 1))
 
 
+@pytest.mark.graph
 @pytest.mark.parametrize("form, domain_id", [("mcap", 180), ("sqlite3", 181), ("split", 182)])
 def test_edt_play_republishes_a_rosbag2_directory(bags, tmp_path, form, domain_id):
     got = {t.name: [] for t in TOPICS + (CLOCK,)}

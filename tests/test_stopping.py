@@ -21,6 +21,8 @@ from rosbags.highlevel import AnyReader
 from conftest import EDT, wait_until
 from edt_msgs_py.topics import COM, CURRENT_CMD
 
+pytestmark = pytest.mark.graph
+
 MARK = "EDT_TEST_STOPPING_RUN"
 # 600 s of sim time take about 1.5 s of wall clock at 4 elements: this run outlasts every test
 COMMAND = ["run", "reference", "--controller", "on_off", "--set", "tether.elements=4",

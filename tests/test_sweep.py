@@ -116,6 +116,7 @@ def one_by_one(length_m, bag):
     return metrics(load_run(bag))
 
 
+@pytest.mark.slow
 def test_local_cluster_of_two_workers_gives_the_table_of_runs_one_by_one(tmp_path):
     lengths = [5000, 10000, 20000]
     sweep = write(tmp_path / "length.yaml", {
