@@ -7,6 +7,7 @@ Each topic keeps the QoS its recorded publishers offered. /clock carries the log
 with its own /clock has that republished). --rate 1 is real time, 0 as fast as possible.
 """
 
+from edt_sim_ros.cli.foxglove_option import add_foxglove_option, foxglove_endpoint
 from edt_sim_ros.cli.options import non_negative_float
 
 
@@ -21,6 +22,7 @@ def add_arguments(parser):
     parser.add_argument("--ack-timeout-s", type=non_negative_float, default=0.5, metavar="S",
                         help="at the end, wait up to S s (default %(default)g) until reliable "
                              "subscribers acknowledged everything")
+    add_foxglove_option(parser)
 
 
 def run(args):
@@ -31,7 +33,8 @@ def run(args):
     InputError
         If the bag cannot be read or holds a type that is not installed.
     """
+    endpoint = foxglove_endpoint(args.foxglove)  # a bad one: exit 2 before anything runs
     from edt_sim_ros.nodes.play import play
     return play(args.bag, rate=args.rate, wait_for_subscribers_s=args.wait_for_subscribers_s,
                 ack_timeout_s=args.ack_timeout_s,
-                ros_args=getattr(args, "ros_args", None))
+                ros_args=getattr(args, "ros_args", None), foxglove=endpoint)

@@ -15,6 +15,7 @@ R = 1 real time, R = 2 twice as fast, R = 0 as fast as possible. At the end it w
 exits. SIGINT and SIGTERM stop it between two messages.
 """
 
+import contextlib
 import sys
 import time
 from dataclasses import dataclass
@@ -24,6 +25,7 @@ from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
 
 from edt_msgs_py.topics import CLOCK
@@ -161,7 +163,7 @@ def wait_for_subscribers(node, timeout_s, *, ok=lambda: True, sleep=time.sleep):
 
 
 def play(bag_path, *, rate=1.0, wait_for_subscribers_s=0.0, ack_timeout_s=ACK_TIMEOUT_S,
-         ros_args=None, log=print):
+         ros_args=None, log=print, foxglove=None):
     """Republish the bag at ``bag_path``; the Jazzy init/shutdown pattern around it.
 
     Parameters
@@ -179,6 +181,9 @@ def play(bag_path, *, rate=1.0, wait_for_subscribers_s=0.0, ack_timeout_s=ACK_TI
         Arguments for ``rclpy.init``.
     log : callable
         Where the closing summary line goes.
+    foxglove : edt_sim_ros.cli.foxglove_option.Endpoint, optional
+        Also serve the messages (the same bytes, log time as message time, and /clock) to the
+        Foxglove app there (:class:`edt_sim_ros.nodes.foxglove_view.FoxgloveView`).
 
     Returns
     -------
@@ -190,6 +195,7 @@ def play(bag_path, *, rate=1.0, wait_for_subscribers_s=0.0, ack_timeout_s=ACK_TI
     InputError
         If the bag cannot be read, an option is invalid or a type is not installed.
     """
+    from edt_sim_ros.nodes.foxglove_view import FoxgloveView
     from edt_sim_ros.nodes.record import StopOnSignals
 
     rate = check_rate(rate)
@@ -197,13 +203,16 @@ def play(bag_path, *, rate=1.0, wait_for_subscribers_s=0.0, ack_timeout_s=ACK_TI
                         ("--ack-timeout-s", ack_timeout_s)):
         if not 0 <= value < float("inf"):
             raise InputError(f"{name} {value} must be >= 0")
-    with StopOnSignals() as stop, BagReader(bag_path) as bag:
+    with StopOnSignals() as stop, BagReader(bag_path) as bag, contextlib.ExitStack() as views:
         for info in bag.topics.values():  # InputErrors before any ROS is started
             if info.message_encoding != "cdr":
                 raise InputError(f"{bag_path}: topic {info.name} is encoded as "
                                  f"{info.message_encoding!r}; play republishes cdr only")
             message_class(info.type)
             offer_for_replay(info.offered_qos_profiles)
+        view = None if foxglove is None else views.enter_context(FoxgloveView(*foxglove))
+        if view is not None:
+            log(f"play: Foxglove WebSocket on {view.url}")
         rclpy.init(args=ros_args, signal_handler_options=SignalHandlerOptions.NO)
         node = None
         stats = PlayStats()
@@ -222,9 +231,14 @@ def play(bag_path, *, rate=1.0, wait_for_subscribers_s=0.0, ack_timeout_s=ACK_TI
 
             def publish(message):
                 node.topic_publishers[message.topic].publish(message.data)
+                if view is not None:
+                    view.send(message.topic, message.data, message.log_time_ns)
 
             def publish_clock(time_ns):
-                node.clock_publisher.publish(clock_message(time_ns))
+                data = serialize_message(clock_message(time_ns))  # once, for both
+                node.clock_publisher.publish(data)
+                if view is not None:
+                    view.send(CLOCK_TOPIC, data, time_ns)
 
             def show_progress(stats, message):
                 progress.show(f"play: {stats.messages} / {bag.message_count} messages, log time "
