@@ -30,6 +30,7 @@ MODULES = (
     "closed_loop",
     "generalized_alpha",
     "bag_chunks",
+    "foxglove_view",
     "soak",  # last: twenty orbits through the graph (~7-11 min)
 )
 
