@@ -231,7 +231,7 @@ def test_a_port_in_use_is_one_line_and_exit_2_before_anything_runs(capsys):
         port = busy.port
         status, lines = _edt_play(capsys, "--foxglove", f"127.0.0.1:{port}")
     assert status == 2 and len(lines) == 1  # the bag is not even looked at
-    assert lines[0] == (f"edt play: error: --foxglove 127.0.0.1:{port}: port {port} "
+    assert lines[0] == (f"edt play: error: --foxglove '127.0.0.1:{port}': port {port} "
                         "on 127.0.0.1 is in use; choose another port, or 0 for a free one")
 
 

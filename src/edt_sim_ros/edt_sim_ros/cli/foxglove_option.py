@@ -101,7 +101,7 @@ def check_port_free(host, port, text=None):
         except OSError as error:
             why = "is in use" if error.errno == errno.EADDRINUSE else \
                 f"cannot be bound ({error.strerror})"
-            raise InputError(f"{OPTION} {text or f'{host}:{port}'}: port {port} on {host} {why}; "
+            raise InputError(f"{OPTION} {text or f'{host}:{port}'!r}: port {port} on {host} {why}; "
                              "choose another port, or 0 for a free one") from None
 
 
