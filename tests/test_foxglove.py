@@ -203,11 +203,28 @@ def test_a_client_that_never_reads_does_not_slow_or_stop_the_run(bag):
     assert rss_growth < 30, rss_growth
 
 
+def test_send_all_takes_the_loops_serialized_state_of_topics_and_bytes():
+    state = [(CLOCK, b"\x00\x01\x00\x00" + bytes(8)), (LIBRATION, b"\x00\x01\x00\x00" + bytes(48))]
+
+    async def client(view):
+        ws, _, channels = await handshake(view.url)
+        ids = await subscribe(ws, channels, [LIBRATION.name])
+        await until(lambda: view.has_subscribers(LIBRATION.name))
+        assert view.send_all(state, 7 * 10**9) == 2
+        got = await receive(ws, ids, 1)
+        await ws.close()
+        return got
+
+    with FoxgloveView("127.0.0.1", 0) as view:
+        assert asyncio.run(client(view)) == [(LIBRATION.name, 7 * 10**9, state[1][1])]
+
+
 def test_send_never_raises_into_the_run():
     with FoxgloveView("127.0.0.1", 0) as view:
         assert view.send("/not/a/contract/topic", b"", 0) is False
+        assert view.send(LIBRATION, b"", 0) is False  # a Topic, not its name: unhashable
         assert view.send(CLOCK.name, b"\x00\x01\x00\x00", -1) is False  # a bad time
-        assert view.errors == 1
+        assert view.errors == 2
     assert view.send(LIBRATION.name, b"\x00\x01\x00\x00", 1) is False  # after close
 
 

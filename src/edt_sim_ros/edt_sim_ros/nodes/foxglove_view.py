@@ -160,10 +160,10 @@ class FoxgloveView:
             True if it was handed to the SDK (or nobody was subscribed), False if ignored or
             failed (then :attr:`errors` counts it).
         """
-        channel = self._channels.get(topic_name)
-        if channel is None or self._closed:
-            return False
         try:
+            channel = self._channels.get(topic_name)
+            if channel is None or self._closed:
+                return False
             if topic_name in self._latched_names:
                 with self._lock:
                     self._latched[topic_name] = (bytes(cdr_bytes), int(log_time_ns))
@@ -175,6 +175,24 @@ class FoxgloveView:
         except Exception:  # noqa: BLE001 - a viewer's failure must never stop a run
             self.errors += 1
             return False
+
+    def send_all(self, serialized, log_time_ns):
+        """:meth:`send` each of ``serialized``, the loop's state as it goes to the bag.
+
+        Parameters
+        ----------
+        serialized : iterable of (edt_msgs_py.topics.Topic or str, bytes)
+            ``[(topic, cdr bytes), ...]`` (what the closed loop serializes once per state).
+        log_time_ns : int
+            The state's stamp, ns of sim time.
+
+        Returns
+        -------
+        int
+            How many were handed to the SDK.
+        """
+        return sum(self.send(getattr(topic, "name", topic), data, log_time_ns)
+                   for topic, data in serialized)
 
     def _resend_latched(self, topic_name):
         """A client subscribed to ``topic_name``: send its latched message again, if any."""
