@@ -15,9 +15,12 @@ import time
 
 import pytest
 from mcap.reader import make_reader
+from mcap.records import Schema
+from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 
 from conftest import EDT
+from test_bag import plain
 
 from edt_msgs_py.topics import ALL_TOPICS, CLOCK, LIBRATION, SCENARIO, TETHER_NODES
 from edt_sim_ros.bag import BagReader
@@ -136,6 +139,11 @@ def test_a_client_gets_the_advertisement_and_the_bags_messages_for_the_same_stam
             message = reader.deserialize(payload, types[topic])
             assert message == recorded[(topic, stamp_ns)]
             assert message.header.stamp.sec * 10**9 + message.header.stamp.nanosec == stamp_ns
+            # what the app does: decode with nothing but the advertised schema (mcap_ros2)
+            channel = channels[topic]
+            schema = Schema(id=1, name=channel["schemaName"], encoding=channel["schemaEncoding"],
+                            data=channel["schema"].encode())
+            assert plain(DecoderFactory().decoder_for("cdr", schema)(payload)) == plain(message)
 
 
 def test_a_client_that_connects_late_still_gets_the_latched_scenario(bag):
