@@ -283,7 +283,7 @@ def test_a_bare_option_is_the_apps_default_and_is_checked_too():
 def test_edt_play_serves_the_bag_live_with_the_scenario_and_the_clock(bag, tmp_path):
     messages = bag_messages(bag)
     env = dict(os.environ, PYTHONUNBUFFERED="1", ROS_LOG_DIR=str(tmp_path / "ros_log"),
-               ROS_DOMAIN_ID="77")
+               ROS_DOMAIN_ID="201")  # a domain no other test uses
     play = subprocess.Popen([EDT, "play", str(bag), "--rate", "2", "--foxglove", "0"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     try:
