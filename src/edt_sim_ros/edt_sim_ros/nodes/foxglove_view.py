@@ -29,6 +29,15 @@ a client that connects late still gets the scenario, as a late ROS subscriber do
 
 ``/clock`` is sent like any topic; each ``/clock`` also moves the server's time
 (``broadcast_time``, capability ``Time``), so the app's clock is the sim time.
+
+Wiring into a loop
+------------------
+Where the loop writes a state's serialized messages to the bag, hand the same list over:
+``view.send_all(serialized, stamp_ns)`` (``[(Topic, cdr bytes), ...]``); the latched scenario
+once, with the bytes the bag gets: ``view.send(SCENARIO.name, data, start_ns)``. Serialize
+when there is a bag OR a view, never twice. Create the view (``FoxgloveView(*endpoint)``, a
+context manager) after :func:`edt_sim_ros.cli.foxglove_option.foxglove_endpoint` checked the
+option and before the run starts; close it after the bag. ``./edt play`` does this.
 """
 
 import threading
