@@ -17,12 +17,16 @@ import pytest
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 from scipy.spatial.transform import Rotation
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSCompatibility, QoSProfile,
-                       ReliabilityPolicy, qos_check_compatible)
+import yaml
+from mcap.reader import make_reader
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSCompatibility,
+                       QoSProfile, ReliabilityPolicy, qos_check_compatible)
+from rosbags.highlevel import AnyReader
 
 import edt_msgs_py
 from edt_msgs_py import convert, frames, topics
 from edt_msgs_py.topics import Direction
+from edt_sim_ros.bag import BagReader, BagWriter, offer_for_replay, request_for_recording
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -128,8 +132,8 @@ def test_frames_and_package_exports():
 def test_lockstep_topics_are_reliable_volatile_keep_last():
     lockstep = [t for t in topics.ALL_TOPICS
                 if t not in (topics.CLOCK, topics.TETHER_MARKER, topics.ROSOUT, topics.SCENARIO,
-                             topics.DIAGNOSTICS)]
-    assert {t.name for t in lockstep} >= ISSUE_4_STAMPED_STATE | {topics.CURRENT_CMD.name}
+                             topics.DIAGNOSTICS, topics.CURRENT_CMD)]
+    assert {t.name for t in lockstep} >= ISSUE_4_STAMPED_STATE
     for t in lockstep:
         assert t.qos is edt_msgs_py.LOCKSTEP_QOS, t.name
     qos = edt_msgs_py.LOCKSTEP_QOS
@@ -139,6 +143,57 @@ def test_lockstep_topics_are_reliable_volatile_keep_last():
     assert qos.depth == edt_msgs_py.LOCKSTEP_DEPTH >= 1
     compat, why = qos_check_compatible(qos, qos)
     assert compat is not QoSCompatibility.ERROR, why
+
+
+def test_commands_have_the_lockstep_qos_and_a_liveliness_lease():
+    """Issue 17: a dead controller noticed from its liveliness within a lease (1 s)."""
+    qos = topics.CURRENT_CMD.qos
+    assert qos is edt_msgs_py.COMMAND_QOS
+    lockstep = edt_msgs_py.LOCKSTEP_QOS
+    assert (qos.history, qos.depth, qos.reliability, qos.durability) == (
+        lockstep.history, lockstep.depth, lockstep.reliability, lockstep.durability)
+    assert qos.liveliness is LivelinessPolicy.AUTOMATIC  # asserted by DDS, not by the law
+    assert qos.liveliness_lease_duration.nanoseconds == 10**9
+    assert edt_msgs_py.COMMAND_LIVELINESS_LEASE_S == 1.0
+    compat, why = qos_check_compatible(qos, qos)  # the controllers' offer, the sim's request
+    assert compat == QoSCompatibility.OK, why
+    # a recorder's request (rosbag2's rule: no lease asked) hears the controllers (rclpy warns
+    # that its system-default liveliness is the middleware's: automatic with Fast DDS)
+    compat, why = qos_check_compatible(qos, request_for_recording([qos]))
+    assert compat != QoSCompatibility.ERROR, why
+    # a publisher with ROS' default (infinite) lease does not match the sim's request
+    default_offer = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    compat, _ = qos_check_compatible(default_offer, qos)
+    assert compat == QoSCompatibility.ERROR
+
+
+def test_a_bag_records_the_command_lease_as_rosbag2_writes_it(tmp_path):
+    """The offered QoS of the commands in a bag: rosbag2's YAML (qos.cpp), read back by rosbags
+    with the lease, and offered again by play."""
+    path = tmp_path / "cmd.mcap"
+    with BagWriter(path) as bag:
+        bag.add_topic(topics.CURRENT_CMD.name, topics.CURRENT_CMD.type_string,
+                      [topics.CURRENT_CMD.qos])
+        bag.write(topics.CURRENT_CMD.name, convert.command(True, convert.stamp_from_ns(0)), 0)
+    with open(path, "rb") as stream:
+        (channel,) = make_reader(stream).get_summary().channels.values()
+    (offered,) = yaml.safe_load(channel.metadata["offered_qos_profiles"])
+    assert offered == {"history": "keep_last", "depth": edt_msgs_py.LOCKSTEP_DEPTH,
+                       "reliability": "reliable", "durability": "volatile",
+                       # 0: rmw's "unspecified", the middleware's default (no deadline,
+                       # no lifespan), as for the other topics the sim records
+                       "deadline": {"sec": 0, "nsec": 0}, "lifespan": {"sec": 0, "nsec": 0},
+                       "liveliness": "automatic",
+                       "liveliness_lease_duration": {"sec": 1, "nsec": 0},
+                       "avoid_ros_namespace_conventions": False}
+    with AnyReader([path]) as reader:
+        (connection,) = reader.connections
+        (read,) = connection.ext.offered_qos_profiles
+    assert (read.liveliness.name, read.liveliness_lease_duration.sec,
+            read.liveliness_lease_duration.nsec) == ("AUTOMATIC", 1, 0)
+    with BagReader(path) as reader:
+        replayed = offer_for_replay(reader.topics[topics.CURRENT_CMD.name].offered_qos_profiles)
+    assert replayed == topics.CURRENT_CMD.qos
 
 
 def test_clock_qos_matches_rclpy_time_source_and_reliable_readers():

@@ -4,7 +4,8 @@ Importing this module does not initialise rclpy: a ``QoSProfile`` is a plain val
 """
 
 from rclpy.duration import Duration
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile,
+                       ReliabilityPolicy)
 
 #: History depth of the lockstep topics (states and commands).
 #: In lockstep the sim publishes one state and then waits for one command, so at most ONE sample
@@ -28,6 +29,28 @@ def _reliable_volatile(depth):
 #: RELIABLE: lost samples are re-sent; VOLATILE: a late joiner gets no stale state of an earlier
 #: step (the sim waits for its controller to connect before publishing the first state).
 LOCKSTEP_QOS = _reliable_volatile(LOCKSTEP_DEPTH)
+
+#: Liveliness lease of a command publisher (a controller), s.  A controller whose process dies
+#: (SIGKILL, a crash, a frozen machine) stops asserting its liveliness, and the sim's
+#: subscription reports it "not alive" one lease after its last assertion: a second, where
+#: DDS discovery alone takes the participant lease (about 20 s with Fast DDS) to drop it.  With
+#: LIVELINESS_AUTOMATIC, DDS asserts it from its own thread (Fast DDS: every 2/3 of the lease,
+#: rmw_fastrtps' choice), so a law that computes for a long time, holding Python's GIL or not,
+#: stays alive: a stalled controller is a miss, a dead one is lost.  1 s leaves a third of a
+#: second for a late announcement on a loaded machine; a late one only matters at a miss (the
+#: sim asks only then) and recovers at the next announcement.
+COMMAND_LIVELINESS_LEASE_S = 1.0
+
+#: Commands (controller -> sim): :data:`LOCKSTEP_QOS` with LIVELINESS_AUTOMATIC and a lease of
+#: :data:`COMMAND_LIVELINESS_LEASE_S`.  Both sides use it: DDS matches a publisher only if it
+#: offers a lease no longer than the subscriber requests (a publisher with ROS' default infinite
+#: lease, such as a bare ``ros2 topic pub``, does not match the sim: give it this profile).
+#: Recorders request the default (infinite) lease, so they match it.
+COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=LOCKSTEP_DEPTH,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE,
+                         liveliness=LivelinessPolicy.AUTOMATIC,
+                         liveliness_lease_duration=Duration(seconds=COMMAND_LIVELINESS_LEASE_S))
 
 #: ``/clock``. rclpy's ``TimeSource`` (``use_sim_time``) subscribes with BEST_EFFORT, VOLATILE,
 #: KEEP_LAST 1 (so is rclcpp's ``ClockQoS``). A RELIABLE publisher is compatible with BEST_EFFORT

@@ -32,8 +32,8 @@ from sensor_msgs.msg import Joy
 from std_msgs.msg import Bool, Float64, String
 from visualization_msgs.msg import Marker
 
-from edt_msgs_py.qos import (CLOCK_QOS, DIAGNOSTICS_QOS, LATCHED_QOS, LOCKSTEP_QOS, ROSOUT_QOS,
-                             VISUALIZATION_QOS)
+from edt_msgs_py.qos import (CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, LATCHED_QOS, LOCKSTEP_QOS,
+                             ROSOUT_QOS, VISUALIZATION_QOS)
 
 
 class Direction(enum.Enum):
@@ -136,9 +136,10 @@ SWITCH_STATE = Topic("/edt/switch_state", Bool, "std_msgs/msg/Bool", LOCKSTEP_QO
                      Direction.FROM_SIM, False,
                      "the switch state applied over the step just taken, true = closed")
 #: sensor_msgs/Joy is the shipped stamped message of a command (std_msgs has no stamped Bool):
-#: header + int32 buttons, read by every ROS tool and bag reader; one button, 1 or 0.
+#: header + int32 buttons, read by every ROS tool and bag reader; one button, 1 or 0.  Its QoS has
+#: a liveliness lease (COMMAND_QOS): the sim tells a dead controller within a lease.
 CURRENT_CMD = Topic(
-    "/edt/current_cmd", Joy, "sensor_msgs/msg/Joy", LOCKSTEP_QOS, Direction.TO_SIM, True,
+    "/edt/current_cmd", Joy, "sensor_msgs/msg/Joy", COMMAND_QOS, Direction.TO_SIM, True,
     "controller command: header.stamp = the stamp of the state it answers; buttons = [1] "
     "circuit closed, [0] open; axes empty; frame ''")
 TETHER_MARKER = Topic(
