@@ -11,6 +11,12 @@ and answered when a request wakes it; a call that does not wait (messages alread
 zero timeout) looks at them if :data:`SERVE_PERIOD_S` has passed since the last look.  So
 ``ros2 param`` gets its answer while the node runs, at no measurable cost to the lockstep round
 trip.  Timers are not run; the sim and the controllers have none.
+
+The subscriptions' middleware events (rclpy's ``EventHandler`` waitables of
+``SubscriptionEventCallbacks``: liveliness changed, incompatible QoS, ...) are in the wait set
+too: an event wakes the wait and its callback runs at once (the sim counts its live
+controllers that way).  :meth:`SubscriptionWaiter.wait_until` waits for a condition on them
+without taking messages.
 """
 
 import time
@@ -37,10 +43,11 @@ class SubscriptionWaiter:
     def __init__(self, node, subscriptions):
         self._subscriptions = list(subscriptions)
         self._services = list(node.services)
+        self._events = [handler for sub in self._subscriptions for handler in sub.event_handlers]
         self._context = node.context
         self._sigint = SignalHandlerGuardCondition(context=node.context)
-        self._wait_set = _rclpy.WaitSet(len(self._subscriptions), 1, 0, 0, len(self._services), 0,
-                                        node.context.handle)
+        self._wait_set = _rclpy.WaitSet(len(self._subscriptions), 1, 0, 0, len(self._services),
+                                        len(self._events), node.context.handle)
         self.requests_served = 0  #: service requests answered so far
         self._served_at = time.monotonic()
 
@@ -83,21 +90,54 @@ class SubscriptionWaiter:
             remaining = None if deadline is None else deadline - time.monotonic()
             if remaining is not None and remaining <= 0:
                 break
-            if not self._context.ok():
-                raise ExternalShutdownException()
-            self._wait_set.clear_entities()
-            for sub in self._subscriptions:
-                self._wait_set.add_subscription(sub.handle)
-            for srv in self._services:
-                self._wait_set.add_service(srv.handle)
-            self._wait_set.add_guard_condition(self._sigint.handle)
-            self._wait_set.wait(-1 if remaining is None else timeout_sec_to_nsec(remaining))
-            if self._sigint.handle.pointer in self._wait_set.get_ready_entities("guard_condition"):
-                raise ExternalShutdownException()
-            if self._wait_set.get_ready_entities("service"):
-                self.serve()
+            self._wait_once(remaining, with_messages=True)
             taken = self.take()
         return taken
+
+    def wait_until(self, condition, timeout_s, period_s=0.05):
+        """Wait up to ``timeout_s`` (wall clock) until ``condition()`` is true; its value.
+
+        Events (their callbacks run) and service requests wake the wait; messages are left
+        where they are, for the next :meth:`wait` or :meth:`take`.  ``condition`` is checked
+        after every wake-up and at least every ``period_s`` (for conditions no event signals).
+
+        Raises
+        ------
+        ExternalShutdownException
+            On SIGINT or a shutdown of the context.
+        """
+        deadline = time.monotonic() + timeout_s
+        while not (met := condition()):
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                break
+            self._wait_once(min(remaining, period_s), with_messages=False)
+        return met
+
+    def _wait_once(self, timeout_s, with_messages):
+        """One wait on the wait set (None: no timeout); answer the services and run the event
+        callbacks that are ready.  Messages are only waited on ``with_messages``."""
+        if not self._context.ok():
+            raise ExternalShutdownException()
+        self._wait_set.clear_entities()
+        if with_messages:
+            for sub in self._subscriptions:
+                self._wait_set.add_subscription(sub.handle)
+        for srv in self._services:
+            self._wait_set.add_service(srv.handle)
+        for handler in self._events:
+            handler.add_to_wait_set(self._wait_set)
+        self._wait_set.add_guard_condition(self._sigint.handle)
+        self._wait_set.wait(-1 if timeout_s is None else timeout_sec_to_nsec(timeout_s))
+        if self._sigint.handle.pointer in self._wait_set.get_ready_entities("guard_condition"):
+            raise ExternalShutdownException()
+        if self._wait_set.get_ready_entities("service"):
+            self.serve()
+        for handler in self._events:
+            if handler.is_ready(self._wait_set):
+                status = handler.take_data()
+                if status is not None:
+                    handler.callback(status)
 
     def spin(self):
         """Run each subscription's callback on its messages until SIGINT or shutdown."""
