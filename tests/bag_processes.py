@@ -9,15 +9,17 @@ import contextlib
 import os
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 import edt_sim_ros
+from edt_msgs_py.topics import TETHER_NODES, resolved
 
 TIMEOUT_S = 20.0  # bound on every wait
 
@@ -81,3 +83,61 @@ def wait_until(predicate, what, executor=None, timeout_s=TIMEOUT_S):
             executor.spin_once(timeout_sec=0.05)
         else:
             time.sleep(0.02)
+
+
+class StateWatch:
+    """The stamps of the states a sim publishes, as a node of this test process sees them: the
+    sign of life of a run (its states), instead of a guess from the wall clock or a file size.
+
+    The node has its own rclpy context on ``domain_id`` and is spun in a thread, so a test (or a
+    law of the test process that blocks its own node) can wait on it.  It subscribes to
+    ``/edt/tether/nodes`` of the graph under ``namespace``; it never answers, so the sim does
+    not wait for it.  Use as a context manager.
+    """
+
+    def __init__(self, domain_id, namespace="/"):
+        self.stamps_ns = []
+        self._changed = threading.Condition()
+        self._context = Context()
+        rclpy.init(context=self._context, domain_id=domain_id,
+                   signal_handler_options=SignalHandlerOptions.NO)
+        self._node = rclpy.create_node("state_watch", context=self._context)
+        self._node.create_subscription(TETHER_NODES.msg_type, resolved(TETHER_NODES, namespace),
+                                       self._on_state, TETHER_NODES.qos)
+        self._executor = SingleThreadedExecutor(context=self._context)
+        self._executor.add_node(self._node)
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _on_state(self, msg):
+        with self._changed:
+            self.stamps_ns.append(msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec)
+            self._changed.notify_all()
+
+    def _spin(self):
+        try:
+            while self._context.ok():
+                self._executor.spin_once(timeout_sec=0.05)
+        except ExternalShutdownException:
+            pass
+
+    def wait_for(self, stamp_ns, timeout_s=TIMEOUT_S):
+        """Wait until a state stamped ``stamp_ns`` or later has been seen; fail at the timeout
+        (a bound only, so that a run that never gets there fails instead of hanging)."""
+        with self._changed:
+            if not self._changed.wait_for(
+                    lambda: self.stamps_ns and self.stamps_ns[-1] >= stamp_ns, timeout_s):
+                raise AssertionError(f"no state stamped {stamp_ns / 1e9:g} s or later within "
+                                     f"{timeout_s} s (last: {self.stamps_ns[-1:]})")
+
+    def close(self):
+        self._context.try_shutdown()
+        self._thread.join(timeout=10)
+        self._node.destroy_node()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False

@@ -1,6 +1,7 @@
 """Shared helpers of the test suite (the suite runs against the colcon install/ overlay)."""
 
 import dataclasses
+import importlib.util
 import time
 from pathlib import Path
 
@@ -57,3 +58,16 @@ def wait_until(condition, timeout_s, period_s=0.05):
             return True
         time.sleep(period_s)
     return condition()
+
+
+def module_from_file(path):
+    """The Python module in the file ``path`` (a law file of tests/data), imported by path."""
+    spec = importlib.util.spec_from_file_location(Path(path).stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+#: the law file whose switching is known in advance (``--controller FILE:EveryFewPeriods``)
+SWITCHING_LAW_FILE = Path(__file__).resolve().parent / "data" / "switching_law.py"
+switching_law = module_from_file(SWITCHING_LAW_FILE)

@@ -4,7 +4,10 @@ whole states, answered parameter services, a blow-up that keeps its bag.
 The first tests drive the shared loop (:class:`edt_sim_ros.closed_loop.ClosedLoop`, which the sim
 node runs) with a scripted transport: no DDS, every case exact.  The graph tests start the sim
 node and controllers as processes the way ``./edt run`` does (``launcher.start``), or ``./edt run``
-itself, each in its own ROS_DOMAIN_ID (160-166), with bounded waits.
+itself, each in its own ROS_DOMAIN_ID (160-168).  They wait on events (the states a watching node
+sees, a line in a log, a process's state), never on the wall clock; a time bound is only there so
+that a broken run fails instead of hanging, and where a bound is the point (a dead controller
+noticed within the command timeout and one liveliness lease) it is generous and says why.
 
 Oracles: the bag read back by two independent readers (rosbags' AnyReader and mcap_ros2), whose
 messages carry the stamps to compare with the states'; the law applied to the recorded states;
@@ -31,10 +34,12 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 from rosbags.highlevel import AnyReader
 
-from conftest import EDT, wait_until
+from bag_processes import StateWatch
+from conftest import EDT, SWITCHING_LAW_FILE, switching_law, wait_until
 from edt_controller_ros.assembler import Offer, Part, StateAssembler
 from edt_controller_ros.node import ControllerNode
 from edt_msgs_py import convert
+from edt_msgs_py.qos import COMMAND_LIVELINESS_LEASE_S
 from edt_msgs_py.topics import (CURRENT, CURRENT_CMD, ROSOUT, SWITCH_STATE, TETHER_CURRENT,
                                 TETHER_NODES)
 from edt_sim_ros import launcher
@@ -49,6 +54,9 @@ FAST = ["tether.elements=4"]
 #: an ANCF step far beyond RK4's stability limit: the state blows up within a few steps
 BLOW_UP = FAST + ["integrator.allow_unstable_step=true", "integrator.step_s=1.0"]
 TIMEOUT_S = 60
+#: a command timeout no answer of a working controller comes near, even on a loaded machine (an
+#: answer takes milliseconds): where a test counts misses, only the misses it causes happen
+GENEROUS_COMMAND_TIMEOUT_S = 10.0
 MCAP_MAGIC = b"\x89MCAP0\r\n"  # a closed MCAP file ends with it (MCAP spec)
 
 
@@ -104,6 +112,9 @@ class ScriptedTransport:
         return self.publishers > 0
 
     def command_publishers(self):
+        return self.publishers
+
+    def surviving_command_publishers(self):
         return self.publishers
 
     def command_publisher_names(self):
@@ -308,11 +319,6 @@ def processes():
         launcher.stop(process, timeout_s=5.0)
 
 
-def running(bag, process):
-    """The sim has stepped for a while: its bag has grown past its first chunk."""
-    return process.poll() is None and bag.exists() and bag.stat().st_size > 20_000
-
-
 class LocalNode:
     """A node of this test process in its own rclpy context, spun in a thread."""
 
@@ -340,34 +346,42 @@ class LocalNode:
 
 
 class StallingAlternator:
-    """Closed at even seconds; it stalls ``stall_s`` on the state at ``stall_at_s``; it notes
-    the current of every state it sees."""
+    """Closed at even seconds; on the state at ``stall_at_s`` it stalls until ``release()``
+    returns; it notes the current of every state it sees."""
 
-    def __init__(self, stall_at_s, stall_s):
-        self.stall_at_s, self.stall_s = stall_at_s, stall_s
+    def __init__(self, stall_at_s, release):
+        self.stall_at_s, self.release = stall_at_s, release
         self.currents = {}
 
     def command(self, state):
         self.currents[state.stamp_ns] = state.current_a
         if state.time_s == self.stall_at_s:
-            time.sleep(self.stall_s)
+            self.release()
         return round(state.time_s) % 2 == 0
 
 
 def test_a_stalled_controllers_late_answer_is_dropped_and_every_state_is_whole(tmp_path,
                                                                                processes):
-    """The issue's case: a 1.6 s stall with a 1 s command timeout, answered late."""
-    law_here = StallingAlternator(stall_at_s=3.0, stall_s=1.6)
+    """Issue 10's case: a controller stalls on the state at t = 3 s and answers it late.
+
+    The stall lasts until a watching node has seen the sim publish the state at t = 4 s, so its
+    answer comes after the sim gave up on t = 3 s (one miss, held) however fast or slow the
+    machine is; every other answer has GENEROUS_COMMAND_TIMEOUT_S.
+    """
+    watch = StateWatch(160)
+    law_here = StallingAlternator(stall_at_s=3.0, release=lambda: watch.wait_for(ns(4)))
     controller = LocalNode(160, lambda context: ControllerNode(law_here, "stalling_controller",
                                                               context=context))
     bag, summary_path = tmp_path / "stall.mcap", tmp_path / "stall.json"
     try:
         sim = processes("edt_sim_ros", "sim", 160, sim_arguments(
-            scenario="reference", overrides=FAST, duration_s=8.0, command_timeout_s=1.0,
-            bag=str(bag), summary_path=str(summary_path)), log=tmp_path / "sim.log")
+            scenario="reference", overrides=FAST, duration_s=8.0,
+            command_timeout_s=GENEROUS_COMMAND_TIMEOUT_S, bag=str(bag),
+            summary_path=str(summary_path)), log=tmp_path / "sim.log")
         assert sim.wait(timeout=TIMEOUT_S) == 0, (tmp_path / "sim.log").read_text()
     finally:
         controller.close()
+        watch.close()
     summary = json.loads(summary_path.read_text())
     assert (summary["missed_commands"], summary["late_commands"], summary["commands"]) == (1, 1, 7)
     messages = read_bag(bag)
@@ -389,10 +403,11 @@ def test_a_stalled_controllers_late_answer_is_dropped_and_every_state_is_whole(t
 def test_a_second_controller_stops_the_run_naming_the_nodes(tmp_path, processes):
     bag, summary_path = tmp_path / "two.mcap", tmp_path / "two.json"
     processes("edt_controller_ros", "on_off", 161)
-    sim = processes("edt_sim_ros", "sim", 161, sim_arguments(
-        scenario="reference", overrides=FAST, duration_s=1e6, bag=str(bag),
-        summary_path=str(summary_path)), log=tmp_path / "sim.log")
-    assert wait_until(lambda: running(bag, sim), 30.0), (tmp_path / "sim.log").read_text()
+    with StateWatch(161) as watch:
+        sim = processes("edt_sim_ros", "sim", 161, sim_arguments(
+            scenario="reference", overrides=FAST, duration_s=1e6, bag=str(bag),
+            summary_path=str(summary_path)), log=tmp_path / "sim.log")
+        watch.wait_for(ns(20))  # running in lockstep with the first controller
     processes("edt_controller_ros", "passive", 161)
     assert sim.wait(timeout=TIMEOUT_S) == 1
     log = (tmp_path / "sim.log").read_text()
@@ -427,9 +442,8 @@ def test_edt_run_stops_when_its_controller_is_lost(tmp_path):
                            env=env_of(162), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                            text=True)
     try:
-        if not wait_until(lambda: running(bag, run), 30.0):
-            run.send_signal(signal.SIGINT)
-            pytest.fail(f"the run did not start: {run.communicate(timeout=15)}")
+        with StateWatch(162) as watch:
+            watch.wait_for(ns(20))  # running in lockstep
         controller, = [pid for pid in children(run.pid)
                        if "lib/edt_controller_ros/" in Path(f"/proc/{pid}/cmdline").read_text()]
         os.kill(controller, signal.SIGTERM)
@@ -449,23 +463,85 @@ def test_edt_run_stops_when_its_controller_is_lost(tmp_path):
     assert entry.msg == summary["error"] and log_time == messages[TETHER_NODES.name][-1][0]
 
 
+def controller_law(spec, **params):
+    """``ros_args`` of the generic controller running the law ``spec`` with ``params``."""
+    return ["-p", f"law:={spec}"] + [arg for name, value in params.items()
+                                     for arg in ("-p", f"{name}:={value!r}")]
+
+
+def process_state(pid):
+    """The state letter of ``/proc/PID/stat`` (R, S, T = stopped, ...)."""
+    return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+
+
 def test_a_controller_started_after_the_first_is_gone_is_picked_up(tmp_path, processes):
-    bag, summary_path = tmp_path / "back.mcap", tmp_path / "back.json"
-    first = processes("edt_controller_ros", "on_off", 163)
+    """The first controller freezes (SIGSTOP) on the state at t = 100 s and is then killed, so
+    DDS still lists its publisher (for about 20 s); the sim must notice it from its liveliness,
+    wait for a controller, and send the state to the one started next: every state answered
+    once, as if one controller had been there (the issue's 1999 of 2000 came from taking the
+    listed publisher for a live one and holding the command for one state)."""
+    duration_s, frozen_at_s = 2000, 100
+    bag, summary_path, log = tmp_path / "back.mcap", tmp_path / "back.json", tmp_path / "sim.log"
+    first = processes("edt_controller_ros", "controller", 163, controller_law(
+        f"{SWITCHING_LAW_FILE}:FreezesAt", freeze_at_s=float(frozen_at_s)))
     sim = processes("edt_sim_ros", "sim", 163, sim_arguments(
-        scenario="reference", overrides=FAST, duration_s=2000.0, command_timeout_s=0.5,
-        connect_timeout_s=30.0, bag=str(bag), summary_path=str(summary_path)),
-        log=tmp_path / "sim.log")
-    assert wait_until(lambda: running(bag, sim), 30.0)
-    launcher.stop(first)
-    processes("edt_controller_ros", "on_off", 163)
-    assert sim.wait(timeout=TIMEOUT_S) == 0, (tmp_path / "sim.log").read_text()
+        scenario="reference", overrides=FAST, duration_s=float(duration_s),
+        command_timeout_s=0.5, connect_timeout_s=TIMEOUT_S, bag=str(bag),
+        summary_path=str(summary_path)), log=log)
+    assert wait_until(lambda: process_state(first.pid) == "T", TIMEOUT_S), log.read_text()
+    first.kill()  # SIGKILL: nothing tells DDS it is gone
+    first.wait()
+    # the sim stops waiting for the first when its liveliness lease has run out
+    assert wait_until(lambda: "no live controller publishes" in log.read_text(), TIMEOUT_S), \
+        log.read_text()
+    processes("edt_controller_ros", "controller", 163,
+              controller_law(f"{SWITCHING_LAW_FILE}:EveryFewPeriods"))
+    assert sim.wait(timeout=TIMEOUT_S) == 0, log.read_text()
     summary = json.loads(summary_path.read_text())
-    assert summary["missed_commands"] >= 1 and summary["controller_lost"] is False
-    assert summary["commands"] == 2000  # every state answered: as if it had been there
+    assert (summary["missed_commands"], summary["controller_lost"]) == (1, False)
+    assert summary["commands"] == duration_s  # every state answered: as if it had been there
+    assert "holding" not in log.read_text()  # the dead one was never taken for a stalled one
     messages = read_bag(bag)
-    applied = [stamp_of(m) for t, m in messages[CURRENT_CMD.name] if stamp_of(m) == t]
-    assert applied == [ns(k) for k in range(2000)]
+    applied = [(stamp_of(m), bool(m.buttons[0])) for t, m in messages[CURRENT_CMD.name]
+               if stamp_of(m) == t]
+    assert applied == [(ns(k), switching_law.closed_at(k)) for k in range(duration_s)]
+    assert [m.data for _, m in messages[SWITCH_STATE.name]][1:] == [c for _, c in applied]
+
+
+def test_a_sigkilled_controller_is_noticed_within_the_command_timeout_and_one_lease(
+        tmp_path, processes):
+    """Liveliness, measured: SIGKILL the controller of a running sim and time, from the kill,
+    the sim's warning that no live controller is left.  Fast DDS keeps a killed participant's
+    publisher for its participant lease (about 20 s); the command publisher's liveliness lease
+    (COMMAND_LIVELINESS_LEASE_S, 1 s) ends within a lease of its last assertion.  Bound: the
+    command timeout plus one lease plus DETECTION_SLACK_S, generous because the machine may be
+    loaded (DDS's timers, the event's delivery, this test's polling of the log) and still far
+    below the 20 s that the bound tells apart."""
+    command_timeout_s = 0.5
+    bag, summary_path, log = tmp_path / "kill.mcap", tmp_path / "kill.json", tmp_path / "sim.log"
+    controller = processes("edt_controller_ros", "on_off", 167)
+    with StateWatch(167) as watch:
+        sim = processes("edt_sim_ros", "sim", 167, sim_arguments(
+            scenario="reference", overrides=FAST, duration_s=1e6,
+            command_timeout_s=command_timeout_s, connect_timeout_s=3.0, bag=str(bag),
+            summary_path=str(summary_path)), log=log)
+        watch.wait_for(ns(20))  # running in lockstep
+    killed_at = time.monotonic()
+    controller.kill()
+    assert wait_until(lambda: "no live controller publishes" in log.read_text(), TIMEOUT_S,
+                      period_s=0.01), log.read_text()
+    detection_s = time.monotonic() - killed_at
+    print(f"\ncontroller SIGKILLed: noticed after {detection_s:.3f} s (command timeout "
+          f"{command_timeout_s} s, lease {COMMAND_LIVELINESS_LEASE_S} s)")
+    assert detection_s <= command_timeout_s + COMMAND_LIVELINESS_LEASE_S + DETECTION_SLACK_S
+    assert sim.wait(timeout=TIMEOUT_S) == 1, log.read_text()  # none came back: lost
+    summary = json.loads(summary_path.read_text())
+    assert (summary["missed_commands"], summary["controller_lost"]) == (1, True)
+    assert "holding" not in log.read_text()  # noticed at the first miss, not taken for a stall
+
+
+#: see the test above: what a loaded machine may add to the command timeout and one lease, s
+DETECTION_SLACK_S = 3.0
 
 
 class ClosedForItsFirstStates:
@@ -489,8 +565,9 @@ def test_one_controller_answers_two_consecutive_sims_each_from_its_first_state(t
         for run in (1, 2):
             bag, summary_path = tmp_path / f"run{run}.mcap", tmp_path / f"run{run}.json"
             sim = processes("edt_sim_ros", "sim", 164, sim_arguments(
-                scenario="reference", overrides=FAST, duration_s=8.0, command_timeout_s=1.0,
-                bag=str(bag), summary_path=str(summary_path)))
+                scenario="reference", overrides=FAST, duration_s=8.0,
+                command_timeout_s=GENEROUS_COMMAND_TIMEOUT_S, bag=str(bag),
+                summary_path=str(summary_path)))
             assert sim.wait(timeout=TIMEOUT_S) == 0
             summary = json.loads(summary_path.read_text())
             assert (summary["commands"], summary["missed_commands"]) == (8, 0), run
@@ -519,7 +596,8 @@ def test_parameter_services_answer_during_a_run(tmp_path):
         node = rclpy.create_node("param_client", context=context)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
-        assert wait_until(lambda: running(bag, run), 30.0)
+        with StateWatch(165) as watch:
+            watch.wait_for(ns(20))  # running in lockstep
         names = {}
         for target in ("edt_sim", "on_off_controller"):
             client = node.create_client(ListParameters, f"/{target}/list_parameters")

@@ -21,9 +21,11 @@ The protocol (lockstep)
   (late: an earlier state; early: a later one; duplicate: t again) or malformed is dropped and
   counted (``late_commands``; a throttled warning says why).
 - No answer within ``command_timeout_s``: a miss (``missed_commands``).  While a controller
-  still publishes commands the loop holds the last command and steps on; if none is left it
-  waits ``connect_timeout_s`` for one, sends the present state again to the one that came and
-  goes on as if it had been there; else the run stops: ``controller_lost``.
+  is still alive (the graph: its command publisher's liveliness lease has not run out) the loop
+  holds the last command and steps on; if none is left it waits up to ``connect_timeout_s``
+  for one, sends the present state to the one that came until it answers (a controller answers
+  each stamp once, so a copy it already has is ignored) and goes on as if it had been there;
+  else the run stops: ``controller_lost``.
 - Exactly one controller: a second publisher of commands stops the run (its nodes named).
 - Free-run applies the latest command received, whatever its stamp.
 
@@ -113,7 +115,13 @@ class Transport(Protocol):
         one is."""
 
     def command_publishers(self):
-        """How many publishers of commands there are now (cheap: asked before every state)."""
+        """How many live publishers of commands there are now (cheap: asked before every
+        state)."""
+
+    def surviving_command_publishers(self):
+        """After a miss: how many publishers of commands are still alive, once a dead one has
+        had the time to show as dead (the graph waits up to a liveliness lease, and returns as
+        soon as none is left)."""
 
     def command_publisher_names(self):
         """The fully qualified names of the nodes publishing commands."""
@@ -286,24 +294,32 @@ class ClosedLoop:
             ``connect_timeout_s`` (``controller_lost`` is set).
         """
         s = self.settings
-        while not self.take_answer(s.command_timeout_s):
-            self.missed += 1
-            held = "closed" if self.command else "open"
-            if self.transport.command_publishers():
-                self.transport.warn(
-                    f"no command within {s.command_timeout_s:g} s at t = {self.sim.time_s:g} s;"
-                    f" holding {held} (miss {self.missed})")
-                return
+        if self.take_answer(s.command_timeout_s):
+            return
+        self.missed += 1
+        held = "closed" if self.command else "open"
+        if self.transport.surviving_command_publishers():
             self.transport.warn(
-                f"no command within {s.command_timeout_s:g} s at t = {self.sim.time_s:g} s and "
-                f"no controller publishes {CURRENT_CMD.name}: waiting up to "
-                f"{s.connect_timeout_s:g} s for one (miss {self.missed})")
-            if not self.transport.wait_for_controller(s.connect_timeout_s):
-                self.controller_lost = True
-                raise SimulationError(
-                    f"controller lost at t = {self.sim.time_s:g} s: no publisher of "
-                    f"{CURRENT_CMD.name} came back within {s.connect_timeout_s:g} s")
-            self.transport.send(*self._sent)  # the present state, for the one that came
+                f"no command within {s.command_timeout_s:g} s at t = {self.sim.time_s:g} s;"
+                f" holding {held} (miss {self.missed})")
+            return
+        self.transport.warn(
+            f"no command within {s.command_timeout_s:g} s at t = {self.sim.time_s:g} s and "
+            f"no live controller publishes {CURRENT_CMD.name}: waiting up to "
+            f"{s.connect_timeout_s:g} s for one (miss {self.missed})")
+        deadline = time.monotonic() + s.connect_timeout_s
+        wait_s = s.connect_timeout_s
+        # the present state to the one that came, until it answers: it may have matched our
+        # command subscription before its state subscriptions (a copy it has is ignored)
+        while wait_s > 0 and self.transport.wait_for_controller(wait_s):
+            self.transport.send(*self._sent)
+            if self.take_answer(s.command_timeout_s):
+                return
+            wait_s = deadline - time.monotonic()
+        self.controller_lost = True
+        raise SimulationError(
+            f"controller lost at t = {self.sim.time_s:g} s: no publisher of "
+            f"{CURRENT_CMD.name} came back within {s.connect_timeout_s:g} s")
 
     def record_error(self, text):
         """Write ``text`` into the bag as an ERROR on ``/rosout`` at the present sim time."""
@@ -472,6 +488,10 @@ class InProcessTransport:
 
     def command_publishers(self):
         """One: the law."""
+        return 1
+
+    def surviving_command_publishers(self):
+        """One: the law (it never dies)."""
         return 1
 
     def command_publisher_names(self):

@@ -26,11 +26,13 @@ import sys
 import time
 
 import rclpy
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 
 from edt_msgs_py import convert
+from edt_msgs_py.qos import COMMAND_LIVELINESS_LEASE_S
 from edt_msgs_py.topics import CONTROLLER_STATE_TOPICS, CURRENT_CMD, DIAGNOSTICS, SCENARIO
 from edt_msgs_py.waiting import SubscriptionWaiter
 from edt_sim_ros.closed_loop import (SIM_NODE_NAME, LoopSettings, published_topics, run_recorded,
@@ -45,7 +47,9 @@ class SimNode(Node):
     """Wiring only: parameters, publishers, the command subscription.
 
     Every endpoint uses the topic's ``ros_name`` (relative: resolved under the node's namespace;
-    ``/diagnostics`` absolute).
+    ``/diagnostics`` absolute).  The command subscription requests the contract's liveliness
+    lease (``CURRENT_CMD.qos``) and counts, from its liveliness-changed events, the matched
+    publishers that lost their liveliness (:meth:`live_command_publishers`).
     """
 
     def __init__(self):
@@ -54,15 +58,32 @@ class SimNode(Node):
         self.topics = published_topics(self.settings.marker_period_s > 0)
         self.pubs = {t.name: self.create_publisher(t.msg_type, t.ros_name, t.qos)
                      for t in self.topics + (SCENARIO, DIAGNOSTICS)}
-        self.command_sub = self.create_subscription(CURRENT_CMD.msg_type, CURRENT_CMD.ros_name,
-                                                    lambda _msg: None, CURRENT_CMD.qos)
-        # no executor (see its doc); it answers the parameter services too
+        self.not_alive_publishers = 0  # matched command publishers whose lease ran out
+        self.command_sub = self.create_subscription(
+            CURRENT_CMD.msg_type, CURRENT_CMD.ros_name, lambda _msg: None, CURRENT_CMD.qos,
+            event_callbacks=SubscriptionEventCallbacks(liveliness=self._on_liveliness))
+        # no executor (see its doc); it answers the parameter services and runs the events too
         self.commands = SubscriptionWaiter(self, [self.command_sub])
 
+    def _on_liveliness(self, status):
+        """A liveliness-changed event (``rmw_liveliness_changed_status_t``: absolute counts)."""
+        self.not_alive_publishers = status.not_alive_count
+
+    def live_command_publishers(self):
+        """Matched command publishers less those whose liveliness lease ran out.
+
+        DDS keeps a dead publisher matched until its participant's lease ends (about 20 s with
+        Fast DDS); its liveliness ends one lease (COMMAND_LIVELINESS_LEASE_S) after its last
+        assertion and it is counted in ``not_alive_count`` until it is unmatched.  A publisher
+        that has not asserted yet (just matched) counts as live.  Fast DDS unmatches before it
+        updates the liveliness counts, so this may undercount for a moment, never overcount.
+        """
+        return max(self.command_sub.get_publisher_count() - self.not_alive_publishers, 0)
+
     def controller_connected(self):
-        """A controller's command publisher is matched with our subscription, and it subscribes
-        to every stamped state topic."""
-        return (self.command_sub.get_publisher_count() > 0
+        """A controller's command publisher is matched with our subscription and live, and
+        the state topics have subscribers."""
+        return (self.live_command_publishers() > 0
                 and all(self.pubs[t.name].get_subscription_count() > 0
                         for t in CONTROLLER_STATE_TOPICS))
 
@@ -82,20 +103,29 @@ class GraphTransport:
     #: wall-clock period of the checks while waiting for a controller, s
     POLL_S = 0.05
 
+    #: after a miss, how long to wait for a dead controller's liveliness to run out: one lease
+    #: from its last assertion (at the latest when the sim began to wait for the answer), and a
+    #: lease of margin for a loaded machine's timers and the event's delivery, s.  A live
+    #: controller (a law that stalls) costs this once per miss; a dead one is noticed as soon
+    #: as its lease runs out
+    LIVELINESS_SETTLE_S = 2 * COMMAND_LIVELINESS_LEASE_S
+
     def wait_for_controller(self, timeout_s):
         """Wait up to ``timeout_s`` (wall clock) for a connected controller, answering the
         parameter services meanwhile; True if one is connected."""
-        deadline = time.monotonic() + timeout_s
-        while not self.node.controller_connected():
-            if time.monotonic() > deadline:
-                return False
-            self.node.commands.serve()
-            time.sleep(self.POLL_S)
-        return True
+        return self.node.commands.wait_until(self.node.controller_connected, timeout_s,
+                                             self.POLL_S)
 
     def command_publishers(self):
-        """Publishers of commands matched with the sim's subscription."""
-        return self.node.command_sub.get_publisher_count()
+        """Live publishers of commands matched with the sim's subscription (no wait)."""
+        return self.node.live_command_publishers()
+
+    def surviving_command_publishers(self):
+        """After a miss: the live publishers of commands once a dead one has had the time to
+        lose its liveliness (up to LIVELINESS_SETTLE_S; at once when none is left)."""
+        self.node.commands.wait_until(lambda: self.node.live_command_publishers() == 0,
+                                      self.LIVELINESS_SETTLE_S, self.POLL_S)
+        return self.node.live_command_publishers()
 
     #: how long to wait for the graph to learn a new publisher's node name, s
     NAME_DISCOVERY_S = 2.0
