@@ -1,15 +1,15 @@
 """The ROS 2 graph: sim and controller as processes, lockstep, the recorded bag, play.
 
-Oracles: the graph contract (edt_msgs_py), the controller's own law applied to the recorded
-states, and two independent bag readers (rosbags, mcap_ros2).  Each test has its own
-ROS_DOMAIN_ID.
+Oracles: the graph contract (edt_msgs_py), a law whose every command is known before the run
+(tests/data/switching_law.py: closed for 3 states, open for 3, ...; the shipped on_off never
+opens on the shipped scenarios, so a run of it cannot tell a switch from a stuck one), and two
+independent bag readers (rosbags, mcap_ros2).  Each test has its own ROS_DOMAIN_ID.
 """
 
 import json
 import os
 import subprocess
 import threading
-import time
 
 import numpy as np
 import pytest
@@ -20,11 +20,11 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rosbags.highlevel import AnyReader
 
-from conftest import EDT
+from bag_processes import wait_until
+from conftest import EDT, SWITCHING_LAW_FILE, switching_law
 from edt_msgs_py.convert import command_from_joy
-from edt_msgs_py.topics import (COM, CONTROLLER_STATE_TOPICS, CURRENT, CURRENT_CMD,
-                                LORENTZ_FORCE, SIM_PUBLISHES, SWITCH_STATE, TETHER_MARKER,
-                                TETHER_NODES)
+from edt_msgs_py.topics import (CLOCK, CONTROLLER_STATE_TOPICS, CURRENT, CURRENT_CMD,
+                                SIM_PUBLISHES, SWITCH_STATE, TETHER_MARKER, TETHER_NODES)
 from edt_sim_ros import launcher
 from edt_sim_ros.bag import BagReader, BagWriter
 from edt_sim_ros.core.errors import InputError
@@ -34,6 +34,10 @@ from edt_sim_ros.scenarios import load
 DURATION_S = 20
 FAST = ["--set", "tether.elements=4"]
 TIMEOUT_S = 120
+SWITCH_PERIOD_S = 3.0  # the law's: its switch changes every 3 states
+SWITCHING = f"{SWITCHING_LAW_FILE}:EveryFewPeriods"
+#: the law's command for each state k = 0 .. DURATION_S - 1 (known before the run)
+KNOWN_COMMANDS = switching_law.expected(range(DURATION_S), SWITCH_PERIOD_S)
 
 
 def edt(domain_id, *args):
@@ -61,9 +65,10 @@ def by_topic(bag):
 
 
 @pytest.fixture(scope="module")
-def on_off_run(tmp_path_factory):
-    bag = tmp_path_factory.mktemp("graph") / "on_off.mcap"
-    return run_graph(81, "on_off", bag), bag
+def switching_run(tmp_path_factory):
+    bag = tmp_path_factory.mktemp("graph") / "switching.mcap"
+    return run_graph(81, SWITCHING, bag,
+                     extra=("--controller-param", f"period_s={SWITCH_PERIOD_S}")), bag
 
 
 def test_executables_resolve_through_the_ament_index_like_ros2_run():
@@ -77,9 +82,9 @@ def test_executables_resolve_through_the_ament_index_like_ros2_run():
         launcher.resolve("no_such_package", "sim")
 
 
-def test_lockstep_run_answers_every_state_once(on_off_run):
-    summary, _ = on_off_run
-    assert summary["controller"] == "on_off"
+def test_lockstep_run_answers_every_state_once(switching_run):
+    summary, _ = switching_run
+    assert summary["controller"] == SWITCHING
     assert summary["sim_time_s"] == pytest.approx(DURATION_S)
     assert summary["commands"] == DURATION_S  # one per state but the last
     assert summary["missed_commands"] == 0
@@ -88,8 +93,8 @@ def test_lockstep_run_answers_every_state_once(on_off_run):
         assert key in summary
 
 
-def test_bag_holds_every_contract_topic_and_both_readers_decode_it(on_off_run):
-    _, bag = on_off_run
+def test_bag_holds_every_contract_topic_and_both_readers_decode_it(switching_run):
+    _, bag = switching_run
     messages = by_topic(bag)
     for topic in SIM_PUBLISHES:
         assert len(messages[topic.name]) == DURATION_S + 1, topic.name
@@ -112,18 +117,17 @@ def test_bag_holds_every_contract_topic_and_both_readers_decode_it(on_off_run):
     assert load_scenario(scenario_file) == load("reference", ["tether.elements=4"])
 
 
-def test_commands_follow_the_on_off_law_and_become_the_next_switch_state(on_off_run):
-    _, bag = on_off_run
+def test_commands_follow_the_law_and_become_the_next_switch_state(switching_run):
+    _, bag = switching_run
     messages = by_topic(bag)
-    forces = [np.array([m.vector.x, m.vector.y, m.vector.z]) for _, m in
-              messages[LORENTZ_FORCE.name]]
-    v_com = [np.array([m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z])
-             for _, m in messages[COM.name]]
     commands = [bool(m.buttons[0]) for _, m in messages[CURRENT_CMD.name]]
     switch = [m.data for _, m in messages[SWITCH_STATE.name]]
-    assert commands == [bool(f @ v <= 0) for f, v in zip(forces, v_com)][:DURATION_S]
+    assert commands == KNOWN_COMMANDS  # the law's, state by state
+    assert sum(a != b for a, b in zip(commands, commands[1:])) == 6  # it does switch
     assert switch[1:] == commands  # lockstep: the command answering state k drives step k
     assert switch[0] is False  # nothing commanded before the first state
+    current = [m.data for _, m in messages[CURRENT.name]][1:]
+    assert all((c > 0.1) == closed for c, closed in zip(current, commands))  # and flows
 
 
 @pytest.mark.parametrize("domain_id, controller", [(82, "passive"), (83, "always_on")])
@@ -142,8 +146,8 @@ def test_swapping_the_controller_changes_the_recorded_switch_and_current(tmp_pat
         assert summary["switch_on_fraction"] == 1.0
 
 
-def test_a_controller_fed_by_play_issues_the_recorded_commands(on_off_run, tmp_path):
-    _, bag = on_off_run
+def test_a_controller_fed_by_play_issues_the_recorded_commands(switching_run, tmp_path):
+    _, bag = switching_run
     states = tmp_path / "states.mcap"
     wanted = {t.name for t in CONTROLLER_STATE_TOPICS}
     with BagReader(bag) as reader, BagWriter(states) as writer:
@@ -155,8 +159,9 @@ def test_a_controller_fed_by_play_issues_the_recorded_commands(on_off_run, tmp_p
         recorded = [command_from_joy(m.deserialize()) for m in reader.messages([CURRENT_CMD.name])]
     domain_id = 84
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id))
-    controller = launcher.start("edt_controller_ros", "on_off", env=env,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    controller = launcher.start("edt_controller_ros", "controller", [
+        "-p", f"law:={SWITCHING}", "-p", f"period_s:={SWITCH_PERIOD_S}"], env=env,
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     context = Context()
     rclpy.init(context=context, domain_id=domain_id)
     received = []
@@ -166,6 +171,9 @@ def test_a_controller_fed_by_play_issues_the_recorded_commands(on_off_run, tmp_p
         node.create_subscription(CURRENT_CMD.msg_type, CURRENT_CMD.name,
                                  lambda msg: received.append(command_from_joy(msg)),
                                  CURRENT_CMD.qos)
+        # play waits for a subscriber on each topic it publishes, its /clock too: this one, so
+        # that it starts when the controller has subscribed (an event), not at a timeout
+        node.create_subscription(CLOCK.msg_type, CLOCK.name, lambda _msg: None, CLOCK.qos)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         def spin():
@@ -177,18 +185,20 @@ def test_a_controller_fed_by_play_issues_the_recorded_commands(on_off_run, tmp_p
 
         spinner = threading.Thread(target=spin, daemon=True)
         spinner.start()
-        deadline = time.monotonic() + 30
-        while node.count_publishers(CURRENT_CMD.name) == 0 and time.monotonic() < deadline:
-            time.sleep(0.05)
-        edt(domain_id, "play", str(states), "--rate", "0", "--wait-for-subscribers-s", "10")
-        deadline = time.monotonic() + 10
-        while len(received) < DURATION_S + 1 and time.monotonic() < deadline:
-            time.sleep(0.05)
+        # bounds only (a controller that never comes fails instead of hanging): generous for a
+        # loaded machine
+        wait_until(lambda: node.count_publishers(CURRENT_CMD.name) > 0, "the controller",
+                   timeout_s=TIMEOUT_S)
+        edt(domain_id, "play", str(states), "--rate", "0", "--wait-for-subscribers-s",
+            str(TIMEOUT_S))
+        wait_until(lambda: len(received) == DURATION_S + 1, "an answer to every played state",
+                   timeout_s=TIMEOUT_S)
     finally:
         launcher.stop(controller)
         rclpy.try_shutdown(context=context)
         if spinner is not None:
             spinner.join(timeout=5)
+    assert [closed for _, closed in recorded] == KNOWN_COMMANDS
     assert received[:DURATION_S] == recorded
     assert len(received) == DURATION_S + 1  # it answers the last state too
 
