@@ -18,6 +18,7 @@ import pytest
 from mcap_ros2.reader import read_ros2_messages
 from rosbags.highlevel import AnyReader
 
+from bag_processes import StateWatch
 from conftest import EDT, wait_until
 from edt_msgs_py.topics import COM, CURRENT_CMD
 
@@ -25,6 +26,10 @@ MARK = "EDT_TEST_STOPPING_RUN"
 # 600 s of sim time take about 1.5 s of wall clock at 4 elements: this run outlasts every test
 COMMAND = ["run", "reference", "--controller", "on_off", "--set", "tether.elements=4",
            "--duration-s", "1000000"]
+#: bound on a stop: a stop takes well under a second on a quiet machine (the sim closes its
+#: bag, the controller shuts down); the bound only turns a stop that hangs into a failure, so it
+#: is generous for a loaded machine, where a process may wait seconds for a core
+STOP_BOUND_S = 60.0
 
 
 def processes_marked(mark):
@@ -63,10 +68,11 @@ def edt_run(tmp_path):
                                        stdout=stream, stderr=subprocess.STDOUT,
                                        preexec_fn=restore_sigint)
         started.append((process, mark))
-        # running: the sim, the controller (and ./edt run itself) exist and the bag grows
-        assert wait_until(lambda: process.poll() is not None or (
-            len(processes_marked(mark)) >= 3 and bag.exists() and bag.stat().st_size > 20_000),
-            30.0) and process.poll() is None, log.read_text()
+        # running: a watching node has seen the sim's states in lockstep (so the bag holds
+        # states and commands), and the sim, the controller and ./edt run itself exist
+        with StateWatch(domain_id) as watch:
+            watch.wait_for(20 * 10**9, timeout_s=STOP_BOUND_S)
+        assert process.poll() is None and len(processes_marked(mark)) >= 3, log.read_text()
         return process, bag, mark, log
 
     yield start
@@ -108,7 +114,7 @@ def read_whole(bag):
 def test_a_signal_stops_the_run_and_the_bag_reads_whole(edt_run, sig, domain_id):
     process, bag, mark, log = edt_run(domain_id)
     process.send_signal(sig)
-    assert process.wait(timeout=15) == 128 + sig, log.read_text()
+    assert process.wait(timeout=STOP_BOUND_S) == 128 + sig, log.read_text()
     assert processes_marked(mark) == [], log.read_text()  # it waits for its children
     counts = read_whole(bag)
     assert counts.get(CURRENT_CMD.name, 0) > 0 and counts.get(COM.name, 0) > 0, counts
@@ -119,9 +125,9 @@ def test_a_signal_stops_the_run_and_the_bag_reads_whole(edt_run, sig, domain_id)
 def test_sigkill_of_the_run_leaves_no_node_and_a_readable_bag(edt_run):
     process, bag, mark, log = edt_run(143)
     process.kill()
-    process.wait(timeout=5)
+    process.wait(timeout=STOP_BOUND_S)
     # the children get SIGTERM from Linux (PR_SET_PDEATHSIG) and stop as on Ctrl-C
-    assert wait_until(lambda: processes_marked(mark) == [], 5.0), log.read_text()
+    assert wait_until(lambda: processes_marked(mark) == [], STOP_BOUND_S), log.read_text()
     counts = read_whole(bag)  # the sim closed its bag on that SIGTERM
     assert counts.get(CURRENT_CMD.name, 0) > 0, counts
     assert "Traceback" not in log.read_text()
@@ -131,7 +137,7 @@ def test_sigterm_of_the_sim_alone_closes_its_bag(edt_run):
     process, bag, mark, log = edt_run(144)
     sim, = [pid for pid in processes_marked(mark) if "lib/edt_sim_ros/sim " in cmdline(pid)]
     os.kill(sim, signal.SIGTERM)
-    assert process.wait(timeout=15) == 1, log.read_text()  # the run did not finish
+    assert process.wait(timeout=STOP_BOUND_S) == 1, log.read_text()  # the run did not finish
     assert "exited with status 130 before finishing" in log.read_text()
     assert processes_marked(mark) == []
     assert read_whole(bag).get(CURRENT_CMD.name, 0) > 0
