@@ -11,7 +11,6 @@ import json
 import signal
 import subprocess
 import sys
-import time
 from dataclasses import fields
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from rclpy.qos import DurabilityPolicy
 from rosbags.highlevel import AnyReader
 
 from bag_processes import killed_at_exit, ros_env, ros_node, wait_until
+from conftest import SWITCHING_LAW_FILE, switching_law
 from test_closed_loop import commands_of, states_by_topic
 from edt_msgs_py.topics import (DIAGNOSTICS, SCENARIO, SIM_PUBLISHES, TETHER_MARKER,
                                 TETHER_NODES, resolved)
@@ -51,17 +51,22 @@ def edt_process(args, domain_id, tmp_path, name):
 
 # --- two namespaced graphs in one domain --------------------------------------------------------
 
-#: --namespace -> (scenario, law, duration s): different scenarios, laws and lengths (a relative
-#: namespace is taken from the root)
-GRAPHS = {"run_a": ("case1", "on_off", 14), "/fleet/run_b": ("reference", "passive", 9)}
+#: --namespace -> (scenario, law name, the law's switch period s, duration s): different
+#: scenarios, laws and lengths (a relative namespace is taken from the root).  Both laws are
+#: tests/data/switching_law.py's, switching every 2 and every 3 states: each graph's commands
+#: are known in advance and differ from the other's, so a command of one graph answered in the
+#: other shows (the shipped on_off never opens on these scenarios: always closed next to
+#: passive's always open told nothing).
+GRAPHS = {"run_a": ("case1", "every_2", 2.0, 14), "/fleet/run_b": ("reference", "every_3", 3.0, 9)}
 SHARED_DOMAIN = 221
 
 
 def test_two_namespaced_graphs_share_one_domain_and_record_their_own_runs(tmp_path):
     started = {}
-    for ns, (scenario, law, duration_s) in GRAPHS.items():
-        args = ["run", scenario, "--controller", law, "--namespace", ns, "--duration-s",
-                duration_s, "--bag",
+    for ns, (scenario, law, period_s, duration_s) in GRAPHS.items():
+        args = ["run", scenario, "--controller", f"{SWITCHING_LAW_FILE}:EveryFewPeriods",
+                "--controller-param", f"period_s={period_s}", "--namespace", ns,
+                "--duration-s", duration_s, "--bag",
                 tmp_path / f"{law}.mcap", "--json", *[a for o in FAST for a in ("--set", o)]]
         started[ns] = edt_process(args, SHARED_DOMAIN, tmp_path, law)
     summaries = {}
@@ -71,15 +76,18 @@ def test_two_namespaced_graphs_share_one_domain_and_record_their_own_runs(tmp_pa
         law = GRAPHS[ns][1]
         assert process.returncode == 0, (tmp_path / f"{law}.log").read_text()
         summaries[ns] = json.loads(stdout.strip().splitlines()[-1])
-    for ns, (scenario, law, duration_s) in GRAPHS.items():
+    for ns, (scenario, law, period_s, duration_s) in GRAPHS.items():
         graph_bag = tmp_path / f"{law}.mcap"
         local_bag = tmp_path / f"local_{law}.mcap"
-        local = run_in_process(load(scenario, FAST), law, duration_s, 1.0, local_bag,
-                               source=resolve(scenario))
+        local = run_in_process(load(scenario, FAST), switching_law.EveryFewPeriods(period_s),
+                               duration_s, 1.0, local_bag, source=resolve(scenario))
         summary = summaries[ns]
         assert summary["commands"] == local["commands"] == duration_s  # its own controller only
         assert summary["missed_commands"] == summary["late_commands"] == 0
-        assert commands_of(graph_bag) == commands_of(local_bag)
+        known = [(k * 10**9, c) for k, c in enumerate(
+            switching_law.expected(range(duration_s), period_s))]
+        assert commands_of(graph_bag) == known  # its own law's commands, each state once
+        assert commands_of(local_bag) == known
         graph_states, local_states = states_by_topic(graph_bag), states_by_topic(local_bag)
         for topic in SIM_PUBLISHES:  # bit for bit what the same scenario and law give alone
             assert graph_states[topic.name] == local_states[topic.name], (ns, topic.name)
@@ -88,30 +96,40 @@ def test_two_namespaced_graphs_share_one_domain_and_record_their_own_runs(tmp_pa
             assert reader.metadata["graph"]["namespace"] == "/" + ns.lstrip("/")
             assert set(reader.topics) == set(local_states)  # the contract's names, no prefix
     switched = {ns: [closed for _, closed in commands_of(tmp_path / f"{law}.mcap")]
-                for ns, (_, law, _) in GRAPHS.items()}
+                for ns, (_, law, _, _) in GRAPHS.items()}
     assert switched["run_a"][:9] != switched["/fleet/run_b"]  # each its own law's switching
 
 
 def test_record_of_a_namespaced_graph_keeps_the_contract_names_and_its_clock(tmp_path):
     """``./edt record --namespace run_c --use-sim-time``: a graph's topics from outside, under
     the contract's names, on the graph's own clock (ROS_DOMAIN_ID 224).  Oracle: the sim's own
-    bag of the same run (the recorder may miss the first states: it subscribes when it finds
-    the publishers, while the sim starts when its controller has)."""
+    bag of the same run.
+
+    The recorder subscribes to a topic when it finds its publisher, so the sim is started
+    alone (it publishes nothing until a controller connects), and its controller only once the
+    recorder's log says it records every topic: the recording then holds every state of the
+    run (it could miss only states published before the sim matched the recorder's readers,
+    and the controller is started after those readers exist: a process start later)."""
     domain_id, duration_s = 224, 300
     recorded = tmp_path / "recorded.mcap"
     topics = SIM_PUBLISHES + (SCENARIO,)
     recorder = edt_process(["record", recorded, "--namespace", "run_c", "--use-sim-time",
                             "--topics", *(t.name for t in topics)], domain_id, tmp_path, "recorder")
-    with killed_at_exit(recorder):
-        with ros_node("recorder_watch", domain_id) as (watch, _):
-            wait_until(lambda: "edt_record" in watch.get_node_names(), "the recorder's node",
-                       timeout_s=60.0)
-        run = edt_process(["run", "reference", "--controller", "on_off", "--namespace", "run_c",
-                           "--duration-s", duration_s, "--bag", tmp_path / "own.mcap",
-                           *[a for o in FAST for a in ("--set", o)]], domain_id, tmp_path, "run")
-        with killed_at_exit(run):
-            run.communicate(timeout=TIMEOUT_S)
-        assert run.returncode == 0, (tmp_path / "run.log").read_text()
+    env = ros_env(domain_id, tmp_path)
+    with killed_at_exit(recorder), open(tmp_path / "sim.log", "w") as sim_log:
+        sim = launcher.start("edt_sim_ros", "sim", [
+            "-r", "__ns:=/run_c", "-p", f"duration_s:={duration_s}.0", "-p",
+            f"bag:={tmp_path / 'own.mcap'}", "-p", "overrides:=" + json.dumps(FAST)],
+            env=env, stderr=sim_log)
+        with killed_at_exit(sim):
+            wait_until(lambda: (tmp_path / "recorder.log").read_text().count("recording /run_c/")
+                       == len(topics), "the recorder to subscribe to every topic",
+                       timeout_s=TIMEOUT_S)
+            controller = launcher.start("edt_controller_ros", "on_off", ["-r", "__ns:=/run_c"],
+                                        env=env, stderr=subprocess.DEVNULL)
+            with killed_at_exit(controller):
+                assert sim.wait(timeout=TIMEOUT_S) == 0, (tmp_path / "sim.log").read_text()
+                launcher.stop(controller)
         recorder.send_signal(signal.SIGINT)
         recorder.communicate(timeout=30)
     assert recorder.returncode == 0, (tmp_path / "recorder.log").read_text()
@@ -119,8 +137,7 @@ def test_record_of_a_namespaced_graph_keeps_the_contract_names_and_its_clock(tmp
     assert set(got) == {t.name for t in topics}  # the contract's names, no /run_c prefix
     for topic in SIM_PUBLISHES:
         bits = [b for _, b in got[topic.name]]
-        assert len(bits) >= duration_s // 3, (topic.name, len(bits))
-        assert bits == [b for _, b in own[topic.name]][-len(bits):], topic.name
+        assert bits == [b for _, b in own[topic.name]], topic.name  # every state of the run
     # on run_c's clock (/run_c/clock): log times are sim times, not wall times, nor 0 (no clock)
     assert all(0 < t <= duration_s * 10**9 for topic in SIM_PUBLISHES
                for t, _ in got[topic.name][1:])
@@ -178,7 +195,7 @@ def observed_sim(tmp_path_factory):
             wait_until(lambda: sim.poll() is not None, "the sim to finish", executor,
                        timeout_s=TIMEOUT_S)
             wait_until(lambda: seen["status"][-1].status[0].message != "running",
-                       "the final diagnostics", executor, timeout_s=5)
+                       "the final diagnostics", executor, timeout_s=TIMEOUT_S)
         finally:
             launcher.stop(sim)
     return {"returncode": sim.returncode, "summary": json.loads(summary_path.read_text()),
@@ -195,7 +212,9 @@ def test_diagnostics_have_the_keys_and_end_with_the_summarys_values(observed_sim
     summary = observed_sim["summary"]
     diagnostics = observed_sim["status"]
     assert observed_sim["returncode"] == 0
-    assert len(diagnostics) >= 3  # about 1 Hz of wall clock during ~4 s, and the final one
+    # at least one running status (the fixture waited for two) and the final one; how many
+    # more depends on the wall clock (about 1 Hz), so no more is counted on
+    assert len(diagnostics) >= 2 and diagnostics[0].status[0].message == "running"
     for array in diagnostics:
         (status,) = array.status
         assert status.name == "/obs/edt_sim: run"
