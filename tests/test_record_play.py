@@ -18,6 +18,7 @@ import pytest
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Pose, PoseArray, Vector3Stamped
 from mcap.reader import make_reader
+from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock
@@ -67,7 +68,11 @@ def test_record_stores_every_message_a_publisher_sent(tmp_path, domain_id, stop_
                        "record to subscribe", timeout_s=TIMEOUT_S)
             if sim_time:
                 clock_pub.publish(Clock(clock=Time(sec=1000)))
-                time.sleep(0.3)  # the recorder's clock is at 1000 s before the first message
+                # the recorder's clock is at 1000 s before the first message: its TimeSource
+                # subscribes BEST_EFFORT (no acknowledgment to wait for) and nothing outside the
+                # recorder shows its clock, so this one wait is on the wall clock (issue 17: not
+                # made an event yet)
+                time.sleep(0.3)
             wall_before_ns = time.time_ns()
             for i in range(N):
                 if sim_time:
@@ -75,7 +80,10 @@ def test_record_stores_every_message_a_publisher_sent(tmp_path, domain_id, stop_
                 value_pub.publish(Float64(data=0.5 * i - 3.0))
                 poses_pub.publish(poses(i))
             wall_after_ns = time.time_ns()
-            time.sleep(0.3)  # delivered (shared memory / loopback take microseconds)
+            # every sample in the recorder's reader (reliable: it acknowledged them), an event,
+            # not a guess; the bound only turns a lost recorder into a failure
+            assert all(p.wait_for_all_acked(Duration(seconds=TIMEOUT_S))
+                       for p in (value_pub, poses_pub))
         proc.send_signal(stop_signal)
         stdout, stderr = proc.communicate(timeout=TIMEOUT_S)
     assert proc.returncode == 0, stderr
