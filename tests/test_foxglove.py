@@ -2,7 +2,7 @@
 
 The client is the ``websockets`` package speaking the subprotocol the Foxglove app speaks; its
 oracle is the bag of the same run, read with rosbags (messages) and mcap (schemas). Run these
-inside ``isolated`` (own network namespace): every server listens on 127.0.0.1, port 0.
+inside ``tools/isolated`` (own network namespace): every server listens on 127.0.0.1, port 0.
 """
 
 import asyncio
