@@ -166,7 +166,8 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
                           ion_mass_kg=ION_MASS_O_PLUS_KG, cathode_drop_v=0.0,
                           emitter_impedance_ohm=0.0, oml_steps=DEFAULT_OML_STEPS,
                           field_model="linearised", dumbbell_load="exact",
-                          earth_rotation_rad_s=OMEGA_EARTH_RAD_S, where="electrodynamics"):
+                          earth_rotation_rad_s=OMEGA_EARTH_RAD_S, where="electrodynamics",
+                          field_generation="igrf13"):
     """The :class:`Electrodynamics` record of a tether (defaults: MODEL.md's choices).
 
     Parameters
@@ -196,6 +197,9 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
         omega_E, rad/s, used for both theta(t) and v_rel.
     where : str
         Prefix of error messages (for example ``"scenario.plasma"``).
+    field_generation : str
+        IGRF generation of the coefficients, ``"igrf13"`` (default) or ``"igrf14"``
+        (:data:`edt_sim_ros.core.igrf.GENERATIONS`).
 
     Returns
     -------
@@ -205,7 +209,7 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
     ------
     InputError
         A value out of range (named in the message), an unknown ``kind`` or ``field_model``,
-        or an epoch outside IGRF-13.
+        or an epoch outside the IGRF generation.
     """
     if kind not in (ANCF, DUMBBELL):
         raise InputError(f"{where}.kind = {kind!r}: must be mechanics.ANCF ({ANCF}) or "
@@ -218,7 +222,7 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
                          f"{', '.join(DUMBBELL_LOADS)}")
     if not isinstance(epoch, datetime):
         epoch = parse_epoch(epoch, f"{where}.epoch")
-    g, h = coefficients(epoch, f"{where}.epoch")
+    g, h = coefficients(epoch, f"{where}.epoch", field_generation)
     return Electrodynamics(
         kind=int(kind),
         diameter_m=check_positive(f"{where}.diameter_m", diameter_m),

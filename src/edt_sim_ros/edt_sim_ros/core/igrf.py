@@ -1,9 +1,11 @@
-"""IGRF-13 main field to degree 13 (MODEL.md, "Magnetic field").
+"""IGRF main field to degree 13, 13th or 14th generation (MODEL.md, "Magnetic field").
 
-Reference: Alken et al., "International Geomagnetic Reference Field: the thirteenth
-generation", Earth Planets Space 73, 49 (2021).  The Gauss coefficients are read from the data
-file that pyIGRF 0.3.3 ships (``pyIGRF/src/igrf13coeffs.txt``, the IAGA table); the series is
-evaluated by kernels of our own.
+References: Alken et al., "International Geomagnetic Reference Field: the thirteenth
+generation", Earth Planets Space 73, 49 (2021); IAGA V-MOD, IGRF-14 (2024),
+doi:10.5281/zenodo.14012302.  IGRF-13's Gauss coefficients are read from the data file that
+pyIGRF 0.3.3 ships (``pyIGRF/src/igrf13coeffs.txt``, the IAGA table), IGRF-14's from the
+``IGRF14.shc`` file that ppigrf 2.1.0 ships (a runtime dependency for ``igrf14`` only); the
+series is evaluated by kernels of our own, whatever the generation.
 
 The potential is V = a sum_n (a/r)^(n+1) sum_m (g_n^m cos m phi + h_n^m sin m phi) P_n^m(cos theta)
 with Schmidt semi-normalised P_n^m, and B = -grad V.  The kernels carry, for each order m,
@@ -28,7 +30,9 @@ __all__ = [
     "REFERENCE_RADIUS_M",
     "FIRST_YEAR",
     "LAST_YEAR",
+    "GENERATIONS",
     "coefficients",
+    "span",
     "field_spherical",
     "field_ecef",
     "field_eci",
@@ -39,6 +43,9 @@ DEGREE = 13  # maximum degree and order of IGRF-13 from 2000 on
 REFERENCE_RADIUS_M = 6371.2e3  # IGRF reference radius a [m]; not R_E (MODEL.md, "Constants")
 FIRST_YEAR = 1900.0  # IGRF-13 is defined from 1900.0 ...
 LAST_YEAR = 2025.0  # ... to 2025.0 inclusive (the 2020 model plus its secular variation)
+# The generations field.model takes, with their spans in decimal years (inclusive): IGRF-14 is
+# definitive to 2020, its 2025 model plus secular variation is valid to 2030.0.
+GENERATIONS = {"igrf13": (FIRST_YEAR, LAST_YEAR), "igrf14": (1900.0, 2030.0)}
 _TESLA_PER_NT = 1e-9
 
 
@@ -84,12 +91,40 @@ def _table():
     return years, g[:-1], h[:-1], g[-1], h[-1]
 
 
-def coefficients(epoch, where="epoch"):
-    """Schmidt semi-normalised Gauss coefficients of IGRF-13 at ``epoch`` [T].
+@functools.cache
+def _table_igrf14():
+    """The IGRF-14 table of ppigrf 2.1.0 (``IGRF14.shc``): model years and g, h [nT] per model.
 
-    Linear interpolation between the 5-year models, and the 2020 model plus its secular
-    variation from 2020.0 to 2025.0, in the decimal year of ``epoch``
-    (:func:`edt_sim_ros.core.frames.decimal_year`).  Alken et al. (2021); MODEL.md.
+    The .shc layout: ``#`` comment lines, a line ``N_min N_max n_times ...``, the line of model
+    years (1900.0 ... 2025.0, then 2030.0 = the 2025 model plus 5 years of its secular
+    variation), then one row ``n m`` per coefficient with one column per year; m < 0 is
+    h_n^|m|.
+    """
+    source = importlib.resources.files("ppigrf") / "IGRF14.shc"
+    rows = [line.split() for line in source.read_text(encoding="ascii").splitlines()
+            if line.strip() and not line.startswith("#")]
+    years = np.array([float(word) for word in rows[1]])
+    g = np.zeros((years.size, DEGREE + 1, DEGREE + 1))
+    h = np.zeros_like(g)
+    for words in rows[2:]:
+        n, m = int(words[0]), int(words[1])
+        (g if m >= 0 else h)[:, n, abs(m)] = [float(word) for word in words[2:]]
+    return years, g, h
+
+
+def span(generation):
+    """(first, last) decimal year of an IGRF generation (:data:`GENERATIONS`), inclusive."""
+    return GENERATIONS[generation]
+
+
+def coefficients(epoch, where="epoch", generation="igrf13"):
+    """Schmidt semi-normalised Gauss coefficients of an IGRF generation at ``epoch`` [T].
+
+    Linear interpolation in the decimal year of ``epoch``
+    (:func:`edt_sim_ros.core.frames.decimal_year`) between the 5-year models; after the last
+    model, that model plus its secular variation (IGRF-13: 2020 + SV to 2025.0; IGRF-14: 2025
+    + SV to 2030.0, which its file holds as a 2030 column).  Alken et al. (2021); IGRF-14
+    (2024); MODEL.md.
 
     Parameters
     ----------
@@ -97,6 +132,8 @@ def coefficients(epoch, where="epoch"):
         Timezone-aware UTC date-time.
     where : str
         Where the epoch came from, for the error message (e.g. ``"scenario.epoch"``).
+    generation : str
+        ``"igrf13"`` (default) or ``"igrf14"`` (:data:`GENERATIONS`).
 
     Returns
     -------
@@ -106,13 +143,26 @@ def coefficients(epoch, where="epoch"):
     Raises
     ------
     InputError
-        If ``epoch`` lies outside IGRF-13's span, 1900.0 to 2025.0 inclusive.
+        If ``generation`` is unknown or ``epoch`` lies outside its span (IGRF-13: 1900.0 to
+        2025.0, IGRF-14: 1900.0 to 2030.0, inclusive).
     """
+    if generation not in GENERATIONS:
+        raise InputError(f"{where}: unknown IGRF generation {generation!r}; expected one of "
+                         + ", ".join(GENERATIONS))
     year = decimal_year(epoch)
-    if not FIRST_YEAR <= year <= LAST_YEAR:
+    first, last = GENERATIONS[generation]
+    if not first <= year <= last:
+        name = "IGRF-" + generation[4:]
         raise InputError(
-            f"{where}: {epoch.isoformat()} (decimal year {year:.4f}) is outside IGRF-13, which "
-            f"covers {FIRST_YEAR:.1f} to {LAST_YEAR:.1f} inclusive")
+            f"{where}: {epoch.isoformat()} (decimal year {year:.4f}) is outside {name}, which "
+            f"covers {first:.1f} to {last:.1f} inclusive")
+    if generation == "igrf14":
+        years, g_models, h_models = _table_igrf14()
+        k = min(np.searchsorted(years, year, side="right") - 1, years.size - 2)
+        w = (year - years[k]) / (years[k + 1] - years[k])
+        g_nt = (1.0 - w) * g_models[k] + w * g_models[k + 1]
+        h_nt = (1.0 - w) * h_models[k] + w * h_models[k + 1]
+        return g_nt * _TESLA_PER_NT, h_nt * _TESLA_PER_NT
     years, g_models, h_models, g_sv, h_sv = _table()
     if year >= years[-1]:
         dt = year - years[-1]

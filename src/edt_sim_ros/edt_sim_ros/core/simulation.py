@@ -65,7 +65,7 @@ def build_electro(scenario, mechanics):
         emitter_impedance_ohm=electro.emitter_impedance_ohm, oml_steps=electro.oml_steps,
         field_model=electro.field_model, dumbbell_load=electro.dumbbell_load,
         earth_rotation_rad_s=scenario.earth.rotation_rate_rad_s,
-        where="electro")
+        where="electro", field_generation=scenario.field.model)
 
 
 def max_step_s(scenario):
