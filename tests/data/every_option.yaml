@@ -22,6 +22,10 @@ sub:
 orbit:
   altitude_m: 600000.0
   inclination_rad: 0.9
+  eccentricity: 0.01
+  raan_rad: 0.4
+  argument_of_perigee_rad: 1.2
+  true_anomaly_rad: 0.3
 initial:
   in_plane_offset_rad: 0.1
   out_of_plane_offset_rad: -0.05
@@ -59,3 +63,5 @@ electro:
   oml_steps: 60
   field_model: midpoints
   dumbbell_load: uniform
+field:
+  model: igrf14

@@ -1,9 +1,15 @@
-"""The initial state: a straight tether in a circular orbit (MODEL.md "Initial state").
+"""The initial state: a straight tether in orbit (MODEL.md "Initial state").
 
-The main satellite is at ``orbit.altitude_m`` above R_E on the ascending node (+X of ECI); the
-tether leaves it along the local vertical, tilted by the scenario's in-plane and out-of-plane
-offsets; every point moves as a rigid rotation at the orbital rate of the centre of mass,
-v0(s) = omega x r(s) with omega = sqrt(mu / r_c^3) about the orbit normal (paper Eq. 32).
+The main satellite is at ``orbit.altitude_m`` above R_E, at the argument of latitude
+u = omega + nu of an orbit of inclination i and ascending node Omega (the defaults, all zero,
+put it on the ascending node at +X of ECI in a circular orbit, the paper's); the tether leaves
+it along the local vertical, tilted by the scenario's in-plane and out-of-plane offsets.  Every
+point moves with the centre of mass's radial velocity plus a rigid rotation at the rate of the
+local vertical, v0(s) = v_r r_hat_c + omega x r(s) (paper Eq. 32 for e = 0), where the centre of
+mass, at distance r_c, is on a Kepler orbit of eccentricity e at true anomaly nu:
+p = r_c (1 + e cos nu), h = sqrt(mu p), omega = h / r_c^2 = sqrt(mu / r_c^3) sqrt(1 + e cos nu),
+v_r = (mu / h) e sin nu (Vallado, Fundamentals of Astrodynamics and Applications, 4th ed.,
+eqs. 2-53 and 2-99; Curtis, eqs. 2.31, 2.49).
 """
 
 import math
@@ -14,10 +20,25 @@ from edt_sim_ros.core.diagnostics import center_of_mass
 from edt_sim_ros.core.mechanics import ANCF, ancf_forces, mass_times
 
 
-def orbit_triad(inclination_rad):
-    """Unit vectors (radial, along-track, normal) of the initial orbit at its ascending node, ECI."""
-    s, c = math.sin(inclination_rad), math.cos(inclination_rad)
-    return np.array([1.0, 0.0, 0.0]), np.array([0.0, c, s]), np.array([0.0, -s, c])
+def orbit_triad(orbit):
+    """Unit vectors (radial, along-track, normal) at the start, ECI.
+
+    The columns of R3(-Omega) R1(-i) R3(-u), u = omega + nu the argument of latitude
+    (Vallado, 4th ed., eq. 2-100, the perifocal-to-ECI rotation with omega replaced by u).
+
+    Parameters
+    ----------
+    orbit : scenario.Orbit
+        ``inclination_rad``, ``raan_rad``, ``argument_of_perigee_rad``, ``true_anomaly_rad``.
+    """
+    u = orbit.argument_of_perigee_rad + orbit.true_anomaly_rad
+    c_o, s_o = math.cos(orbit.raan_rad), math.sin(orbit.raan_rad)
+    c_i, s_i = math.cos(orbit.inclination_rad), math.sin(orbit.inclination_rad)
+    c_u, s_u = math.cos(u), math.sin(u)
+    radial = np.array([c_o * c_u - s_o * c_i * s_u, s_o * c_u + c_o * c_i * s_u, s_i * s_u])
+    along = np.array([-c_o * s_u - s_o * c_i * c_u, -s_o * s_u + c_o * c_i * c_u, s_i * c_u])
+    normal = np.array([s_o * s_i, -c_o * s_i, c_i])
+    return radial, along, normal
 
 
 def tether_direction(in_plane_rad, out_of_plane_rad, radial, along, normal):
@@ -28,13 +49,16 @@ def tether_direction(in_plane_rad, out_of_plane_rad, radial, along, normal):
 
 
 def initial_state(scenario, mech):
-    """Positions (m) and velocities (m/s) of the nodes, ECI, and the orbital rate (rad/s).
+    """Positions (m) and velocities (m/s) of the nodes, ECI, and the mean motion (rad/s).
 
     With ``initial.prestretch`` (ANCF only) each element starts at the stretch that balances
     gravity, the centrifugal load of the rigid rotation and the tension below it, so that no
-    axial oscillation is excited.
+    axial oscillation is excited.  The mean motion is n = sqrt(mu / a^3) of the centre of
+    mass's orbit, a = p / (1 - e^2) (the orbital rate sqrt(mu / r_c^3) for e = 0).
     """
-    radial, along, normal = orbit_triad(scenario.orbit.inclination_rad)
+    e = scenario.orbit.eccentricity
+    cos_nu = math.cos(scenario.orbit.true_anomaly_rad)
+    radial, along, normal = orbit_triad(scenario.orbit)
     line = tether_direction(scenario.initial.in_plane_offset_rad,
                             scenario.initial.out_of_plane_offset_rad, radial, along, normal)
     n_nodes = mech.point_mass.shape[0]
@@ -43,11 +67,20 @@ def initial_state(scenario, mech):
     pos = _place_nodes(r_main, line, mech.element_length, stretch)
     if mech.kind == ANCF and scenario.initial.prestretch:
         for _ in range(6):
-            stretch = _static_stretch(mech, pos, line, _orbit_rate(mech, pos), normal)
+            rate = _orbit_rate(mech, pos) * math.sqrt(1.0 + e * cos_nu)
+            stretch = _static_stretch(mech, pos, line, rate, normal)
             pos = _place_nodes(r_main, line, mech.element_length, stretch)
-    rate = _orbit_rate(mech, pos)
-    vel = np.cross(rate * normal, pos)
-    return pos, vel, rate
+    circular_rate = _orbit_rate(mech, pos)
+    vel = np.cross(circular_rate * math.sqrt(1.0 + e * cos_nu) * normal, pos)
+    if e > 0.0:
+        r_c, _ = center_of_mass(mech, pos, np.zeros_like(pos))
+        distance = np.linalg.norm(r_c)
+        semi_latus = distance * (1.0 + e * cos_nu)
+        v_radial = mech.mu / math.sqrt(mech.mu * semi_latus) * e * math.sin(
+            scenario.orbit.true_anomaly_rad)
+        vel += v_radial * r_c / distance
+        return pos, vel, math.sqrt(mech.mu / (semi_latus / (1.0 - e * e)) ** 3)
+    return pos, vel, circular_rate
 
 
 def _place_nodes(r_main, line, element_length, stretch):

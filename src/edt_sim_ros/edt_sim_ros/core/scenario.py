@@ -6,6 +6,7 @@ made here).  Loading a YAML file into this schema is done strictly by
 :mod:`edt_sim_ros.core.scenario_loader`.
 """
 
+import dataclasses
 from dataclasses import dataclass, field
 
 MODELS = ("ancf", "dumbbell")
@@ -26,6 +27,8 @@ GA_MAX_STEP_ORBIT_FRACTION = 0.01
 # Lowest orbit.altitude_m allowed, m: the Karman line.  Below it drag (not modelled) would bring
 # the system down within a revolution, so such a scenario describes no tether mission (choice).
 MIN_ALTITUDE_M = 100e3
+# field.model: names of igrf.GENERATIONS (a test checks it)
+FIELD_GENERATIONS = ("igrf13", "igrf14")
 
 
 @dataclass(frozen=True)
@@ -66,10 +69,17 @@ class Body:
 
 @dataclass(frozen=True)
 class Orbit:
-    """Initial circular orbit of the main satellite (paper Section 4.1)."""
+    """Initial orbit (paper Section 4.1: circular, the defaults; issue 18: Keplerian elements)."""
 
-    altitude_m: float = 450e3  # main satellite altitude above R_E, >= MIN_ALTITUDE_M
+    altitude_m: float = 450e3  # main satellite altitude above R_E at t = 0, >= MIN_ALTITUDE_M
     inclination_rad: float = 0.0  # 0 = equatorial, prograde
+    eccentricity: float = 0.0  # e of the centre of mass's osculating orbit, [0, 1) (0: the
+    #                            paper's circular orbit); its perigee must stay above
+    #                            MIN_ALTITUDE_M
+    raan_rad: float = 0.0  # right ascension of the ascending node, rad (0: node on ECI +X)
+    argument_of_perigee_rad: float = 0.0  # omega, rad, from the ascending node
+    true_anomaly_rad: float = 0.0  # nu of the start, rad (0 with omega 0: at the node, as
+    #                                before these keys existed)
 
 
 @dataclass(frozen=True)
@@ -150,6 +160,14 @@ class Electro:
 
 
 @dataclass(frozen=True)
+class Field:
+    """The geomagnetic field model (issue 18)."""
+
+    model: str = "igrf13"  # igrf13 (MODEL.md, the paper's; 1900-2025) or igrf14 (IGRF-14,
+    #                        ppigrf 2.1.0's IGRF14.shc; 1900-2030); electro.epoch must lie in it
+
+
+@dataclass(frozen=True)
 class Scenario:
     """One simulation: what is simulated, from which state, with which numerics."""
 
@@ -164,3 +182,4 @@ class Scenario:
     integrator: Integrator = field(default_factory=Integrator)
     capture: Capture = field(default_factory=Capture)
     electro: Electro = field(default_factory=Electro)
+    field: Field = dataclasses.field(default_factory=Field)  # last: its name shadows field()

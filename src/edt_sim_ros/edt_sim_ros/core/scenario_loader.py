@@ -22,9 +22,10 @@ import yaml
 
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.frames import decimal_year, parse_epoch
-from edt_sim_ros.core.igrf import FIRST_YEAR, LAST_YEAR
+from edt_sim_ros.core.igrf import span
 from edt_sim_ros.core.rk4 import stable_step_kelvin_voigt
-from edt_sim_ros.core.scenario import (CAPTURE_NODES, DUMBBELL_LOADS, FIELD_MODELS,
+from edt_sim_ros.core.scenario import (CAPTURE_NODES, DUMBBELL_LOADS,
+                                       FIELD_GENERATIONS, FIELD_MODELS,
                                        GA_MAX_STEP_ORBIT_FRACTION, INTEGRATOR_METHODS,
                                        GA_LORENTZ_FORCE_AT, MIN_ALTITUDE_M, MODELS, SPEED_FRAMES,
                                        Scenario)
@@ -61,16 +62,25 @@ def one_of(choices):
     return check
 
 
-def utc_epoch(value):
-    """An ISO-8601 date-time with its time zone (frames.parse_epoch), inside IGRF-13's span."""
+def _epoch_year(value):
+    """Decimal year of an ISO-8601 date-time with its time zone, or None if it is not one."""
     try:
-        year = decimal_year(parse_epoch(value))
+        return decimal_year(parse_epoch(value))
     except (InputError, ValueError, OverflowError):  # year 9999, or 0001 with an offset
+        return None
+
+
+def utc_epoch(value):
+    """An ISO-8601 date-time with its time zone (frames.parse_epoch); its span against the
+    field model is checked with the whole scenario (:func:`epoch_inside_field_model`)."""
+    if _epoch_year(value) is None:
         return ("must be an ISO-8601 UTC date-time with its time zone, such as "
                 "2024-01-01T00:00:00Z")
-    if not FIRST_YEAR <= year <= LAST_YEAR:
-        return f"must lie inside IGRF-13, {FIRST_YEAR:.1f} to {LAST_YEAR:.1f} (decimal year {year:.4f})"
     return None
+
+
+def eccentricity(value):
+    return None if 0.0 <= value < 1.0 else "must be in [0, 1) (a closed orbit)"
 
 
 HALF_PI = math.pi / 2
@@ -126,6 +136,12 @@ VALIDATORS = {
     "electro.oml_steps": within(1, 100_000),
     "electro.field_model": one_of(FIELD_MODELS),
     "electro.dumbbell_load": one_of(DUMBBELL_LOADS),
+    # --- issue 18, the environment ---
+    "field.model": one_of(FIELD_GENERATIONS),
+    "orbit.eccentricity": eccentricity,
+    "orbit.raan_rad": within(-2 * math.pi, 2 * math.pi),
+    "orbit.argument_of_perigee_rad": within(-2 * math.pi, 2 * math.pi),
+    "orbit.true_anomaly_rad": within(-2 * math.pi, 2 * math.pi),
 }
 
 
@@ -405,8 +421,35 @@ def step_resolves_orbit(scenario):
             "generalized_alpha: the step must resolve the orbit")
 
 
+def epoch_inside_field_model(scenario):
+    """None when electro.epoch lies inside the span of field.model's IGRF generation."""
+    year = _epoch_year(scenario.electro.epoch)
+    first, last = span(scenario.field.model)
+    if first <= year <= last:
+        return None
+    return (f"electro.epoch = {scenario.electro.epoch}: must lie inside "
+            f"IGRF-{scenario.field.model[4:]}, {first:.1f} to {last:.1f} (decimal year "
+            f"{year:.4f}; field.model = {scenario.field.model})")
+
+
+def perigee_above_karman(scenario):
+    """None when the initial orbit's perigee (initial_state.orbit_elements) is above
+    MIN_ALTITUDE_M, else the problem."""
+    orbit = scenario.orbit
+    r_start = scenario.earth.equatorial_radius_m + orbit.altitude_m
+    e = orbit.eccentricity
+    r_perigee = r_start * (1.0 + e * math.cos(orbit.true_anomaly_rad)) / (1.0 + e)
+    altitude = r_perigee - scenario.earth.equatorial_radius_m
+    if altitude >= MIN_ALTITUDE_M:
+        return None
+    return (f"orbit: the perigee altitude {altitude / 1e3:.4g} km (altitude_m, eccentricity, "
+            f"true_anomaly_rad) is below {MIN_ALTITUDE_M / 1e3:g} km, the Karman line")
+
+
 #: The checks of the whole scenario, with the sections each one reads.
-CONSISTENCY_CHECKS = ((sub_above_surface, {"orbit", "tether"}),
+CONSISTENCY_CHECKS = ((epoch_inside_field_model, {"electro", "field"}),
+                      (perigee_above_karman, {"orbit", "earth"}),
+                      (sub_above_surface, {"orbit", "tether"}),
                       (step_within_stability, {"model", "tether", "integrator"}),
                       (step_resolves_orbit, {"model", "integrator", "orbit", "earth"}))
 
