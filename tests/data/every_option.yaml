@@ -65,3 +65,6 @@ electro:
   dumbbell_load: uniform
 field:
   model: igrf14
+gravity:
+  j2: true
+  j2_coefficient: 1.0826e-3

@@ -40,10 +40,11 @@ class Mechanics(NamedTuple):
     tri_lower: np.ndarray  # (n_nodes,) Thomas factor: sub-diagonal of L in M = L D L^T
     tri_inv_pivot: np.ndarray  # (n_nodes,) Thomas factor: 1 / pivots
     constraint_rate: float  # dumbbell Baumgarte rate beta, rad/s
+    j2_factor: float = 0.0  # (3/2) J2 mu R_E^2, m^5/s^2: the J2 term's strength (0: off)
 
 
 def build_ancf(mu, point_mass, length_m, elements, axial_stiffness, axial_damping, line_density,
-               slack, gauss_points):
+               slack, gauss_points, j2_factor=0.0):
     """Assemble the ANCF tether (MODEL.md "Tether discretisation") and factor its mass matrix.
 
     Parameters
@@ -64,6 +65,9 @@ def build_ancf(mu, point_mass, length_m, elements, axial_stiffness, axial_dampin
         Clip the axial force at zero.
     gauss_points : int
         Gauss-Legendre points per element for the gravity integral.
+    j2_factor : float
+        (3/2) J2 mu R_E^2, m^5/s^2 (:func:`j2_factor`); 0 (default) is MODEL.md's point-mass
+        Earth.
     """
     xi, w = np.polynomial.legendre.leggauss(gauss_points)
     n = elements + 1
@@ -73,23 +77,40 @@ def build_ancf(mu, point_mass, length_m, elements, axial_stiffness, axial_dampin
         element_length=element_length, axial_stiffness=axial_stiffness,
         axial_damping=axial_damping, line_density=line_density, slack=slack,
         gauss_xi=xi, gauss_w=w, mass_diag=np.zeros(n), mass_off=line_density * element_length / 6.0,
-        tri_lower=np.zeros(n), tri_inv_pivot=np.zeros(n), constraint_rate=0.0)
+        tri_lower=np.zeros(n), tri_inv_pivot=np.zeros(n), constraint_rate=0.0,
+        j2_factor=j2_factor)
     refactor_mass(mech)
     return mech
 
 
-def build_dumbbell(mu, main_mass_kg, sub_mass_kg, length_m, constraint_rate):
+def j2_factor(mu, j2, radius_m):
+    """(3/2) J2 mu R^2, m^5/s^2, the factor of the J2 acceleration (:func:`_j2_accel`).
+
+    Parameters
+    ----------
+    mu : float
+        Gravitational parameter, m^3/s^2.
+    j2 : float
+        J2, dimensionless (Earth: 1.08262668e-3, EGM2008).
+    radius_m : float
+        The radius J2 refers to, m (Earth's equatorial radius).
+    """
+    return 1.5 * j2 * mu * radius_m * radius_m
+
+
+def build_dumbbell(mu, main_mass_kg, sub_mass_kg, length_m, constraint_rate, j2_factor=0.0):
     """Two point masses joined by a massless rigid rod (MODEL.md "Dumbbell model").
 
     The rod is a holonomic constraint |r_1 - r_0| = L enforced by a Lagrange multiplier with
     Baumgarte stabilisation at ``constraint_rate`` (rad/s); see :func:`dumbbell_accel`.
+    ``j2_factor`` (m^5/s^2, :func:`j2_factor`) adds J2 to both masses (0: off).
     """
     mech = Mechanics(
         kind=DUMBBELL, mu=mu, point_mass=np.array([main_mass_kg, sub_mass_kg], dtype=np.float64),
         element_length=length_m, axial_stiffness=0.0, axial_damping=0.0, line_density=0.0,
         slack=False, gauss_xi=np.zeros(0), gauss_w=np.zeros(0), mass_diag=np.zeros(2),
         mass_off=0.0, tri_lower=np.zeros(2), tri_inv_pivot=np.zeros(2),
-        constraint_rate=constraint_rate)
+        constraint_rate=constraint_rate, j2_factor=j2_factor)
     refactor_mass(mech)
     return mech
 
@@ -153,8 +174,30 @@ def mass_times(mech, x, out):
 
 
 @kernel
+def _j2_accel(j2_factor, x, y, z):
+    """J2 acceleration at (x, y, z) (m, ECI), m/s^2 (Curtis, Orbital Mechanics for Engineering
+    Students, 3rd ed., eq. 12.30; -grad of U = (j2_factor / 3) (3 z^2/r^2 - 1) / r^3):
+
+        a = j2_factor / r^4 (x/r (5 z^2/r^2 - 1), y/r (5 z^2/r^2 - 1), z/r (5 z^2/r^2 - 3)).
+    """
+    r2 = x * x + y * y + z * z
+    r = math.sqrt(r2)
+    s = j2_factor / (r2 * r2 * r)
+    q = 5.0 * z * z / r2
+    return s * x * (q - 1.0), s * y * (q - 1.0), s * z * (q - 3.0)
+
+
+@kernel
+def _j2_potential(j2_factor, x, y, z):
+    """J2's potential energy per unit mass at (x, y, z) (m, ECI), J/kg (see :func:`_j2_accel`)."""
+    r2 = x * x + y * y + z * z
+    return j2_factor / 3.0 * (3.0 * z * z / r2 - 1.0) / (r2 * math.sqrt(r2))
+
+
+@kernel
 def _add_point_gravity(mech, pos, force):
-    """Point-mass gravity -mu m r/|r|^3 on every node that carries a point mass (MODEL.md)."""
+    """Point-mass gravity -mu m r/|r|^3 on every node that carries a point mass (MODEL.md),
+    plus m times the J2 acceleration when ``mech.j2_factor`` is not 0 (:func:`_j2_accel`)."""
     for k in range(pos.shape[0]):
         m = mech.point_mass[k]
         if m != 0.0:
@@ -162,6 +205,11 @@ def _add_point_gravity(mech, pos, force):
             s = mech.mu * m / (r2 * math.sqrt(r2))
             for j in range(3):
                 force[k, j] -= s * pos[k, j]
+            if mech.j2_factor != 0.0:
+                ax, ay, az = _j2_accel(mech.j2_factor, pos[k, 0], pos[k, 1], pos[k, 2])
+                force[k, 0] += m * ax
+                force[k, 1] += m * ay
+                force[k, 2] += m * az
 
 
 @kernel
@@ -189,7 +237,9 @@ def ancf_forces(mech, pos, vel, f_ext, force):
     """Generalised nodal forces of the ANCF tether, N (MODEL.md; paper Eq. 27-31).
 
     force = f_ext + axial (+T_e r' on node e, -T_e r' on node e+1) + gravity (Gauss quadrature
-    of -(l_e/2) Int mu rho A N^T r/|r|^3 dxi on each element, -mu m r/|r|^3 on point masses).
+    of -(l_e/2) Int mu rho A N^T r/|r|^3 dxi on each element, -mu m r/|r|^3 on point masses),
+    with the J2 acceleration (:func:`_j2_accel`) in the same quadrature when
+    ``mech.j2_factor`` is not 0.
     """
     n = pos.shape[0]
     for k in range(n):
@@ -218,6 +268,15 @@ def ancf_forces(mech, pos, vel, f_ext, force):
             force[e + 1, 0] -= s * n2 * x
             force[e + 1, 1] -= s * n2 * y
             force[e + 1, 2] -= s * n2 * z
+            if mech.j2_factor != 0.0:
+                ax, ay, az = _j2_accel(mech.j2_factor, x, y, z)
+                weight = mech.line_density * 0.5 * mech.element_length * mech.gauss_w[q]
+                force[e, 0] += weight * n1 * ax
+                force[e, 1] += weight * n1 * ay
+                force[e, 2] += weight * n1 * az
+                force[e + 1, 0] += weight * n2 * ax
+                force[e + 1, 1] += weight * n2 * ay
+                force[e + 1, 2] += weight * n2 * az
 
 
 @kernel
@@ -275,7 +334,8 @@ def potential_energy(mech, pos):
     """Gravity plus strain energy, J, with the same quadrature as the forces (their potential).
 
     Strain energy Sum_e l_e E A eps_e^2 / 2 (only eps > 0 with ``slack``); gravity
-    -Sum mu m_k/|r_k| - Sum_e (l_e/2) Sum_q w_q mu rho A / |r(xi_q)|.
+    -Sum mu m_k/|r_k| - Sum_e (l_e/2) Sum_q w_q mu rho A / |r(xi_q)|, plus J2's potential
+    (:func:`_j2_potential`) at the same points when ``mech.j2_factor`` is not 0.
     """
     energy = 0.0
     n = pos.shape[0]
@@ -283,6 +343,8 @@ def potential_energy(mech, pos):
         m = mech.point_mass[k]
         if m != 0.0:
             energy -= mech.mu * m / math.sqrt(pos[k, 0] ** 2 + pos[k, 1] ** 2 + pos[k, 2] ** 2)
+            if mech.j2_factor != 0.0:
+                energy += m * _j2_potential(mech.j2_factor, pos[k, 0], pos[k, 1], pos[k, 2])
     if mech.kind != ANCF:
         return energy
     inv_l = 1.0 / mech.element_length
@@ -303,6 +365,11 @@ def potential_energy(mech, pos):
                 x = n1 * pos[e, j] + n2 * pos[e + 1, j]
                 r2 += x * x
             energy -= gravity_scale * mech.gauss_w[q] / math.sqrt(r2)
+            if mech.j2_factor != 0.0:
+                weight = mech.line_density * 0.5 * mech.element_length * mech.gauss_w[q]
+                energy += weight * _j2_potential(
+                    mech.j2_factor, n1 * pos[e, 0] + n2 * pos[e + 1, 0],
+                    n1 * pos[e, 1] + n2 * pos[e + 1, 1], n1 * pos[e, 2] + n2 * pos[e + 1, 2])
     return energy
 
 

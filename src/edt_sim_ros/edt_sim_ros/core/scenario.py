@@ -168,6 +168,16 @@ class Field:
 
 
 @dataclass(frozen=True)
+class Gravity:
+    """Gravity beyond the point-mass Earth of MODEL.md (issue 18)."""
+
+    j2: bool = False  # add the J2 zonal term (Curtis, Orbital Mechanics for Engineering
+    #                   Students, eq. 12.30) on every mass (choice: off, as in the paper)
+    j2_coefficient: float = 1.08262668e-3  # J2, dimensionless: EGM2008's -sqrt(5) C20_bar,
+    #                                        with earth.equatorial_radius_m as its radius
+
+
+@dataclass(frozen=True)
 class Scenario:
     """One simulation: what is simulated, from which state, with which numerics."""
 
@@ -182,4 +192,5 @@ class Scenario:
     integrator: Integrator = field(default_factory=Integrator)
     capture: Capture = field(default_factory=Capture)
     electro: Electro = field(default_factory=Electro)
+    gravity: Gravity = field(default_factory=Gravity)
     field: Field = dataclasses.field(default_factory=Field)  # last: its name shadows field()

@@ -138,6 +138,7 @@ VALIDATORS = {
     "electro.dumbbell_load": one_of(DUMBBELL_LOADS),
     # --- issue 18, the environment ---
     "field.model": one_of(FIELD_GENERATIONS),
+    "gravity.j2_coefficient": within(0.0, 0.1),
     "orbit.eccentricity": eccentricity,
     "orbit.raan_rad": within(-2 * math.pi, 2 * math.pi),
     "orbit.argument_of_perigee_rad": within(-2 * math.pi, 2 * math.pi),

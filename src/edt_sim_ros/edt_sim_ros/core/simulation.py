@@ -22,7 +22,7 @@ from edt_sim_ros.core.electrodynamics import build_electrodynamics, closed_circu
 from edt_sim_ros.core.electrodynamics import workspace as ed_workspace
 from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.initial_state import initial_state
-from edt_sim_ros.core.mechanics import build_ancf, build_dumbbell
+from edt_sim_ros.core.mechanics import build_ancf, build_dumbbell, j2_factor
 from edt_sim_ros.core.oml import raise_for_status
 from edt_sim_ros.core.scenario_loader import ancf_stable_step_s
 from edt_sim_ros.core.stepping import propagate, stepper
@@ -41,9 +41,11 @@ def build_mechanics(scenario):
     """The :class:`~edt_sim_ros.core.mechanics.Mechanics` record of a scenario's model."""
     tether = scenario.tether
     mu = scenario.earth.mu_m3_s2
+    j2 = (j2_factor(mu, scenario.gravity.j2_coefficient, scenario.earth.equatorial_radius_m)
+          if scenario.gravity.j2 else 0.0)
     if scenario.model == "dumbbell":
         return build_dumbbell(mu, scenario.main.mass_kg, scenario.sub.mass_kg, tether.length_m,
-                              scenario.integrator.constraint_rate_rad_s)
+                              scenario.integrator.constraint_rate_rad_s, j2)
     area = math.pi * tether.diameter_m ** 2 / 4
     point_mass = np.zeros(tether.elements + 1)
     point_mass[0] = scenario.main.mass_kg
@@ -51,7 +53,7 @@ def build_mechanics(scenario):
     stiffness = tether.youngs_modulus_pa * area
     return build_ancf(mu, point_mass, tether.length_m, tether.elements, stiffness,
                       stiffness * tether.damping_s, tether.density_kg_m3 * area, tether.slack,
-                      tether.gauss_points)
+                      tether.gauss_points, j2)
 
 
 def build_electro(scenario, mechanics):
