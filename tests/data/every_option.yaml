@@ -15,6 +15,9 @@ tether:
   elements: 8
   slack: false
   gauss_points: 3
+  cross_section: tape
+  width_m: 0.01
+  thickness_m: 4.0e-5
 main:
   mass_kg: 2000.0
 sub:

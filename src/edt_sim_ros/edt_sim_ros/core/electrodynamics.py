@@ -16,7 +16,8 @@ element e (nodes e and e + 1; the dumbbell's rod is one element):
   stretched by about T/(E A) ~ 7e-5 in the reference system, so the choice moves the current by
   about that much; the dumbbell's rod length is held at L by its constraint).
 
-Then one OML solve over the elements (:func:`edt_sim_ros.core.oml.solve_oml`), warm-started from
+Then one OML solve over the elements (:func:`edt_sim_ros.core.oml.solve_oml_profile`, with the
+plasma density of each element's midpoint and the section's perimeter and area), warm-started from
 the anode potentials of the previous two calls extrapolated in time (kept in the workspace),
 gives I(s), and the Lorentz
 force per unit length f = I(s) e_t x B is put on the nodes:
@@ -59,7 +60,7 @@ from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.mechanics import ANCF, DUMBBELL
 from edt_sim_ros.core.oml import (
     ALUMINIUM_CONDUCTIVITY_S_M, ION_MASS_O_PLUS_KG, OmlStatus, check_count, check_non_negative,
-    check_positive, solve_oml)
+    check_positive, solve_oml_profile)
 
 __all__ = [
     "DEFAULT_ELECTRON_DENSITY_M3", "DEFAULT_EPOCH", "DEFAULT_OML_STEPS", "DUMBBELL_LOADS",
@@ -102,8 +103,9 @@ class Electrodynamics(NamedTuple):
     """Parameters of the electrodynamic forces (SI units); see :func:`build_electrodynamics`."""
 
     kind: int  # mechanics.ANCF or mechanics.DUMBBELL
-    diameter_m: float  # tether diameter d, m
-    conductivity_s_m: float  # sigma_c, S/m
+    collection_width_m: float  # p / pi of the section: d of a round wire, 2 (w + t) / pi of a
+    #                            tape w x t, m (OML collection, oml.solve_oml_profile)
+    resistance_ohm_m: float  # 1 / (sigma_c A) of the section, ohm/m (conduction)
     electron_density_m3: float  # N_e, m^-3 (uniform)
     ion_mass_kg: float  # m_i, kg (inf: no ion collection)
     cathode_drop_v: float  # V_CC, V
@@ -131,6 +133,7 @@ class Workspace(NamedTuple):
     b_eci: np.ndarray  # (n_elem, 3) IGRF field at the midpoints, T
     tangent_eci: np.ndarray  # (n_elem, 3) unit tangent e_t, sub-satellite toward main satellite
     em_v_m: np.ndarray  # (n_elem,) motional field E_m = (v_rel x B) . e_t, V/m
+    density_m3: np.ndarray  # (n_elem,) plasma density N_e at the midpoints, m^-3
     length_m: np.ndarray  # (n_elem,) current-path (stretched) lengths |r_(e+1) - r_e|, m
     i_mean_a: np.ndarray  # (n_elem,) (1/l_e) Int_e I ds, A
     i_first_a: np.ndarray  # (n_elem,) (1/l_e) Int_e I (s - s_e)/l_e ds, A
@@ -154,7 +157,8 @@ def workspace(n_nodes):
     return Workspace(
         mid_pos_eci=np.zeros((n_elem, 3)), v_rel_eci=np.zeros((n_elem, 3)),
         b_eci=np.zeros((n_elem, 3)), tangent_eci=np.zeros((n_elem, 3)),
-        em_v_m=np.zeros(n_elem), length_m=np.zeros(n_elem), i_mean_a=np.zeros(n_elem),
+        em_v_m=np.zeros(n_elem), density_m3=np.zeros(n_elem), length_m=np.zeros(n_elem),
+        i_mean_a=np.zeros(n_elem),
         i_first_a=np.zeros(n_elem), i_node_a=np.zeros(n_elem + 1),
         phi_node_v=np.zeros(n_elem + 1), field_scratch=np.zeros((4, 3)),
         warm_start=np.full(4, math.nan))
@@ -167,7 +171,7 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
                           emitter_impedance_ohm=0.0, oml_steps=DEFAULT_OML_STEPS,
                           field_model="linearised", dumbbell_load="exact",
                           earth_rotation_rad_s=OMEGA_EARTH_RAD_S, where="electrodynamics",
-                          field_generation="igrf13"):
+                          field_generation="igrf13", area_m2=None):
     """The :class:`Electrodynamics` record of a tether (defaults: MODEL.md's choices).
 
     Parameters
@@ -175,7 +179,8 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
     kind : int
         ``mechanics.ANCF`` or ``mechanics.DUMBBELL``.
     diameter_m : float
-        Tether diameter d, m.
+        Tether diameter d, m; for another section its perimeter over pi (a tape w x t:
+        2 (w + t) / pi), the width that collects (oml.solve_oml_profile).
     epoch : str or datetime
         UTC date-time of t = 0 (ISO-8601 with its time zone, or an aware datetime): it fixes
         the IGRF-13 coefficients (held for the run) and GMST(epoch).
@@ -200,6 +205,8 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
     field_generation : str
         IGRF generation of the coefficients, ``"igrf13"`` (default) or ``"igrf14"``
         (:data:`edt_sim_ros.core.igrf.GENERATIONS`).
+    area_m2 : float or None
+        Conducting cross-section A, m^2; None (default): the round wire's pi d^2 / 4.
 
     Returns
     -------
@@ -223,10 +230,14 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
     if not isinstance(epoch, datetime):
         epoch = parse_epoch(epoch, f"{where}.epoch")
     g, h = coefficients(epoch, f"{where}.epoch", field_generation)
+    diameter_m = check_positive(f"{where}.diameter_m", diameter_m)
+    conductivity_s_m = check_positive(f"{where}.conductivity_s_m", conductivity_s_m)
+    if area_m2 is None:
+        resistance_ohm_m = 4.0 / (conductivity_s_m * math.pi * diameter_m * diameter_m)
+    else:
+        resistance_ohm_m = 1.0 / (conductivity_s_m * check_positive(f"{where}.area_m2", area_m2))
     return Electrodynamics(
-        kind=int(kind),
-        diameter_m=check_positive(f"{where}.diameter_m", diameter_m),
-        conductivity_s_m=check_positive(f"{where}.conductivity_s_m", conductivity_s_m),
+        kind=int(kind), collection_width_m=diameter_m, resistance_ohm_m=resistance_ohm_m,
         electron_density_m3=check_positive(f"{where}.electron_density_m3", electron_density_m3),
         ion_mass_kg=check_positive(f"{where}.ion_mass_kg", ion_mass_kg, allow_infinite=True),
         cathode_drop_v=check_non_negative(f"{where}.cathode_drop_v", cathode_drop_v),
@@ -313,6 +324,7 @@ def element_fields(ed, pos_eci, vel_eci, t_s, work):
         for j in range(3):
             tangent[j] *= inv_length
         work.length_m[e] = length
+        work.density_m3[e] = ed.electron_density_m3
         if not linearised:
             field_eci(mid, theta, ed.igrf_g, ed.igrf_h, work.b_eci[e])
     if linearised:
@@ -365,7 +377,7 @@ def closed_circuit_force(ed, pos_eci, vel_eci, t_s, work, force_eci, total_force
     """Lorentz force on the nodes that the closed circuit would give now, N, ECI.
 
     :func:`element_fields`, then the OML solve over the elements (lengths l_e, field E_m;
-    :func:`edt_sim_ros.core.oml.solve_oml`), then the nodal assembly of f = I(s) e_t x B
+    :func:`edt_sim_ros.core.oml.solve_oml_profile`), then the nodal assembly of f = I(s) e_t x B
     (module docstring; MODEL.md "EMF, current and Lorentz force" and "Dumbbell model").
 
     The solve is warm-started from ``work.warm_start``: the anode potentials of the last two
@@ -404,8 +416,8 @@ def closed_circuit_force(ed, pos_eci, vel_eci, t_s, work, force_eci, total_force
         I_av = (1/L) Int_0^L I ds, A, L the current-path length.
     """
     element_fields(ed, pos_eci, vel_eci, t_s, work)
-    status, anode_v, cathode_a, zero_potential_m, mean_a = solve_oml(
-        work.em_v_m, work.length_m, ed.diameter_m, ed.conductivity_s_m, ed.electron_density_m3,
+    status, anode_v, cathode_a, zero_potential_m, mean_a = solve_oml_profile(
+        work.em_v_m, work.length_m, work.density_m3, ed.collection_width_m, ed.resistance_ohm_m,
         ed.ion_mass_kg, ed.cathode_drop_v, ed.emitter_impedance_ohm, ed.oml_steps,
         _anode_guess(work.warm_start, t_s), work.i_mean_a, work.i_first_a, work.i_node_a,
         work.phi_node_v)
@@ -478,6 +490,7 @@ class LorentzState:
     b_eci: np.ndarray  # (n_elem, 3) T
     tangent_eci: np.ndarray  # (n_elem, 3) e_t, sub-satellite toward main
     em_v_m: np.ndarray  # (n_elem,) V/m
+    density_m3: np.ndarray  # (n_elem,) N_e at the midpoints, m^-3
     length_m: np.ndarray  # (n_elem,) m
     i_mean_a: np.ndarray  # (n_elem,) A
     i_first_a: np.ndarray  # (n_elem,) A
@@ -520,5 +533,5 @@ def lorentz_state(ed, pos_eci, vel_eci, t_s, work=None):
         status=OmlStatus(status), anode_potential_v=anode_v, current_cathode_a=cathode_a,
         zero_potential_m=zero_m, current_mean_a=mean_a, total_force_eci=total,
         force_eci=force, **{name: getattr(work, name).copy() for name in (
-            "mid_pos_eci", "v_rel_eci", "b_eci", "tangent_eci", "em_v_m", "length_m",
+            "mid_pos_eci", "v_rel_eci", "b_eci", "tangent_eci", "em_v_m", "density_m3", "length_m",
             "i_mean_a", "i_first_a", "i_node_a", "phi_node_v")})

@@ -24,7 +24,7 @@ from edt_sim_ros.core.jit import kernel
 __all__ = [
     "ALUMINIUM_CONDUCTIVITY_S_M", "DEFAULT_STEPS", "ELECTRON_MASS_KG", "ELEMENTARY_CHARGE_C",
     "ION_MASS_O_PLUS_KG", "OmlStatus", "StraightTetherSolution", "check_count", "check_finite",
-    "check_non_negative", "check_positive", "raise_for_status", "solve_oml",
+    "check_non_negative", "check_positive", "raise_for_status", "solve_oml", "solve_oml_profile",
     "solve_straight_tether",
 ]
 
@@ -41,6 +41,7 @@ _TOL_REL = 1e-9  # tolerance on Phi(0) and on the boundary residual, relative to
 _MAX_EXPAND = 60  # bracketing shots before giving up
 _MAX_ITER = 100  # Brent iterations before giving up (a bisection bound is about 40)
 _EPS = 2.220446049250313e-16  # float64 machine epsilon
+_SQRT_2E_ME = math.sqrt(2.0 * ELEMENTARY_CHARGE_C / ELECTRON_MASS_KG)  # sqrt(2 e / m_e)
 
 
 class OmlStatus(IntEnum):
@@ -61,12 +62,14 @@ def _rate(phi, k_e, k_i):
 
 
 @kernel
-def _shoot(phi_a, em_v_m, length_m, steps_per_m, k_e, k_i, g,
+def _shoot(phi_a, em_v_m, length_m, steps_per_m, density_m3, collection_width_m, ion_ratio, g,
            i_mean_a, i_first_a, i_node_a, phi_node_v):
     """Integrate from the anode with Phi(0) = ``phi_a`` (V); fill the outputs.
 
-    ``k_e``, ``k_i``: electron and ion collection rates, dI/ds = k sqrt(|Phi|) (A m^-1 V^-1/2);
-    ``g`` = 1/(sigma_c A) (ohm/m).  The element moments are RK4 quadratures on the same stages.
+    Element e collects electrons at dI/ds = k_e sqrt(Phi),
+    k_e = N_e[e] e (p / pi) sqrt(2 e / m_e) (A m^-1 V^-1/2, ``collection_width_m`` = p / pi),
+    and ions at k_i = ``ion_ratio`` k_e (mu_i); ``g`` = 1/(sigma_c A) (ohm/m).  The element
+    moments are RK4 quadratures on the same stages.
     Returns I(L) (A), Phi(L) (V) and s_B (m), -1 if Phi stays positive.
     """
     current = 0.0
@@ -78,6 +81,8 @@ def _shoot(phi_a, em_v_m, length_m, steps_per_m, k_e, k_i, g,
     for e in range(em_v_m.size):
         l_e = length_m[e]
         em = em_v_m[e]
+        k_e = density_m3[e] * ELEMENTARY_CHARGE_C * collection_width_m * _SQRT_2E_ME
+        k_i = k_e * ion_ratio
         n_sub = max(1, int(math.ceil(steps_per_m * l_e)))
         h = l_e / n_sub
         half = 0.5 * h
@@ -121,6 +126,143 @@ def _no_current(i_mean_a, i_first_a, i_node_a, phi_node_v):
     i_node_a[:] = 0.0
     phi_node_v[:] = 0.0
     return OmlStatus.OK.value, 0.0, 0.0, 0.0, 0.0
+
+
+@kernel
+def solve_oml_profile(em_v_m, length_m, density_m3, collection_width_m, resistance_ohm_m,
+                      ion_mass_kg, cathode_drop_v, emitter_impedance_ohm, steps,
+                      anode_potential_guess_v, i_mean_a, i_first_a, i_node_a, phi_node_v):
+    """:func:`solve_oml` with a plasma density per element and any cross-section.
+
+    The OML equations with the perimeter p of the section and its area A (issue 18, tape
+    tethers; Sanmartin et al. 1993 for the round wire, whose p / pi is its diameter):
+
+        dI/ds = e N_e(s) (p / pi) sqrt(2 e Phi / m_e)  (Phi > 0; ions: times -mu_i),
+        dPhi/ds = I / (sigma_c A) - E_m(s).
+
+    Parameters
+    ----------
+    em_v_m, length_m : float64[n_elem]
+        As :func:`solve_oml`: E_m (V/m) and l_e (m) per element, from the anode.
+    density_m3 : float64[n_elem]
+        Plasma density N_e of each element (m^-3), > 0.
+    collection_width_m : float
+        p / pi (m): the diameter d of a round wire, 2 (w + t) / pi of a tape w x t.
+    resistance_ohm_m : float
+        1 / (sigma_c A) (ohm/m): 4 / (sigma_c pi d^2) of a round wire, 1 / (sigma_c w t) of
+        a tape.
+    ion_mass_kg, cathode_drop_v, emitter_impedance_ohm, steps, anode_potential_guess_v
+        As :func:`solve_oml`.
+    i_mean_a, i_first_a, i_node_a, phi_node_v
+        Out, as :func:`solve_oml`.
+
+    Returns
+    -------
+    status, anode_potential_v, current_cathode_a, zero_potential_m, current_mean_a
+        As :func:`solve_oml`.
+    """
+    k_e = ELEMENTARY_CHARGE_C * collection_width_m * _SQRT_2E_ME  # per unit N_e, for the check
+    ion_ratio = math.sqrt(ELECTRON_MASS_KG / ion_mass_kg)
+    g = resistance_ohm_m
+    total_m = 0.0
+    emf_v = 0.0
+    emf_pos_v = 0.0
+    densities = 0.0
+    for e in range(em_v_m.size):
+        total_m += length_m[e]
+        emf_v += em_v_m[e] * length_m[e]
+        emf_pos_v += max(em_v_m[e], 0.0) * length_m[e]
+        densities += density_m3[e]
+    if not math.isfinite(emf_v + k_e * densities + ion_ratio + g + total_m):
+        return OmlStatus.NON_FINITE.value, 0.0, 0.0, 0.0, 0.0
+    if emf_pos_v <= 0.0:
+        return _no_current(i_mean_a, i_first_a, i_node_a, phi_node_v)
+    steps_per_m = steps / total_m
+
+    tol_v = _TOL_REL * emf_pos_v
+    b = emf_pos_v if math.isnan(anode_potential_guess_v) else anode_potential_guess_v
+    cur, phi, s_b = _shoot(b, em_v_m, length_m, steps_per_m, density_m3,
+                           collection_width_m, ion_ratio, g, i_mean_a, i_first_a,
+                           i_node_a, phi_node_v)
+    fb = phi + cathode_drop_v + emitter_impedance_ohm * cur
+    a, fa = b, fb
+    factor = 1.0
+    for expansion in range(_MAX_EXPAND + 1):
+        if not math.isfinite(fb):
+            return OmlStatus.NON_FINITE.value, 0.0, 0.0, 0.0, 0.0
+        if abs(fb) <= tol_v or (fa < 0.0) != (fb < 0.0):
+            break
+        if expansion == _MAX_EXPAND:
+            return OmlStatus.NO_BRACKET.value, 0.0, 0.0, 0.0, 0.0
+        a, fa = b, fb
+        b = a - factor * fa  # dF/dPhi(0) >= 1, so the root lies within |F| of the shot
+        factor *= 2.0
+        cur, phi, s_b = _shoot(b, em_v_m, length_m, steps_per_m, density_m3,
+                               collection_width_m, ion_ratio, g, i_mean_a, i_first_a,
+                               i_node_a, phi_node_v)
+        fb = phi + cathode_drop_v + emitter_impedance_ohm * cur
+    last = b  # the outputs hold the shot at ``last``
+
+    # Brent's method (zeroin, as in Numerical Recipes' zbrent): b is the best end, c the other.
+    c, fc = a, fa
+    d = e_step = b - a
+    converged = False
+    for _ in range(_MAX_ITER):
+        if (fb > 0.0 and fc > 0.0) or (fb < 0.0 and fc < 0.0):
+            c, fc = a, fa
+            d = e_step = b - a
+        if abs(fc) < abs(fb):
+            a, b, c = b, c, b
+            fa, fb, fc = fb, fc, fb
+        tol = 2.0 * _EPS * abs(b) + 0.5 * tol_v
+        xm = 0.5 * (c - b)
+        if abs(xm) <= tol or abs(fb) <= tol_v:
+            converged = True
+            break
+        if abs(e_step) >= tol and abs(fa) > abs(fb):
+            r_s = fb / fa
+            if a == c:
+                p = 2.0 * xm * r_s
+                q = 1.0 - r_s
+            else:
+                q = fa / fc
+                r = fb / fc
+                p = r_s * (2.0 * xm * q * (q - r) - (b - a) * (r - 1.0))
+                q = (q - 1.0) * (r - 1.0) * (r_s - 1.0)
+            if p > 0.0:
+                q = -q
+            p = abs(p)
+            if 2.0 * p < min(3.0 * xm * q - abs(tol * q), abs(e_step * q)):
+                e_step = d
+                d = p / q
+            else:
+                d = xm
+                e_step = d
+        else:
+            d = xm
+            e_step = d
+        a, fa = b, fb
+        b += d if abs(d) > tol else math.copysign(tol, xm)
+        cur, phi, s_b = _shoot(b, em_v_m, length_m, steps_per_m, density_m3,
+                               collection_width_m, ion_ratio, g, i_mean_a, i_first_a,
+                               i_node_a, phi_node_v)
+        fb = phi + cathode_drop_v + emitter_impedance_ohm * cur
+        last = b
+        if not math.isfinite(fb):
+            return OmlStatus.NON_FINITE.value, 0.0, 0.0, 0.0, 0.0
+    if not converged:
+        return OmlStatus.NOT_CONVERGED.value, 0.0, 0.0, 0.0, 0.0
+    if last != b:
+        cur, phi, s_b = _shoot(b, em_v_m, length_m, steps_per_m, density_m3,
+                               collection_width_m, ion_ratio, g, i_mean_a, i_first_a,
+                               i_node_a, phi_node_v)
+    if cur <= 0.0:
+        return _no_current(i_mean_a, i_first_a, i_node_a, phi_node_v)
+    current_length = 0.0  # Int_0^L I ds (A m)
+    for e in range(em_v_m.size):
+        current_length += i_mean_a[e] * length_m[e]
+    return (OmlStatus.OK.value, b, cur, total_m if s_b < 0.0 else s_b,
+            current_length / total_m)
 
 
 @kernel
@@ -210,103 +352,11 @@ def solve_oml(em_v_m, length_m, diameter_m, conductivity_s_m, electron_density_m
     160 steps is within 1e-4.  One solve of that tether with 160 steps takes about 28 us
     cold and 20 us warm from a field 0.1 % weaker (bench/oml.py; about 4 us per shot).
     """
-    k_e = electron_density_m3 * ELEMENTARY_CHARGE_C * diameter_m * math.sqrt(
-        2.0 * ELEMENTARY_CHARGE_C / ELECTRON_MASS_KG)
-    k_i = k_e * math.sqrt(ELECTRON_MASS_KG / ion_mass_kg)
-    g = 4.0 / (conductivity_s_m * math.pi * diameter_m * diameter_m)
-    total_m = 0.0
-    emf_v = 0.0
-    emf_pos_v = 0.0
-    for e in range(em_v_m.size):
-        total_m += length_m[e]
-        emf_v += em_v_m[e] * length_m[e]
-        emf_pos_v += max(em_v_m[e], 0.0) * length_m[e]
-    if not math.isfinite(emf_v + k_e + k_i + g + total_m):
-        return OmlStatus.NON_FINITE.value, 0.0, 0.0, 0.0, 0.0
-    if emf_pos_v <= 0.0:
-        return _no_current(i_mean_a, i_first_a, i_node_a, phi_node_v)
-    steps_per_m = steps / total_m
-
-    tol_v = _TOL_REL * emf_pos_v
-    b = emf_pos_v if math.isnan(anode_potential_guess_v) else anode_potential_guess_v
-    cur, phi, s_b = _shoot(b, em_v_m, length_m, steps_per_m, k_e, k_i, g,
-                           i_mean_a, i_first_a, i_node_a, phi_node_v)
-    fb = phi + cathode_drop_v + emitter_impedance_ohm * cur
-    a, fa = b, fb
-    factor = 1.0
-    for expansion in range(_MAX_EXPAND + 1):
-        if not math.isfinite(fb):
-            return OmlStatus.NON_FINITE.value, 0.0, 0.0, 0.0, 0.0
-        if abs(fb) <= tol_v or (fa < 0.0) != (fb < 0.0):
-            break
-        if expansion == _MAX_EXPAND:
-            return OmlStatus.NO_BRACKET.value, 0.0, 0.0, 0.0, 0.0
-        a, fa = b, fb
-        b = a - factor * fa  # dF/dPhi(0) >= 1, so the root lies within |F| of the shot
-        factor *= 2.0
-        cur, phi, s_b = _shoot(b, em_v_m, length_m, steps_per_m, k_e, k_i, g,
-                               i_mean_a, i_first_a, i_node_a, phi_node_v)
-        fb = phi + cathode_drop_v + emitter_impedance_ohm * cur
-    last = b  # the outputs hold the shot at ``last``
-
-    # Brent's method (zeroin, as in Numerical Recipes' zbrent): b is the best end, c the other.
-    c, fc = a, fa
-    d = e_step = b - a
-    converged = False
-    for _ in range(_MAX_ITER):
-        if (fb > 0.0 and fc > 0.0) or (fb < 0.0 and fc < 0.0):
-            c, fc = a, fa
-            d = e_step = b - a
-        if abs(fc) < abs(fb):
-            a, b, c = b, c, b
-            fa, fb, fc = fb, fc, fb
-        tol = 2.0 * _EPS * abs(b) + 0.5 * tol_v
-        xm = 0.5 * (c - b)
-        if abs(xm) <= tol or abs(fb) <= tol_v:
-            converged = True
-            break
-        if abs(e_step) >= tol and abs(fa) > abs(fb):
-            r_s = fb / fa
-            if a == c:
-                p = 2.0 * xm * r_s
-                q = 1.0 - r_s
-            else:
-                q = fa / fc
-                r = fb / fc
-                p = r_s * (2.0 * xm * q * (q - r) - (b - a) * (r - 1.0))
-                q = (q - 1.0) * (r - 1.0) * (r_s - 1.0)
-            if p > 0.0:
-                q = -q
-            p = abs(p)
-            if 2.0 * p < min(3.0 * xm * q - abs(tol * q), abs(e_step * q)):
-                e_step = d
-                d = p / q
-            else:
-                d = xm
-                e_step = d
-        else:
-            d = xm
-            e_step = d
-        a, fa = b, fb
-        b += d if abs(d) > tol else math.copysign(tol, xm)
-        cur, phi, s_b = _shoot(b, em_v_m, length_m, steps_per_m, k_e, k_i, g,
-                               i_mean_a, i_first_a, i_node_a, phi_node_v)
-        fb = phi + cathode_drop_v + emitter_impedance_ohm * cur
-        last = b
-        if not math.isfinite(fb):
-            return OmlStatus.NON_FINITE.value, 0.0, 0.0, 0.0, 0.0
-    if not converged:
-        return OmlStatus.NOT_CONVERGED.value, 0.0, 0.0, 0.0, 0.0
-    if last != b:
-        cur, phi, s_b = _shoot(b, em_v_m, length_m, steps_per_m, k_e, k_i, g,
-                               i_mean_a, i_first_a, i_node_a, phi_node_v)
-    if cur <= 0.0:
-        return _no_current(i_mean_a, i_first_a, i_node_a, phi_node_v)
-    current_length = 0.0  # Int_0^L I ds (A m)
-    for e in range(em_v_m.size):
-        current_length += i_mean_a[e] * length_m[e]
-    return (OmlStatus.OK.value, b, cur, total_m if s_b < 0.0 else s_b,
-            current_length / total_m)
+    return solve_oml_profile(
+        em_v_m, length_m, np.full(em_v_m.size, electron_density_m3), diameter_m,
+        4.0 / (conductivity_s_m * math.pi * diameter_m * diameter_m), ion_mass_kg,
+        cathode_drop_v, emitter_impedance_ohm, steps, anode_potential_guess_v, i_mean_a,
+        i_first_a, i_node_a, phi_node_v)
 
 
 _FAILURES = {

@@ -27,6 +27,8 @@ GA_MAX_STEP_ORBIT_FRACTION = 0.01
 # Lowest orbit.altitude_m allowed, m: the Karman line.  Below it drag (not modelled) would bring
 # the system down within a revolution, so such a scenario describes no tether mission (choice).
 MIN_ALTITUDE_M = 100e3
+# tether.cross_section
+CROSS_SECTIONS = ("round", "tape")
 # field.model: names of igrf.GENERATIONS (a test checks it)
 FIELD_GENERATIONS = ("igrf13", "igrf14")
 
@@ -51,13 +53,19 @@ class Tether:
     """The tether (paper Table 1; MODEL.md "Tether discretisation")."""
 
     length_m: float = 10_000.0  # L, unstretched
-    diameter_m: float = 0.5e-3  # d; cross-section A = pi d^2 / 4
+    diameter_m: float = 0.5e-3  # d, m (round section: A = pi d^2 / 4, perimeter pi d)
     density_kg_m3: float = 1450.0  # rho
     youngs_modulus_pa: float = 131e9  # E
     damping_s: float = 0.01  # Kelvin-Voigt alpha in sigma = E (eps + alpha eps_dot) (choice)
     elements: int = 20  # N two-node ANCF elements (convergence study in README)
     slack: bool = True  # clip the axial force at zero: a string cannot push (README)
     gauss_points: int = 2  # Gauss-Legendre points per element for gravity (>= 2)
+    cross_section: str = "round"  # round (diameter_m) or tape (width_m x thickness_m): the
+    #                               area A (conduction, mass, stiffness) and the perimeter p
+    #                               (OML collection, dI/ds ~ p / pi) of the section (issue 18)
+    width_m: float = 0.02  # tape width w, m (tape only; Sanmartin et al., Adv. Space Res. 56
+    #                        (2015): 1-6 cm)
+    thickness_m: float = 50e-6  # tape thickness t, m (tape only; same source: 10-54 um)
 
 
 @dataclass(frozen=True)

@@ -37,6 +37,14 @@ class ClosedLorentz(NamedTuple):
     moment_nm: np.ndarray  #: (3,) its moment about the centre of mass, N m, ECI
 
 
+def section(tether):
+    """(area A in m^2, perimeter p in m) of the tether's cross-section (``tether.cross_section``):
+    a round wire pi d^2 / 4 and pi d, a tape w t and 2 (w + t)."""
+    if tether.cross_section == "tape":
+        return tether.width_m * tether.thickness_m, 2.0 * (tether.width_m + tether.thickness_m)
+    return math.pi * tether.diameter_m ** 2 / 4, math.pi * tether.diameter_m
+
+
 def build_mechanics(scenario):
     """The :class:`~edt_sim_ros.core.mechanics.Mechanics` record of a scenario's model."""
     tether = scenario.tether
@@ -46,7 +54,7 @@ def build_mechanics(scenario):
     if scenario.model == "dumbbell":
         return build_dumbbell(mu, scenario.main.mass_kg, scenario.sub.mass_kg, tether.length_m,
                               scenario.integrator.constraint_rate_rad_s, j2)
-    area = math.pi * tether.diameter_m ** 2 / 4
+    area, _ = section(tether)
     point_mass = np.zeros(tether.elements + 1)
     point_mass[0] = scenario.main.mass_kg
     point_mass[-1] = scenario.sub.mass_kg
@@ -59,15 +67,19 @@ def build_mechanics(scenario):
 def build_electro(scenario, mechanics):
     """The :class:`~edt_sim_ros.core.electrodynamics.Electrodynamics` record of a scenario."""
     electro = scenario.electro
+    area, perimeter = section(scenario.tether)
+    round_wire = scenario.tether.cross_section == "round"
     return build_electrodynamics(
-        mechanics.kind, scenario.tether.diameter_m, epoch=electro.epoch,
+        mechanics.kind, scenario.tether.diameter_m if round_wire else perimeter / math.pi,
+        epoch=electro.epoch,
         conductivity_s_m=electro.conductivity_s_m,
         electron_density_m3=electro.electron_density_m3, ion_mass_kg=electro.ion_mass_kg,
         cathode_drop_v=electro.cathode_drop_v,
         emitter_impedance_ohm=electro.emitter_impedance_ohm, oml_steps=electro.oml_steps,
         field_model=electro.field_model, dumbbell_load=electro.dumbbell_load,
         earth_rotation_rad_s=scenario.earth.rotation_rate_rad_s,
-        where="electro", field_generation=scenario.field.model)
+        where="electro", field_generation=scenario.field.model,
+        area_m2=None if round_wire else area)
 
 
 def max_step_s(scenario):
