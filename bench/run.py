@@ -25,6 +25,7 @@ MODULES = (
     "mechanics",
     "igrf",
     "oml",
+    "ionosphere",
     "convergence",
     "electrodynamics",
     "closed_loop",

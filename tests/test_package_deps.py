@@ -22,6 +22,7 @@ PYTHON_KEYS = {
     "mcap": "python3-mcap-pip", "rosbags": "python3-rosbags-pip",
     "backports": "python3-backports-zstd-pip",  # backports.zstd, what rosbags' zstd raises
     "distributed": "python3-distributed-pip",  # dask's scheduler (sweeps, reproduce)
+    "PyIRI": "python3-pyiri-pip",  # IRI-2020, environment.plasma: iri (issue 18)
 }
 
 

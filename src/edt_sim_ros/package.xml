@@ -26,6 +26,7 @@
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-backports-zstd-pip</exec_depend>
   <exec_depend>python3-distributed-pip</exec_depend>
+  <exec_depend>python3-pyiri-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

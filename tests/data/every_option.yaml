@@ -71,3 +71,6 @@ field:
 gravity:
   j2: true
   j2_coefficient: 1.0826e-3
+environment:
+  plasma: iri
+  f107_sfu: 120.0

@@ -56,6 +56,8 @@ import numpy as np
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.frames import OMEGA_EARTH_RAD_S, gmst_rad, parse_epoch
 from edt_sim_ros.core.igrf import coefficients, field_eci
+from edt_sim_ros.core.ionosphere import (IriGrid, build_iri_grid, electron_density,
+                                         empty_iri_grid, geodetic)
 from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.mechanics import ANCF, DUMBBELL
 from edt_sim_ros.core.oml import (
@@ -94,6 +96,10 @@ FIELD_MODELS = {"midpoints": FIELD_AT_MIDPOINTS, "linearised": FIELD_LINEARISED}
 DUMBBELL_LOAD_EXACT = 0  # Int (1 - s/L) f ds and Int (s/L) f ds: exact force and moment
 DUMBBELL_LOAD_UNIFORM = 1  # half the resultant on each end: the moment ~22 % too small
 DUMBBELL_LOADS = {"exact": DUMBBELL_LOAD_EXACT, "uniform": DUMBBELL_LOAD_UNIFORM}
+# The plasma density of the OML current (Electrodynamics.plasma_model; environment.plasma)
+PLASMA_CONSTANT = 0  # N_e = electron_density_m3 everywhere (MODEL.md's choice)
+PLASMA_IRI = 1  # IRI-2020 (PyIRI) at each element's midpoint (core/ionosphere.py)
+PLASMA_MODELS = {"constant": PLASMA_CONSTANT, "iri": PLASMA_IRI}
 _GRADIENT_STEP_M = 100.0  # forward-difference step of grad B, m (error O(h D) << O(D^2))
 
 _TWO_PI = 2.0 * math.pi
@@ -117,6 +123,9 @@ class Electrodynamics(NamedTuple):
     gmst_epoch_rad: float  # GMST at the epoch (t = 0), rad
     igrf_g: np.ndarray  # (14, 14) IGRF-13 g_n^m at the epoch, T
     igrf_h: np.ndarray  # (14, 14) IGRF-13 h_n^m at the epoch, T
+    plasma_model: int = PLASMA_CONSTANT  # PLASMA_CONSTANT or PLASMA_IRI
+    iri: IriGrid = empty_iri_grid()  # IRI's layer parameters (PLASMA_IRI only)
+    epoch_ut_h: float = 0.0  # UT of the epoch in its day, h (the IRI grid's time origin)
 
 
 class Workspace(NamedTuple):
@@ -134,6 +143,7 @@ class Workspace(NamedTuple):
     tangent_eci: np.ndarray  # (n_elem, 3) unit tangent e_t, sub-satellite toward main satellite
     em_v_m: np.ndarray  # (n_elem,) motional field E_m = (v_rel x B) . e_t, V/m
     density_m3: np.ndarray  # (n_elem,) plasma density N_e at the midpoints, m^-3
+    iri_scratch: np.ndarray  # (11,) IRI's interpolated layer parameters
     length_m: np.ndarray  # (n_elem,) current-path (stretched) lengths |r_(e+1) - r_e|, m
     i_mean_a: np.ndarray  # (n_elem,) (1/l_e) Int_e I ds, A
     i_first_a: np.ndarray  # (n_elem,) (1/l_e) Int_e I (s - s_e)/l_e ds, A
@@ -157,7 +167,8 @@ def workspace(n_nodes):
     return Workspace(
         mid_pos_eci=np.zeros((n_elem, 3)), v_rel_eci=np.zeros((n_elem, 3)),
         b_eci=np.zeros((n_elem, 3)), tangent_eci=np.zeros((n_elem, 3)),
-        em_v_m=np.zeros(n_elem), density_m3=np.zeros(n_elem), length_m=np.zeros(n_elem),
+        em_v_m=np.zeros(n_elem), density_m3=np.zeros(n_elem), iri_scratch=np.zeros(11),
+        length_m=np.zeros(n_elem),
         i_mean_a=np.zeros(n_elem),
         i_first_a=np.zeros(n_elem), i_node_a=np.zeros(n_elem + 1),
         phi_node_v=np.zeros(n_elem + 1), field_scratch=np.zeros((4, 3)),
@@ -171,7 +182,8 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
                           emitter_impedance_ohm=0.0, oml_steps=DEFAULT_OML_STEPS,
                           field_model="linearised", dumbbell_load="exact",
                           earth_rotation_rad_s=OMEGA_EARTH_RAD_S, where="electrodynamics",
-                          field_generation="igrf13", area_m2=None):
+                          field_generation="igrf13", area_m2=None, plasma="constant",
+                          f107_sfu=150.0):
     """The :class:`Electrodynamics` record of a tether (defaults: MODEL.md's choices).
 
     Parameters
@@ -207,6 +219,11 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
         (:data:`edt_sim_ros.core.igrf.GENERATIONS`).
     area_m2 : float or None
         Conducting cross-section A, m^2; None (default): the round wire's pi d^2 / 4.
+    plasma : str
+        ``"constant"`` (default: ``electron_density_m3`` everywhere) or ``"iri"`` (IRI-2020
+        through PyIRI at every element's midpoint, :mod:`edt_sim_ros.core.ionosphere`).
+    f107_sfu : float
+        Daily F10.7 for ``"iri"``, sfu (ionosphere.F107_RANGE_SFU).
 
     Returns
     -------
@@ -224,6 +241,9 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
     if field_model not in FIELD_MODELS:
         raise InputError(f"{where}.field_model = {field_model!r}: must be one of "
                          f"{', '.join(FIELD_MODELS)}")
+    if plasma not in PLASMA_MODELS:
+        raise InputError(f"{where}.plasma = {plasma!r}: must be one of "
+                         f"{', '.join(PLASMA_MODELS)}")
     if dumbbell_load not in DUMBBELL_LOADS:
         raise InputError(f"{where}.dumbbell_load = {dumbbell_load!r}: must be one of "
                          f"{', '.join(DUMBBELL_LOADS)}")
@@ -247,7 +267,10 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
         field_model=FIELD_MODELS[field_model], dumbbell_load=DUMBBELL_LOADS[dumbbell_load],
         earth_rotation_rad_s=check_non_negative(f"{where}.earth_rotation_rad_s",
                                                 earth_rotation_rad_s),
-        gmst_epoch_rad=gmst_rad(epoch), igrf_g=g, igrf_h=h)
+        gmst_epoch_rad=gmst_rad(epoch), igrf_g=g, igrf_h=h, plasma_model=PLASMA_MODELS[plasma],
+        iri=build_iri_grid(epoch, f107_sfu, where) if plasma == "iri" else empty_iri_grid(),
+        epoch_ut_h=(epoch.hour * 3600 + epoch.minute * 60 + epoch.second
+                    + epoch.microsecond * 1e-6) / 3600.0)
 
 
 @kernel
@@ -287,7 +310,9 @@ def _linearised_field(ed, theta_rad, work):
 def element_fields(ed, pos_eci, vel_eci, t_s, work):
     """Fill the element quantities of ``work`` for the present state (MODEL.md, Section 2).
 
-    Midpoints, v_rel = v_mid - omega_E z_hat x r_mid, B(r_mid) from IGRF-13 at
+    Midpoints, the plasma density there (``ed.plasma_model``: the constant, or IRI at the
+    midpoint's geodetic position and UT), v_rel = v_mid - omega_E z_hat x r_mid, B(r_mid)
+    from IGRF at
     theta = GMST(epoch) + omega_E t (exact, or linearised about the tether's centre when
     ``ed.field_model`` is FIELD_LINEARISED and n_elem > 4), e_t = (r_e - r_(e+1))/l_e,
     l_e = |r_(e+1) - r_e| and E_m = (v_rel x B) . e_t, for every element (the dumbbell's rod
@@ -305,6 +330,9 @@ def element_fields(ed, pos_eci, vel_eci, t_s, work):
     """
     omega = ed.earth_rotation_rad_s
     theta = (ed.gmst_epoch_rad + omega * t_s) % _TWO_PI
+    cos_theta = math.cos(theta)
+    sin_theta = math.sin(theta)
+    ut_h = ed.epoch_ut_h + t_s / 3600.0
     n_elem = pos_eci.shape[0] - 1
     linearised = ed.field_model == FIELD_LINEARISED and n_elem > 4
     for e in range(n_elem):
@@ -324,7 +352,15 @@ def element_fields(ed, pos_eci, vel_eci, t_s, work):
         for j in range(3):
             tangent[j] *= inv_length
         work.length_m[e] = length
-        work.density_m3[e] = ed.electron_density_m3
+        if ed.plasma_model == PLASMA_IRI:
+            # the midpoint in ECEF (frames.eci_to_ecef), then geodetic (WGS-84) for IRI
+            x = cos_theta * mid[0] + sin_theta * mid[1]
+            y = cos_theta * mid[1] - sin_theta * mid[0]
+            lat_deg, lon_deg, alt_km = geodetic(x, y, mid[2])
+            work.density_m3[e] = electron_density(ed.iri, lat_deg, lon_deg, alt_km, ut_h,
+                                                  work.iri_scratch)
+        else:
+            work.density_m3[e] = ed.electron_density_m3
         if not linearised:
             field_eci(mid, theta, ed.igrf_g, ed.igrf_h, work.b_eci[e])
     if linearised:

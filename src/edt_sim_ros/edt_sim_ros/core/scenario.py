@@ -29,6 +29,8 @@ GA_MAX_STEP_ORBIT_FRACTION = 0.01
 MIN_ALTITUDE_M = 100e3
 # tether.cross_section
 CROSS_SECTIONS = ("round", "tape")
+# environment.plasma: names of electrodynamics.PLASMA_MODELS (a test checks it)
+PLASMA_MODELS = ("constant", "iri")
 # field.model: names of igrf.GENERATIONS (a test checks it)
 FIELD_GENERATIONS = ("igrf13", "igrf14")
 
@@ -186,6 +188,17 @@ class Gravity:
 
 
 @dataclass(frozen=True)
+class Environment:
+    """The plasma around the tether (issue 18)."""
+
+    plasma: str = "constant"  # constant (electro.electron_density_m3 everywhere, MODEL.md) or
+    #                           iri (IRI-2020 through PyIRI 0.1.7 at each element's midpoint,
+    #                           the dumbbell's rod midpoint; core/ionosphere.py)
+    f107_sfu: float = 150.0  # daily F10.7 solar flux, sfu (1e-22 W m^-2 Hz^-1), for iri:
+    #                          in [60, 370] (ionosphere.F107_RANGE_SFU); 150: issue 18's target
+
+
+@dataclass(frozen=True)
 class Scenario:
     """One simulation: what is simulated, from which state, with which numerics."""
 
@@ -201,4 +214,5 @@ class Scenario:
     capture: Capture = field(default_factory=Capture)
     electro: Electro = field(default_factory=Electro)
     gravity: Gravity = field(default_factory=Gravity)
+    environment: Environment = field(default_factory=Environment)
     field: Field = dataclasses.field(default_factory=Field)  # last: its name shadows field()

@@ -23,9 +23,10 @@ import yaml
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.frames import decimal_year, parse_epoch
 from edt_sim_ros.core.igrf import span
+from edt_sim_ros.core.ionosphere import F107_RANGE_SFU
 from edt_sim_ros.core.rk4 import stable_step_kelvin_voigt
 from edt_sim_ros.core.scenario import (CAPTURE_NODES, CROSS_SECTIONS, DUMBBELL_LOADS,
-                                       FIELD_GENERATIONS, FIELD_MODELS,
+                                       FIELD_GENERATIONS, FIELD_MODELS, PLASMA_MODELS,
                                        GA_MAX_STEP_ORBIT_FRACTION, INTEGRATOR_METHODS,
                                        GA_LORENTZ_FORCE_AT, MIN_ALTITUDE_M, MODELS, SPEED_FRAMES,
                                        Scenario)
@@ -139,6 +140,8 @@ VALIDATORS = {
     # --- issue 18, the environment ---
     "field.model": one_of(FIELD_GENERATIONS),
     "gravity.j2_coefficient": within(0.0, 0.1),
+    "environment.plasma": one_of(PLASMA_MODELS),
+    "environment.f107_sfu": within(*F107_RANGE_SFU),
     "tether.cross_section": one_of(CROSS_SECTIONS),
     "tether.width_m": positive,
     "tether.thickness_m": positive,

@@ -79,7 +79,8 @@ def build_electro(scenario, mechanics):
         field_model=electro.field_model, dumbbell_load=electro.dumbbell_load,
         earth_rotation_rad_s=scenario.earth.rotation_rate_rad_s,
         where="electro", field_generation=scenario.field.model,
-        area_m2=None if round_wire else area)
+        area_m2=None if round_wire else area, plasma=scenario.environment.plasma,
+        f107_sfu=scenario.environment.f107_sfu)
 
 
 def max_step_s(scenario):

@@ -1,0 +1,126 @@
+"""The IRI plasma (environment.plasma: iri; core/ionosphere.py) against PyIRI 0.1.7.
+
+Oracles: PyIRI's ``IRI_density_1day`` called directly at random points (geodetic latitude,
+longitude, altitude above WGS-84, UT), dates and F10.7; the exact geodetic-to-ECEF formula
+(x = (N + h) cos(lat) cos(lon), ..., z = (N (1 - e^2) + h) sin(lat); NIMA TR8350.2) for the
+geodetic conversion; and frames.eci_to_ecef for the element midpoints of a run.
+"""
+
+import math
+import subprocess
+from datetime import datetime, timezone
+
+import numpy as np
+import PyIRI
+import PyIRI.main_library as pyiri
+import pytest
+
+from conftest import EDT
+from edt_sim_ros.core import ionosphere
+from edt_sim_ros.core.electrodynamics import lorentz_state
+from edt_sim_ros.core.frames import eci_to_ecef
+from edt_sim_ros.core.simulation import Simulation
+from edt_sim_ros.scenarios import load
+
+UTC = timezone.utc
+TOLERANCE = 0.02  # issue 18
+
+
+@pytest.fixture(scope="module")
+def grids(tmp_path_factory):
+    """Two random (date, F10.7) pairs and their grids, computed afresh (not from a cache)."""
+    rng = np.random.default_rng(18)
+    cache = tmp_path_factory.mktemp("iri_cache")
+    pairs = []
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("EDT_CACHE_DIR", str(cache))
+        for _ in range(2):
+            day = datetime(int(rng.integers(2015, 2030)), int(rng.integers(1, 13)),
+                           int(rng.integers(1, 29)), tzinfo=UTC)
+            f107 = float(rng.uniform(70.0, 250.0))
+            pairs.append((day, f107, ionosphere.build_iri_grid(day, f107)))
+    return pairs
+
+
+def _pyiri(day, f107, lat, lon, alt_km, ut_h):
+    """PyIRI at each point (it evaluates every UT x altitude x horizontal point: diagonal)."""
+    *_, edp = pyiri.IRI_density_1day(day.year, day.month, day.day, ut_h, lon, lat, alt_km, f107,
+                                     PyIRI.coeff_dir, 0)
+    return np.array([edp[i, i, i] for i in range(lat.size)])
+
+
+@pytest.mark.parametrize("low_km, high_km", [(250.0, 1000.0), (1000.0, 2000.0)])
+def test_electron_density_matches_pyiri_within_2_percent(grids, low_km, high_km):
+    rng = np.random.default_rng(int(low_km))
+    n = 100
+    scratch = np.empty(11)
+    for day, f107, grid in grids:
+        lat, lon = rng.uniform(-89.0, 89.0, n), rng.uniform(-180.0, 180.0, n)
+        alt, ut = rng.uniform(low_km, high_km, n), rng.uniform(0.0, 24.0, n)
+        ours = np.array([ionosphere.electron_density(grid, *point, scratch)
+                         for point in zip(lat, lon, alt, ut)])
+        error = np.abs(ours / _pyiri(day, f107, lat, lon, alt, ut) - 1.0)
+        print(f"IRI {day.date()} F10.7 {f107:.1f} {low_km:g}-{high_km:g} km: max error {error.max():.4f}")
+        assert error.max() <= TOLERANCE, (day, f107, error.max())
+
+
+def test_geodetic_inverts_the_exact_forward_formula():
+    rng = np.random.default_rng(3)
+    a, f = 6378137.0, 1 / 298.257223563
+    e2 = f * (2 - f)
+    for lat_deg, lon_deg, alt_km in zip(rng.uniform(-90, 90, 300), rng.uniform(-180, 180, 300),
+                                        rng.uniform(0, 36000, 300)):
+        lat, lon = math.radians(lat_deg), math.radians(lon_deg)
+        n = a / math.sqrt(1 - e2 * math.sin(lat) ** 2)
+        x = (n + alt_km * 1e3) * math.cos(lat) * math.cos(lon)
+        y = (n + alt_km * 1e3) * math.cos(lat) * math.sin(lon)
+        z = (n * (1 - e2) + alt_km * 1e3) * math.sin(lat)
+        got = ionosphere.geodetic(x, y, z)
+        assert got[0] == pytest.approx(lat_deg, abs=1e-9)
+        assert abs((got[1] - lon_deg + 180) % 360 - 180) < 1e-9 or abs(abs(lat_deg) - 90) < 1e-6
+        assert got[2] == pytest.approx(alt_km, abs=1e-6)  # 1 mm
+
+
+def test_the_cache_gives_the_grid_back(grids, tmp_path, monkeypatch):
+    day, f107, grid = grids[0]
+    monkeypatch.setenv("EDT_CACHE_DIR", str(tmp_path))
+    first = ionosphere.build_iri_grid(day, f107)
+    assert np.array_equal(first.parameters, grid.parameters, equal_nan=True)
+    assert list(tmp_path.iterdir())  # written
+    again = ionosphere.build_iri_grid(day, f107)
+    assert np.array_equal(again.parameters, grid.parameters, equal_nan=True)
+
+
+@pytest.mark.parametrize("model", ["ancf", "dumbbell"])
+def test_each_element_gets_the_density_at_its_midpoint(model):
+    sim = Simulation(load("reference", [f"model={model}", "tether.elements=10",
+                                        "environment.plasma=iri", "orbit.inclination_rad=0.9",
+                                        "electro.epoch=2024-03-10T06:30:00Z"]))
+    sim.advance(1234.0)
+    ed = sim.electrodynamics
+    state = lorentz_state(ed, sim.pos_eci, sim.vel_eci, sim.time_s)
+    theta = (ed.gmst_epoch_rad + ed.earth_rotation_rad_s * sim.time_s) % (2 * math.pi)
+    scratch = np.empty(11)
+    for mid, density in zip(state.mid_pos_eci, state.density_m3):
+        ecef = np.empty(3)
+        eci_to_ecef(mid, theta, ecef)
+        expected = ionosphere.electron_density(ed.iri, *ionosphere.geodetic(*ecef),
+                                               6.5 + sim.time_s / 3600.0, scratch)
+        assert density == expected
+    assert np.ptp(state.density_m3) > 0.0 if model == "ancf" else state.density_m3.size == 1
+    # the OML current follows the local density: the constant plasma at the rod's value
+    # gives the same current when the density is uniform (dumbbell)
+    if model == "dumbbell":
+        constant = Simulation(load("reference", [
+            "model=dumbbell", "orbit.inclination_rad=0.9", "electro.epoch=2024-03-10T06:30:00Z",
+            f"electro.electron_density_m3={float(state.density_m3[0])!r}"]))
+        same = lorentz_state(constant.electrodynamics, sim.pos_eci, sim.vel_eci, sim.time_s)
+        assert same.current_mean_a == pytest.approx(state.current_mean_a, rel=1e-9)
+
+
+def test_f107_out_of_range_is_one_line_and_exit_2():
+    result = subprocess.run([EDT, "simulate", "reference", "--set", "environment.plasma=iri",
+                             "--set", "environment.f107_sfu=500"],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and result.stderr.strip().count("\n") == 0
+    assert "environment.f107_sfu = 500.0: must be in [60, 370]" in result.stderr
