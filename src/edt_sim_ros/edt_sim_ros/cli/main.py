@@ -16,6 +16,7 @@ VERBS = {
     "simulate": "run the core in-process and print a summary",
     "field": "print the IGRF-13 magnetic field at a point",
     "oml": "print the OML current of a straight bare tether in a uniform field",
+    "environment": "print B (IGRF-13, IGRF-14), N_e (constant, IRI) and MSIS density at a point",
     "run": "run the ROS 2 graph: the sim node and a controller node, optionally recorded",
     "controllers": "list the control laws --controller takes, with their parameters",
     "record": "record topics of a running graph to an MCAP bag (rosbag2 layout)",
