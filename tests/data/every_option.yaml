@@ -18,10 +18,15 @@ tether:
   cross_section: tape
   width_m: 0.01
   thickness_m: 4.0e-5
+  drag_coefficient: 2.4
 main:
   mass_kg: 2000.0
+  drag_area_m2: 4.0
+  drag_coefficient: 2.3
 sub:
   mass_kg: 20.0
+  drag_area_m2: 0.3
+  drag_coefficient: 2.1
 orbit:
   altitude_m: 600000.0
   inclination_rad: 0.9
@@ -74,3 +79,9 @@ gravity:
 environment:
   plasma: iri
   f107_sfu: 120.0
+  f107a_sfu: 110.0
+  ap: 12.0
+  atmosphere: msis
+  exponential_density_kg_m3: 2.0e-12
+  exponential_altitude_m: 400000.0
+  exponential_scale_height_m: 58000.0

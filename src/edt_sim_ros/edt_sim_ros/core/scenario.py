@@ -31,6 +31,8 @@ MIN_ALTITUDE_M = 100e3
 CROSS_SECTIONS = ("round", "tape")
 # environment.plasma: names of electrodynamics.PLASMA_MODELS (a test checks it)
 PLASMA_MODELS = ("constant", "iri")
+# environment.atmosphere: names of atmosphere.ATMOSPHERES (a test checks it)
+ATMOSPHERES = ("none", "exponential", "msis")
 # field.model: names of igrf.GENERATIONS (a test checks it)
 FIELD_GENERATIONS = ("igrf13", "igrf14")
 
@@ -68,6 +70,8 @@ class Tether:
     width_m: float = 0.02  # tape width w, m (tape only; Sanmartin et al., Adv. Space Res. 56
     #                        (2015): 1-6 cm)
     thickness_m: float = 50e-6  # tape thickness t, m (tape only; same source: 10-54 um)
+    drag_coefficient: float = 2.2  # C_D of the tether in cross-flow (environment.atmosphere
+    #                                only; a cylinder in free-molecular flow, about 2.2, choice)
 
 
 @dataclass(frozen=True)
@@ -75,6 +79,10 @@ class Body:
     """An end body, a point mass."""
 
     mass_kg: float
+    drag_area_m2: float = 1.0  # A, the body's area facing the flow, m^2 (environment.atmosphere
+    #                            only; choice: 1 m^2; the shipped deorbit scenario sets its own)
+    drag_coefficient: float = 2.2  # C_D, free-molecular flow on a compact body (Vallado,
+    #                                4th ed., Section 8.6.2: 2.2, choice)
 
 
 @dataclass(frozen=True)
@@ -189,13 +197,23 @@ class Gravity:
 
 @dataclass(frozen=True)
 class Environment:
-    """The plasma around the tether (issue 18)."""
+    """The plasma and the neutral atmosphere around the tether (issue 18)."""
 
     plasma: str = "constant"  # constant (electro.electron_density_m3 everywhere, MODEL.md) or
     #                           iri (IRI-2020 through PyIRI 0.1.7 at each element's midpoint,
     #                           the dumbbell's rod midpoint; core/ionosphere.py)
     f107_sfu: float = 150.0  # daily F10.7 solar flux, sfu (1e-22 W m^-2 Hz^-1), for iri:
     #                          in [60, 370] (ionosphere.F107_RANGE_SFU); 150: issue 18's target
+    f107a_sfu: float = 150.0  # 81-day mean F10.7, sfu, for msis (same range)
+    ap: float = 15.0  # daily planetary index Ap, for msis, [0, 400] (15: moderate, choice)
+    atmosphere: str = "none"  # none (MODEL.md: no drag), exponential (the test atmosphere
+    #                           below) or msis (NRLMSIS 2.1 through pymsis 0.13.0): drag on
+    #                           both bodies and every tether element (core/atmosphere.py)
+    exponential_density_kg_m3: float = 1.184e-12  # rho_0 of exponential, kg/m^3, at
+    #                                               exponential_altitude_m (Vallado, 4th ed.,
+    #                                               Table 8-4, 450 km)
+    exponential_altitude_m: float = 450e3  # h_0 of exponential, m above R_E (same table)
+    exponential_scale_height_m: float = 60.828e3  # H of exponential, m (same table, 450 km)
 
 
 @dataclass(frozen=True)

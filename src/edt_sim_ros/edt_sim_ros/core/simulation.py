@@ -12,6 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from edt_sim_ros.core import atmosphere as atm
 from edt_sim_ros.core import coupling as cp
 from edt_sim_ros.core import generalized_alpha as ga
 from edt_sim_ros.core import guards
@@ -21,6 +22,7 @@ from edt_sim_ros.core.diagnostics import (angular_momentum, center_of_mass, libr
 from edt_sim_ros.core.electrodynamics import build_electrodynamics, closed_circuit_force
 from edt_sim_ros.core.electrodynamics import workspace as ed_workspace
 from edt_sim_ros.core.errors import SimulationError
+from edt_sim_ros.core.frames import gmst_rad, parse_epoch
 from edt_sim_ros.core.initial_state import initial_state
 from edt_sim_ros.core.mechanics import build_ancf, build_dumbbell, j2_factor
 from edt_sim_ros.core.oml import raise_for_status
@@ -83,6 +85,31 @@ def build_electro(scenario, mechanics):
         f107_sfu=scenario.environment.f107_sfu)
 
 
+def build_atmosphere(scenario):
+    """The :class:`~edt_sim_ros.core.atmosphere.Atmosphere` of a scenario (drag), or None."""
+    env = scenario.environment
+    if env.atmosphere == "none":
+        return None
+    epoch = parse_epoch(scenario.electro.epoch, "electro.epoch")
+    grid, axes = atm.no_atmosphere().log_density, atm.no_atmosphere().axes
+    if env.atmosphere == "msis":
+        grid, axes = atm.build_msis_grid(epoch, env.f107_sfu, env.f107a_sfu, env.ap)
+    _, perimeter = section(scenario.tether)
+    return atm.Atmosphere(
+        model=atm.ATMOSPHERES[env.atmosphere],
+        body_drag_area_m2=np.array([scenario.main.drag_coefficient * scenario.main.drag_area_m2,
+                                    scenario.sub.drag_coefficient * scenario.sub.drag_area_m2]),
+        tether_drag_width_m=scenario.tether.drag_coefficient * perimeter / math.pi,
+        earth_rotation_rad_s=scenario.earth.rotation_rate_rad_s,
+        earth_radius_m=scenario.earth.equatorial_radius_m,
+        reference_density_kg_m3=env.exponential_density_kg_m3,
+        reference_altitude_m=env.exponential_altitude_m,
+        scale_height_m=env.exponential_scale_height_m, gmst_epoch_rad=gmst_rad(epoch),
+        epoch_ut_h=(epoch.hour * 3600 + epoch.minute * 60 + epoch.second
+                    + epoch.microsecond * 1e-6) / 3600.0,
+        log_density=grid, axes=axes)
+
+
 def max_step_s(scenario):
     """Largest step the integrator takes, s: the scenario's, or the automatic one.
 
@@ -139,7 +166,8 @@ class Simulation:
         integrator = scenario.integrator
         self._stepper = stepper(self.integrator_method, n_nodes, integrator.max_strain,
                                 integrator.spectral_radius, integrator.newton_tolerance_m,
-                                integrator.max_newton_iterations)
+                                integrator.max_newton_iterations,
+                                atmosphere=build_atmosphere(scenario))
         self.electro_enabled = scenario.electro.enabled
         self._force_at_end = integrator.generalized_alpha_lorentz_force_at == "predicted_end"
         self._coupling = cp.coupling(n_nodes)
@@ -307,6 +335,7 @@ class Simulation:
     def _integrate(self, interval_s):
         steps = max(1, math.ceil(interval_s / self.max_step_s - 1e-9))
         dt = interval_s / steps
+        self._stepper.clock[0] = self.time_s
         if self.electro_enabled:
             done, status = cp.propagate_electrodynamic(
                 self._stepper, self.mechanics, self.electrodynamics, self.pos_eci, self.vel_eci,

@@ -7,6 +7,11 @@ the result (:func:`edt_sim_ros.core.guards.check_step`: non-finite state, strain
 :func:`edt_sim_ros.core.coupling.propagate_electrodynamic` (with the Lorentz force) both loop
 over it, so the two integrators share every loop body.  Everything lives in a caller-owned
 :class:`Stepper`; nothing is allocated per step.
+
+Drag (``environment.atmosphere``, :mod:`edt_sim_ros.core.atmosphere`) is evaluated by
+:func:`take_step` at the state and time of the step's start and held through the step, as the
+Lorentz force is for RK4 (its direction turns by n h ~ 1e-3 rad over a 1 s step); the
+stepper's ``clock`` holds the time of the state, set by the caller before a loop.
 """
 
 from typing import NamedTuple
@@ -15,6 +20,7 @@ import numpy as np
 
 from edt_sim_ros.core import generalized_alpha as ga
 from edt_sim_ros.core import rk4
+from edt_sim_ros.core.atmosphere import NONE, drag_forces, no_atmosphere
 from edt_sim_ros.core.guards import FINITE, INFO_SIZE, check_step, restore_state, save_state
 from edt_sim_ros.core.jit import kernel
 
@@ -34,10 +40,14 @@ class Stepper(NamedTuple):
     last_pos: np.ndarray  # (n, 3) the state before the step, m
     last_vel: np.ndarray  # (n, 3) m/s
     info: np.ndarray  # (guards.INFO_SIZE,) what stopped a step (guards.INFO_*)
+    atmosphere: object  # atmosphere.Atmosphere: the drag (model NONE: none)
+    clock: np.ndarray  # (1,) time of the state since the epoch, s (advanced by take_step)
+    drag_eci: np.ndarray  # (n, 3) drag of the last step, N
+    step_force: np.ndarray  # (n, 3) scratch: the held force plus the drag, N
 
 
 def stepper(method, n_nodes, max_strain, spectral_radius, tolerance_m, max_iterations,
-            refactor_ratio=ga.DEFAULT_REFACTOR_RATIO):
+            refactor_ratio=ga.DEFAULT_REFACTOR_RATIO, atmosphere=None):
     """A :class:`Stepper` for ``n_nodes`` nodes.
 
     Parameters
@@ -50,11 +60,15 @@ def stepper(method, n_nodes, max_strain, spectral_radius, tolerance_m, max_itera
     spectral_radius, tolerance_m, max_iterations, refactor_ratio
         Generalized-alpha's rho_inf, Newton position tolerance (m), iteration limit and
         refactoring threshold (:func:`edt_sim_ros.core.generalized_alpha.workspace`).
+    atmosphere : atmosphere.Atmosphere or None
+        The drag model; None: no drag.
     """
     return Stepper(METHODS[method], float(max_strain), rk4.workspace(n_nodes),
                    ga.workspace(n_nodes, spectral_radius, tolerance_m, max_iterations,
                                 refactor_ratio),
-                   np.zeros((n_nodes, 3)), np.zeros((n_nodes, 3)), np.zeros(INFO_SIZE))
+                   np.zeros((n_nodes, 3)), np.zeros((n_nodes, 3)), np.zeros(INFO_SIZE),
+                   no_atmosphere() if atmosphere is None else atmosphere, np.zeros(1),
+                   np.zeros((n_nodes, 3)), np.zeros((n_nodes, 3)))
 
 
 @kernel
@@ -65,6 +79,12 @@ def take_step(stepper, mech, pos, vel, force, dt):
     one before the step.
     """
     save_state(pos, vel, stepper.last_pos, stepper.last_vel)
+    if stepper.atmosphere.model != NONE:
+        drag_forces(stepper.atmosphere, pos, vel, stepper.clock[0], stepper.drag_eci)
+        for k in range(pos.shape[0]):
+            for j in range(3):
+                stepper.step_force[k, j] = force[k, j] + stepper.drag_eci[k, j]
+        force = stepper.step_force
     if stepper.method == GENERALIZED_ALPHA:
         status = ga.ga_advance(stepper.ga, mech, pos, vel, force, dt, stepper.info)
         if status != FINITE:  # the pieces that converged are undone too
@@ -72,8 +92,11 @@ def take_step(stepper, mech, pos, vel, force, dt):
             return status
     else:
         rk4.rk4_step(mech, pos, vel, force, dt, stepper.rk4_work)
-    return check_step(pos, vel, stepper.last_pos, stepper.last_vel, mech.element_length,
-                      stepper.max_strain, stepper.info)
+    status = check_step(pos, vel, stepper.last_pos, stepper.last_vel, mech.element_length,
+                        stepper.max_strain, stepper.info)
+    if status == FINITE:
+        stepper.clock[0] += dt
+    return status
 
 
 @kernel
