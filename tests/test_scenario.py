@@ -42,7 +42,7 @@ def test_every_option_file_sets_every_key_and_runs():
     assert not sim.capture_pending
 
 
-@pytest.mark.parametrize("name", ["reference", "case1", "case2", "case3"])
+@pytest.mark.parametrize("name", ["reference", "case1", "case2", "case3", "deorbit2027"])
 def test_shipped_scenarios_load_and_step(name):
     assert name in shipped_names()
     sim = Simulation(load(name))
