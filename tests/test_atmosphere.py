@@ -119,3 +119,9 @@ def test_msis_grid_matches_pymsis():
     print(f"MSIS grid against pymsis, 250-1000 km: max {error.max():.4f}, "
           f"p95 {np.percentile(error, 95):.4f}")
     assert error.max() < 0.05
+
+
+def test_scenario_names_are_the_kernel_names():
+    from edt_sim_ros.core.scenario import ATMOSPHERES
+
+    assert set(ATMOSPHERES) == set(atm.ATMOSPHERES)

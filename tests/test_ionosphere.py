@@ -124,3 +124,10 @@ def test_f107_out_of_range_is_one_line_and_exit_2():
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 2 and result.stderr.strip().count("\n") == 0
     assert "environment.f107_sfu = 500.0: must be in [60, 370]" in result.stderr
+
+
+def test_scenario_names_are_the_kernel_names():
+    from edt_sim_ros.core.electrodynamics import PLASMA_MODELS as KERNEL
+    from edt_sim_ros.core.scenario import PLASMA_MODELS
+
+    assert set(PLASMA_MODELS) == set(KERNEL)

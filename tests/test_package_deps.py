@@ -23,7 +23,8 @@ PYTHON_KEYS = {
     "backports": "python3-backports-zstd-pip",  # backports.zstd, what rosbags' zstd raises
     "distributed": "python3-distributed-pip",  # dask's scheduler (sweeps, reproduce)
     "PyIRI": "python3-pyiri-pip",  # IRI-2020, environment.plasma: iri (issue 18)
-    "pymsis": "python3-pymsis-pip",  # NRLMSIS 2.1, ./edt environment (issue 18)
+    "pymsis": "python3-pymsis-pip",  # NRLMSIS 2.1: drag, ./edt environment (issue 18)
+    "sgp4": "python3-sgp4-pip",  # the initial orbit from a TLE (issue 18)
 }
 
 

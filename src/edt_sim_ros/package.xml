@@ -28,6 +28,7 @@
   <exec_depend>python3-distributed-pip</exec_depend>
   <exec_depend>python3-pyiri-pip</exec_depend>
   <exec_depend>python3-pymsis-pip</exec_depend>
+  <exec_depend>python3-sgp4-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

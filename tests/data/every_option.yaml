@@ -34,6 +34,8 @@ orbit:
   raan_rad: 0.4
   argument_of_perigee_rad: 1.2
   true_anomaly_rad: 0.3
+  tle_line1: "1 25544U 98067A   19343.69339541  .00001764  00000-0  38792-4 0  9991"
+  tle_line2: "2 25544  51.6439 211.2001 0007417  17.6667  85.6398 15.50103472202482"
 initial:
   in_plane_offset_rad: 0.1
   out_of_plane_offset_rad: -0.05

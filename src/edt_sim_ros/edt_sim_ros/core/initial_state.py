@@ -12,11 +12,13 @@ v_r = (mu / h) e sin nu (Vallado, Fundamentals of Astrodynamics and Applications
 eqs. 2-53 and 2-99; Curtis, eqs. 2.31, 2.49).
 """
 
+import dataclasses
 import math
 
 import numpy as np
 
 from edt_sim_ros.core.diagnostics import center_of_mass
+from edt_sim_ros.core.frames import parse_epoch
 from edt_sim_ros.core.mechanics import ANCF, ancf_forces, mass_times
 
 
@@ -48,6 +50,29 @@ def tether_direction(in_plane_rad, out_of_plane_rad, radial, along, normal):
             + math.sin(out_of_plane_rad) * normal)
 
 
+def resolved_orbit(scenario):
+    """The scenario's Orbit, with a TLE's elements at electro.epoch in place of the keys when
+    ``orbit.tle_line1`` is set (:func:`edt_sim_ros.core.tle.orbit_from_tle`).
+
+    Raises
+    ------
+    InputError
+        The TLE does not parse or SGP4 fails at the epoch.
+    """
+    orbit = scenario.orbit
+    if not orbit.tle_line1:
+        return orbit
+    from edt_sim_ros.core.tle import orbit_from_tle
+
+    elements = orbit_from_tle(orbit.tle_line1, orbit.tle_line2,
+                              parse_epoch(scenario.electro.epoch, "electro.epoch"),
+                              scenario.earth.mu_m3_s2)
+    return dataclasses.replace(
+        orbit, altitude_m=elements["radius_m"] - scenario.earth.equatorial_radius_m,
+        **{key: elements[key] for key in ("eccentricity", "inclination_rad", "raan_rad",
+                                         "argument_of_perigee_rad", "true_anomaly_rad")})
+
+
 def initial_state(scenario, mech):
     """Positions (m) and velocities (m/s) of the nodes, ECI, and the mean motion (rad/s).
 
@@ -56,13 +81,14 @@ def initial_state(scenario, mech):
     axial oscillation is excited.  The mean motion is n = sqrt(mu / a^3) of the centre of
     mass's orbit, a = p / (1 - e^2) (the orbital rate sqrt(mu / r_c^3) for e = 0).
     """
-    e = scenario.orbit.eccentricity
-    cos_nu = math.cos(scenario.orbit.true_anomaly_rad)
-    radial, along, normal = orbit_triad(scenario.orbit)
+    orbit = resolved_orbit(scenario)
+    e = orbit.eccentricity
+    cos_nu = math.cos(orbit.true_anomaly_rad)
+    radial, along, normal = orbit_triad(orbit)
     line = tether_direction(scenario.initial.in_plane_offset_rad,
                             scenario.initial.out_of_plane_offset_rad, radial, along, normal)
     n_nodes = mech.point_mass.shape[0]
-    r_main = (scenario.earth.equatorial_radius_m + scenario.orbit.altitude_m) * radial
+    r_main = (scenario.earth.equatorial_radius_m + orbit.altitude_m) * radial
     stretch = np.ones(n_nodes - 1)
     pos = _place_nodes(r_main, line, mech.element_length, stretch)
     if mech.kind == ANCF and scenario.initial.prestretch:
@@ -77,7 +103,7 @@ def initial_state(scenario, mech):
         distance = np.linalg.norm(r_c)
         semi_latus = distance * (1.0 + e * cos_nu)
         v_radial = mech.mu / math.sqrt(mech.mu * semi_latus) * e * math.sin(
-            scenario.orbit.true_anomaly_rad)
+            orbit.true_anomaly_rad)
         vel += v_radial * r_c / distance
         return pos, vel, math.sqrt(mech.mu / (semi_latus / (1.0 - e * e)) ** 3)
     return pos, vel, circular_rate

@@ -98,6 +98,9 @@ class Orbit:
     argument_of_perigee_rad: float = 0.0  # omega, rad, from the ascending node
     true_anomaly_rad: float = 0.0  # nu of the start, rad (0 with omega 0: at the node, as
     #                                before these keys existed)
+    tle_line1: str = ""  # a two-line element set (both lines, or neither: ""): the main
+    tle_line2: str = ""  # satellite starts at its SGP4 state at electro.epoch (core/tle.py),
+    #                      which replaces altitude_m, inclination_rad and the elements above
 
 
 @dataclass(frozen=True)

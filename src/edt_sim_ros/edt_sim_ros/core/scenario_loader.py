@@ -23,7 +23,9 @@ import yaml
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.frames import decimal_year, parse_epoch
 from edt_sim_ros.core.igrf import span
+from edt_sim_ros.core.initial_state import resolved_orbit
 from edt_sim_ros.core.ionosphere import F107_RANGE_SFU
+from edt_sim_ros.core.tle import check_tle_line
 from edt_sim_ros.core.rk4 import stable_step_kelvin_voigt
 from edt_sim_ros.core.scenario import (CAPTURE_NODES, CROSS_SECTIONS, DUMBBELL_LOADS,
                                        FIELD_GENERATIONS, FIELD_MODELS, PLASMA_MODELS,
@@ -154,6 +156,8 @@ VALIDATORS = {
     "sub.drag_area_m2": non_negative,
     "sub.drag_coefficient": non_negative,
     "tether.drag_coefficient": non_negative,
+    "orbit.tle_line1": check_tle_line(1),
+    "orbit.tle_line2": check_tle_line(2),
     "tether.cross_section": one_of(CROSS_SECTIONS),
     "tether.width_m": positive,
     "tether.thickness_m": positive,
@@ -452,22 +456,26 @@ def epoch_inside_field_model(scenario):
 
 
 def perigee_above_karman(scenario):
-    """None when the initial orbit's perigee (initial_state.orbit_elements) is above
-    MIN_ALTITUDE_M, else the problem."""
-    orbit = scenario.orbit
+    """None when the initial orbit's perigee (the keys', or the TLE's at electro.epoch:
+    initial_state.resolved_orbit) is above MIN_ALTITUDE_M, else the problem."""
+    if bool(scenario.orbit.tle_line1) != bool(scenario.orbit.tle_line2):
+        return "orbit.tle_line1 and orbit.tle_line2 must be given together"
+    orbit = resolved_orbit(scenario)
     r_start = scenario.earth.equatorial_radius_m + orbit.altitude_m
     e = orbit.eccentricity
     r_perigee = r_start * (1.0 + e * math.cos(orbit.true_anomaly_rad)) / (1.0 + e)
     altitude = r_perigee - scenario.earth.equatorial_radius_m
     if altitude >= MIN_ALTITUDE_M:
         return None
-    return (f"orbit: the perigee altitude {altitude / 1e3:.4g} km (altitude_m, eccentricity, "
-            f"true_anomaly_rad) is below {MIN_ALTITUDE_M / 1e3:g} km, the Karman line")
+    keys = "tle_line1/2" if scenario.orbit.tle_line1 else (
+        "altitude_m, eccentricity, true_anomaly_rad")
+    return (f"orbit: the perigee altitude {altitude / 1e3:.4g} km ({keys}) is below "
+            f"{MIN_ALTITUDE_M / 1e3:g} km, the Karman line")
 
 
 #: The checks of the whole scenario, with the sections each one reads.
 CONSISTENCY_CHECKS = ((epoch_inside_field_model, {"electro", "field"}),
-                      (perigee_above_karman, {"orbit", "earth"}),
+                      (perigee_above_karman, {"orbit", "earth", "electro"}),
                       (sub_above_surface, {"orbit", "tether"}),
                       (step_within_stability, {"model", "tether", "integrator"}),
                       (step_resolves_orbit, {"model", "integrator", "orbit", "earth"}))
