@@ -10,7 +10,7 @@ then, at each altitude, a sum of Epstein layers (``PyIRI.main_library.EDP_builde
 
 Here :func:`build_iri_grid` calls PyIRI once, at scenario load, for the layer parameters of the
 epoch's day on a (UT, geodetic latitude, longitude) grid; :func:`electron_density` interpolates
-them (log for the peak densities, linearly for heights and thicknesses) and evaluates the
+them (tricubic Catmull-Rom, the peak densities in log; trilinear for F1) and evaluates the
 Epstein profile of ``EDP_builder`` at the altitude, exactly as PyIRI does.  The altitude
 dependence is therefore PyIRI's own, and the grid only carries the smooth horizontal and
 diurnal variation.  No file is read at run time beyond PyIRI's coefficients, which it ships.
@@ -60,8 +60,9 @@ _WGS84_EP2 = _WGS84_E2 / (1.0 - _WGS84_E2)
 
 
 class IriGrid(NamedTuple):
-    """Layer parameters of IRI on a regular (UT, latitude, longitude) grid (SI-free: PyIRI's
-    units, m^-3 and km, as its EDP formula takes them)."""
+    """Layer parameters of IRI on a regular (UT, latitude, longitude) grid, in PyIRI's units
+    (ln of m^-3 for the peak densities, km for heights and thicknesses), as its EDP formula
+    takes them."""
 
     parameters: np.ndarray  # (n_ut, n_lat, n_lon, 11): log(Nm) for the peaks, km otherwise
     axes: np.ndarray  # (6,) ut0_h, ut_step_h, lat0_deg, lat_step_deg, lon0_deg, lon_step_deg
