@@ -26,6 +26,7 @@ MODULES = (
     "igrf",
     "oml",
     "ionosphere",
+    "environment",
     "convergence",
     "electrodynamics",
     "closed_loop",

@@ -125,3 +125,24 @@ def test_scenario_names_are_the_kernel_names():
     from edt_sim_ros.core.scenario import ATMOSPHERES
 
     assert set(ATMOSPHERES) == set(atm.ATMOSPHERES)
+
+
+def test_the_drag_is_held_for_the_update_period():
+    # Oracle: the definition of environment.update_period_s (the drag of the first step of
+    # each period is held through it; 0 recomputes it every step).
+    sim = Simulation(load("reference", ["electro.enabled=false", "tether.elements=10",
+                                        "environment.atmosphere=exponential",
+                                        "environment.update_period_s=1.0"]))
+    sim.advance(0.1)
+    first = sim._stepper.drag_eci.copy()
+    sim.advance(0.8)  # t = 0.9 s: still the drag of t = 0
+    assert np.array_equal(sim._stepper.drag_eci, first)
+    sim.advance(0.2)  # a step starting at t >= 1 s recomputed it
+    assert not np.array_equal(sim._stepper.drag_eci, first)
+    every = Simulation(load("reference", ["electro.enabled=false", "tether.elements=10",
+                                          "environment.atmosphere=exponential",
+                                          "environment.update_period_s=0"]))
+    every.advance(0.1)
+    held = every._stepper.drag_eci.copy()
+    every.advance(0.1)
+    assert not np.array_equal(every._stepper.drag_eci, held)

@@ -87,3 +87,4 @@ environment:
   exponential_density_kg_m3: 2.0e-12
   exponential_altitude_m: 400000.0
   exponential_scale_height_m: 58000.0
+  update_period_s: 0.5

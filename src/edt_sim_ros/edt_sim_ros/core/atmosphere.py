@@ -66,6 +66,7 @@ class Atmosphere(NamedTuple):
     epoch_ut_h: float  # UT of t = 0 in the grid's day, h
     log_density: np.ndarray  # MSIS: (n_ut, n_lat, n_lon, n_alt) ln(rho / (kg/m^3))
     axes: np.ndarray  # MSIS: ut0_h, ut_step_h, lat0, lat_step, lon0, lon_step, alt0, alt_step
+    update_period_s: float = 0.0  # the drag is held this long once computed, s (0: every step)
 
 
 def no_atmosphere():

@@ -126,6 +126,7 @@ class Electrodynamics(NamedTuple):
     plasma_model: int = PLASMA_CONSTANT  # PLASMA_CONSTANT or PLASMA_IRI
     iri: IriGrid = empty_iri_grid()  # IRI's layer parameters (PLASMA_IRI only)
     epoch_ut_h: float = 0.0  # UT of the epoch in its day, h (the IRI grid's time origin)
+    plasma_update_period_s: float = 0.0  # IRI densities held this long, s (0: every call)
 
 
 class Workspace(NamedTuple):
@@ -144,6 +145,7 @@ class Workspace(NamedTuple):
     em_v_m: np.ndarray  # (n_elem,) motional field E_m = (v_rel x B) . e_t, V/m
     density_m3: np.ndarray  # (n_elem,) plasma density N_e at the midpoints, m^-3
     iri_scratch: np.ndarray  # (11,) IRI's interpolated layer parameters
+    plasma_due_s: np.ndarray  # (1,) time the IRI densities are next due, s (nan: now)
     length_m: np.ndarray  # (n_elem,) current-path (stretched) lengths |r_(e+1) - r_e|, m
     i_mean_a: np.ndarray  # (n_elem,) (1/l_e) Int_e I ds, A
     i_first_a: np.ndarray  # (n_elem,) (1/l_e) Int_e I (s - s_e)/l_e ds, A
@@ -168,6 +170,7 @@ def workspace(n_nodes):
         mid_pos_eci=np.zeros((n_elem, 3)), v_rel_eci=np.zeros((n_elem, 3)),
         b_eci=np.zeros((n_elem, 3)), tangent_eci=np.zeros((n_elem, 3)),
         em_v_m=np.zeros(n_elem), density_m3=np.zeros(n_elem), iri_scratch=np.zeros(11),
+        plasma_due_s=np.full(1, math.nan),
         length_m=np.zeros(n_elem),
         i_mean_a=np.zeros(n_elem),
         i_first_a=np.zeros(n_elem), i_node_a=np.zeros(n_elem + 1),
@@ -183,7 +186,7 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
                           field_model="linearised", dumbbell_load="exact",
                           earth_rotation_rad_s=OMEGA_EARTH_RAD_S, where="electrodynamics",
                           field_generation="igrf13", area_m2=None, plasma="constant",
-                          f107_sfu=150.0):
+                          f107_sfu=150.0, plasma_update_period_s=0.0):
     """The :class:`Electrodynamics` record of a tether (defaults: MODEL.md's choices).
 
     Parameters
@@ -224,6 +227,8 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
         through PyIRI at every element's midpoint, :mod:`edt_sim_ros.core.ionosphere`).
     f107_sfu : float
         Daily F10.7 for ``"iri"``, sfu (ionosphere.F107_RANGE_SFU).
+    plasma_update_period_s : float
+        ``"iri"``: the densities are held this long once computed, s (0: every call).
 
     Returns
     -------
@@ -270,7 +275,9 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
         gmst_epoch_rad=gmst_rad(epoch), igrf_g=g, igrf_h=h, plasma_model=PLASMA_MODELS[plasma],
         iri=build_iri_grid(epoch, f107_sfu, where) if plasma == "iri" else empty_iri_grid(),
         epoch_ut_h=(epoch.hour * 3600 + epoch.minute * 60 + epoch.second
-                    + epoch.microsecond * 1e-6) / 3600.0)
+                    + epoch.microsecond * 1e-6) / 3600.0,
+        plasma_update_period_s=check_non_negative(f"{where}.plasma_update_period_s",
+                                                  plasma_update_period_s))
 
 
 @kernel
@@ -333,6 +340,9 @@ def element_fields(ed, pos_eci, vel_eci, t_s, work):
     cos_theta = math.cos(theta)
     sin_theta = math.sin(theta)
     ut_h = ed.epoch_ut_h + t_s / 3600.0
+    refresh_plasma = ed.plasma_model == PLASMA_IRI and not t_s < work.plasma_due_s[0] - 1e-9
+    if refresh_plasma:
+        work.plasma_due_s[0] = t_s + ed.plasma_update_period_s
     n_elem = pos_eci.shape[0] - 1
     linearised = ed.field_model == FIELD_LINEARISED and n_elem > 4
     for e in range(n_elem):
@@ -352,14 +362,14 @@ def element_fields(ed, pos_eci, vel_eci, t_s, work):
         for j in range(3):
             tangent[j] *= inv_length
         work.length_m[e] = length
-        if ed.plasma_model == PLASMA_IRI:
+        if refresh_plasma:
             # the midpoint in ECEF (frames.eci_to_ecef), then geodetic (WGS-84) for IRI
             x = cos_theta * mid[0] + sin_theta * mid[1]
             y = cos_theta * mid[1] - sin_theta * mid[0]
             lat_deg, lon_deg, alt_km = geodetic(x, y, mid[2])
             work.density_m3[e] = electron_density(ed.iri, lat_deg, lon_deg, alt_km, ut_h,
                                                   work.iri_scratch)
-        else:
+        elif ed.plasma_model != PLASMA_IRI:
             work.density_m3[e] = ed.electron_density_m3
         if not linearised:
             field_eci(mid, theta, ed.igrf_g, ed.igrf_h, work.b_eci[e])

@@ -217,6 +217,9 @@ class Environment:
     #                                               Table 8-4, 450 km)
     exponential_altitude_m: float = 450e3  # h_0 of exponential, m above R_E (same table)
     exponential_scale_height_m: float = 60.828e3  # H of exponential, m (same table, 450 km)
+    update_period_s: float = 1.0  # the IRI densities and the drag are held this long once
+    #                               computed, s (0: every step); in 1 s the tether moves 7.6 km
+    #                               and N_e and rho change by < 1e-3 (README measurement)
 
 
 @dataclass(frozen=True)

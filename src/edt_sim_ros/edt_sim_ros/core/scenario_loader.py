@@ -148,6 +148,7 @@ VALIDATORS = {
     "environment.f107a_sfu": within(*F107_RANGE_SFU),
     "environment.ap": within(0.0, 400.0),
     "environment.atmosphere": one_of(ATMOSPHERES),
+    "environment.update_period_s": non_negative,
     "environment.exponential_density_kg_m3": positive,
     "environment.exponential_altitude_m": non_negative,
     "environment.exponential_scale_height_m": positive,

@@ -82,7 +82,8 @@ def build_electro(scenario, mechanics):
         earth_rotation_rad_s=scenario.earth.rotation_rate_rad_s,
         where="electro", field_generation=scenario.field.model,
         area_m2=None if round_wire else area, plasma=scenario.environment.plasma,
-        f107_sfu=scenario.environment.f107_sfu)
+        f107_sfu=scenario.environment.f107_sfu,
+        plasma_update_period_s=scenario.environment.update_period_s)
 
 
 def build_atmosphere(scenario):
@@ -107,7 +108,7 @@ def build_atmosphere(scenario):
         scale_height_m=env.exponential_scale_height_m, gmst_epoch_rad=gmst_rad(epoch),
         epoch_ut_h=(epoch.hour * 3600 + epoch.minute * 60 + epoch.second
                     + epoch.microsecond * 1e-6) / 3600.0,
-        log_density=grid, axes=axes)
+        log_density=grid, axes=axes, update_period_s=env.update_period_s)
 
 
 def max_step_s(scenario):

@@ -10,8 +10,9 @@ over it, so the two integrators share every loop body.  Everything lives in a ca
 
 Drag (``environment.atmosphere``, :mod:`edt_sim_ros.core.atmosphere`) is evaluated by
 :func:`take_step` at the state and time of the step's start and held through the step, as the
-Lorentz force is for RK4 (its direction turns by n h ~ 1e-3 rad over a 1 s step); the
-stepper's ``clock`` holds the time of the state, set by the caller before a loop.
+Lorentz force is for RK4 (its direction turns by n h ~ 1e-3 rad over a 1 s step), and then
+for ``environment.update_period_s`` (0: recomputed every step); the stepper's ``clock`` holds
+the time of the state, set by the caller before a loop, and the time the drag is next due.
 """
 
 from typing import NamedTuple
@@ -41,7 +42,8 @@ class Stepper(NamedTuple):
     last_vel: np.ndarray  # (n, 3) m/s
     info: np.ndarray  # (guards.INFO_SIZE,) what stopped a step (guards.INFO_*)
     atmosphere: object  # atmosphere.Atmosphere: the drag (model NONE: none)
-    clock: np.ndarray  # (1,) time of the state since the epoch, s (advanced by take_step)
+    clock: np.ndarray  # (2,) time of the state since the epoch, s (advanced by take_step),
+    #                    and the time the drag is next due, s
     drag_eci: np.ndarray  # (n, 3) drag of the last step, N
     step_force: np.ndarray  # (n, 3) scratch: the held force plus the drag, N
 
@@ -67,7 +69,7 @@ def stepper(method, n_nodes, max_strain, spectral_radius, tolerance_m, max_itera
                    ga.workspace(n_nodes, spectral_radius, tolerance_m, max_iterations,
                                 refactor_ratio),
                    np.zeros((n_nodes, 3)), np.zeros((n_nodes, 3)), np.zeros(INFO_SIZE),
-                   no_atmosphere() if atmosphere is None else atmosphere, np.zeros(1),
+                   no_atmosphere() if atmosphere is None else atmosphere, np.zeros(2),
                    np.zeros((n_nodes, 3)), np.zeros((n_nodes, 3)))
 
 
@@ -80,7 +82,9 @@ def take_step(stepper, mech, pos, vel, force, dt):
     """
     save_state(pos, vel, stepper.last_pos, stepper.last_vel)
     if stepper.atmosphere.model != NONE:
-        drag_forces(stepper.atmosphere, pos, vel, stepper.clock[0], stepper.drag_eci)
+        if stepper.clock[0] >= stepper.clock[1] - 1e-9:  # due (environment.update_period_s)
+            drag_forces(stepper.atmosphere, pos, vel, stepper.clock[0], stepper.drag_eci)
+            stepper.clock[1] = stepper.clock[0] + stepper.atmosphere.update_period_s
         for k in range(pos.shape[0]):
             for j in range(3):
                 stepper.step_force[k, j] = force[k, j] + stepper.drag_eci[k, j]
