@@ -25,6 +25,8 @@ MODULES = (
     "mechanics",
     "igrf",
     "oml",
+    "ionosphere",
+    "environment",
     "convergence",
     "electrodynamics",
     "closed_loop",

@@ -23,6 +23,9 @@ PYTHON_KEYS = {
     "backports": "python3-backports-zstd-pip",  # backports.zstd, what rosbags' zstd raises
     "distributed": "python3-distributed-pip",  # dask's scheduler (sweeps, reproduce)
     "foxglove": "python3-foxglove-sdk-pip",  # foxglove-sdk: the live view (--foxglove)
+    "PyIRI": "python3-pyiri-pip",  # IRI-2020, environment.plasma: iri (issue 18)
+    "pymsis": "python3-pymsis-pip",  # NRLMSIS 2.1: drag, ./edt environment (issue 18)
+    "sgp4": "python3-sgp4-pip",  # the initial orbit from a TLE (issue 18)
 }
 
 

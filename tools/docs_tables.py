@@ -39,6 +39,8 @@ UNIT_SUFFIXES = (
     ("_rad_s", "rad/s"),
     ("_s_m", "S/m"),
     ("_m3", "m^-3"),
+    ("_m2", "m^2"),
+    ("_sfu", "sfu (solar flux unit, 1e-22 W m^-2 Hz^-1)"),
     ("_mps", "m/s"),
     ("_ohm", "ohm"),
     ("_rad", "rad"),
@@ -58,6 +60,12 @@ DIMENSIONLESS = {
     "integrator.stability_fraction": "1 (fraction)",
     "integrator.spectral_radius": "1",
     "integrator.max_strain": "1 (strain)",
+    "tether.drag_coefficient": "1 (C_D)",
+    "main.drag_coefficient": "1 (C_D)",
+    "sub.drag_coefficient": "1 (C_D)",
+    "gravity.j2_coefficient": "1",
+    "orbit.eccentricity": "1",
+    "environment.ap": "1 (planetary index)",
 }
 
 BEGIN = "<!-- BEGIN GENERATED: {name} (python tools/docs_tables.py --write; do not edit by hand) -->"

@@ -15,13 +15,27 @@ tether:
   elements: 8
   slack: false
   gauss_points: 3
+  cross_section: tape
+  width_m: 0.01
+  thickness_m: 4.0e-5
+  drag_coefficient: 2.4
 main:
   mass_kg: 2000.0
+  drag_area_m2: 4.0
+  drag_coefficient: 2.3
 sub:
   mass_kg: 20.0
+  drag_area_m2: 0.3
+  drag_coefficient: 2.1
 orbit:
   altitude_m: 600000.0
   inclination_rad: 0.9
+  eccentricity: 0.01
+  raan_rad: 0.4
+  argument_of_perigee_rad: 1.2
+  true_anomaly_rad: 0.3
+  tle_line1: "1 25544U 98067A   19343.69339541  .00001764  00000-0  38792-4 0  9991"
+  tle_line2: "2 25544  51.6439 211.2001 0007417  17.6667  85.6398 15.50103472202482"
 initial:
   in_plane_offset_rad: 0.1
   out_of_plane_offset_rad: -0.05
@@ -59,3 +73,18 @@ electro:
   oml_steps: 60
   field_model: midpoints
   dumbbell_load: uniform
+field:
+  model: igrf14
+gravity:
+  j2: true
+  j2_coefficient: 1.0826e-3
+environment:
+  plasma: iri
+  f107_sfu: 120.0
+  f107a_sfu: 110.0
+  ap: 12.0
+  atmosphere: msis
+  exponential_density_kg_m3: 2.0e-12
+  exponential_altitude_m: 400000.0
+  exponential_scale_height_m: 58000.0
+  update_period_s: 0.5

@@ -16,7 +16,8 @@ element e (nodes e and e + 1; the dumbbell's rod is one element):
   stretched by about T/(E A) ~ 7e-5 in the reference system, so the choice moves the current by
   about that much; the dumbbell's rod length is held at L by its constraint).
 
-Then one OML solve over the elements (:func:`edt_sim_ros.core.oml.solve_oml`), warm-started from
+Then one OML solve over the elements (:func:`edt_sim_ros.core.oml.solve_oml_profile`, with the
+plasma density of each element's midpoint and the section's perimeter and area), warm-started from
 the anode potentials of the previous two calls extrapolated in time (kept in the workspace),
 gives I(s), and the Lorentz
 force per unit length f = I(s) e_t x B is put on the nodes:
@@ -55,11 +56,13 @@ import numpy as np
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.frames import OMEGA_EARTH_RAD_S, gmst_rad, parse_epoch
 from edt_sim_ros.core.igrf import coefficients, field_eci
+from edt_sim_ros.core.ionosphere import (IriGrid, build_iri_grid, electron_density,
+                                         empty_iri_grid, geodetic)
 from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.mechanics import ANCF, DUMBBELL
 from edt_sim_ros.core.oml import (
     ALUMINIUM_CONDUCTIVITY_S_M, ION_MASS_O_PLUS_KG, OmlStatus, check_count, check_non_negative,
-    check_positive, solve_oml)
+    check_positive, solve_oml_profile)
 
 __all__ = [
     "DEFAULT_ELECTRON_DENSITY_M3", "DEFAULT_EPOCH", "DEFAULT_OML_STEPS", "DUMBBELL_LOADS",
@@ -93,6 +96,10 @@ FIELD_MODELS = {"midpoints": FIELD_AT_MIDPOINTS, "linearised": FIELD_LINEARISED}
 DUMBBELL_LOAD_EXACT = 0  # Int (1 - s/L) f ds and Int (s/L) f ds: exact force and moment
 DUMBBELL_LOAD_UNIFORM = 1  # half the resultant on each end: the moment ~22 % too small
 DUMBBELL_LOADS = {"exact": DUMBBELL_LOAD_EXACT, "uniform": DUMBBELL_LOAD_UNIFORM}
+# The plasma density of the OML current (Electrodynamics.plasma_model; environment.plasma)
+PLASMA_CONSTANT = 0  # N_e = electron_density_m3 everywhere (MODEL.md's choice)
+PLASMA_IRI = 1  # IRI-2020 (PyIRI) at each element's midpoint (core/ionosphere.py)
+PLASMA_MODELS = {"constant": PLASMA_CONSTANT, "iri": PLASMA_IRI}
 _GRADIENT_STEP_M = 100.0  # forward-difference step of grad B, m (error O(h D) << O(D^2))
 
 _TWO_PI = 2.0 * math.pi
@@ -102,8 +109,9 @@ class Electrodynamics(NamedTuple):
     """Parameters of the electrodynamic forces (SI units); see :func:`build_electrodynamics`."""
 
     kind: int  # mechanics.ANCF or mechanics.DUMBBELL
-    diameter_m: float  # tether diameter d, m
-    conductivity_s_m: float  # sigma_c, S/m
+    collection_width_m: float  # p / pi of the section: d of a round wire, 2 (w + t) / pi of a
+    #                            tape w x t, m (OML collection, oml.solve_oml_profile)
+    resistance_ohm_m: float  # 1 / (sigma_c A) of the section, ohm/m (conduction)
     electron_density_m3: float  # N_e, m^-3 (uniform)
     ion_mass_kg: float  # m_i, kg (inf: no ion collection)
     cathode_drop_v: float  # V_CC, V
@@ -115,6 +123,10 @@ class Electrodynamics(NamedTuple):
     gmst_epoch_rad: float  # GMST at the epoch (t = 0), rad
     igrf_g: np.ndarray  # (14, 14) IGRF-13 g_n^m at the epoch, T
     igrf_h: np.ndarray  # (14, 14) IGRF-13 h_n^m at the epoch, T
+    plasma_model: int = PLASMA_CONSTANT  # PLASMA_CONSTANT or PLASMA_IRI
+    iri: IriGrid = empty_iri_grid()  # IRI's layer parameters (PLASMA_IRI only)
+    epoch_ut_h: float = 0.0  # UT of the epoch in its day, h (the IRI grid's time origin)
+    plasma_update_period_s: float = 0.0  # IRI densities held this long, s (0: every call)
 
 
 class Workspace(NamedTuple):
@@ -131,6 +143,9 @@ class Workspace(NamedTuple):
     b_eci: np.ndarray  # (n_elem, 3) IGRF field at the midpoints, T
     tangent_eci: np.ndarray  # (n_elem, 3) unit tangent e_t, sub-satellite toward main satellite
     em_v_m: np.ndarray  # (n_elem,) motional field E_m = (v_rel x B) . e_t, V/m
+    density_m3: np.ndarray  # (n_elem,) plasma density N_e at the midpoints, m^-3
+    iri_scratch: np.ndarray  # (11,) IRI's interpolated layer parameters
+    plasma_due_s: np.ndarray  # (1,) time the IRI densities are next due, s (nan: now)
     length_m: np.ndarray  # (n_elem,) current-path (stretched) lengths |r_(e+1) - r_e|, m
     i_mean_a: np.ndarray  # (n_elem,) (1/l_e) Int_e I ds, A
     i_first_a: np.ndarray  # (n_elem,) (1/l_e) Int_e I (s - s_e)/l_e ds, A
@@ -154,7 +169,10 @@ def workspace(n_nodes):
     return Workspace(
         mid_pos_eci=np.zeros((n_elem, 3)), v_rel_eci=np.zeros((n_elem, 3)),
         b_eci=np.zeros((n_elem, 3)), tangent_eci=np.zeros((n_elem, 3)),
-        em_v_m=np.zeros(n_elem), length_m=np.zeros(n_elem), i_mean_a=np.zeros(n_elem),
+        em_v_m=np.zeros(n_elem), density_m3=np.zeros(n_elem), iri_scratch=np.zeros(11),
+        plasma_due_s=np.full(1, math.nan),
+        length_m=np.zeros(n_elem),
+        i_mean_a=np.zeros(n_elem),
         i_first_a=np.zeros(n_elem), i_node_a=np.zeros(n_elem + 1),
         phi_node_v=np.zeros(n_elem + 1), field_scratch=np.zeros((4, 3)),
         warm_start=np.full(4, math.nan))
@@ -166,7 +184,9 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
                           ion_mass_kg=ION_MASS_O_PLUS_KG, cathode_drop_v=0.0,
                           emitter_impedance_ohm=0.0, oml_steps=DEFAULT_OML_STEPS,
                           field_model="linearised", dumbbell_load="exact",
-                          earth_rotation_rad_s=OMEGA_EARTH_RAD_S, where="electrodynamics"):
+                          earth_rotation_rad_s=OMEGA_EARTH_RAD_S, where="electrodynamics",
+                          field_generation="igrf13", area_m2=None, plasma="constant",
+                          f107_sfu=150.0, plasma_update_period_s=0.0):
     """The :class:`Electrodynamics` record of a tether (defaults: MODEL.md's choices).
 
     Parameters
@@ -174,7 +194,8 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
     kind : int
         ``mechanics.ANCF`` or ``mechanics.DUMBBELL``.
     diameter_m : float
-        Tether diameter d, m.
+        Tether diameter d, m; for another section its perimeter over pi (a tape w x t:
+        2 (w + t) / pi), the width that collects (oml.solve_oml_profile).
     epoch : str or datetime
         UTC date-time of t = 0 (ISO-8601 with its time zone, or an aware datetime): it fixes
         the IGRF-13 coefficients (held for the run) and GMST(epoch).
@@ -196,6 +217,18 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
         omega_E, rad/s, used for both theta(t) and v_rel.
     where : str
         Prefix of error messages (for example ``"scenario.plasma"``).
+    field_generation : str
+        IGRF generation of the coefficients, ``"igrf13"`` (default) or ``"igrf14"``
+        (:data:`edt_sim_ros.core.igrf.GENERATIONS`).
+    area_m2 : float or None
+        Conducting cross-section A, m^2; None (default): the round wire's pi d^2 / 4.
+    plasma : str
+        ``"constant"`` (default: ``electron_density_m3`` everywhere) or ``"iri"`` (IRI-2020
+        through PyIRI at every element's midpoint, :mod:`edt_sim_ros.core.ionosphere`).
+    f107_sfu : float
+        Daily F10.7 for ``"iri"``, sfu (ionosphere.F107_RANGE_SFU).
+    plasma_update_period_s : float
+        ``"iri"``: the densities are held this long once computed, s (0: every call).
 
     Returns
     -------
@@ -205,7 +238,7 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
     ------
     InputError
         A value out of range (named in the message), an unknown ``kind`` or ``field_model``,
-        or an epoch outside IGRF-13.
+        or an epoch outside the IGRF generation.
     """
     if kind not in (ANCF, DUMBBELL):
         raise InputError(f"{where}.kind = {kind!r}: must be mechanics.ANCF ({ANCF}) or "
@@ -213,16 +246,23 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
     if field_model not in FIELD_MODELS:
         raise InputError(f"{where}.field_model = {field_model!r}: must be one of "
                          f"{', '.join(FIELD_MODELS)}")
+    if plasma not in PLASMA_MODELS:
+        raise InputError(f"{where}.plasma = {plasma!r}: must be one of "
+                         f"{', '.join(PLASMA_MODELS)}")
     if dumbbell_load not in DUMBBELL_LOADS:
         raise InputError(f"{where}.dumbbell_load = {dumbbell_load!r}: must be one of "
                          f"{', '.join(DUMBBELL_LOADS)}")
     if not isinstance(epoch, datetime):
         epoch = parse_epoch(epoch, f"{where}.epoch")
-    g, h = coefficients(epoch, f"{where}.epoch")
+    g, h = coefficients(epoch, f"{where}.epoch", field_generation)
+    diameter_m = check_positive(f"{where}.diameter_m", diameter_m)
+    conductivity_s_m = check_positive(f"{where}.conductivity_s_m", conductivity_s_m)
+    if area_m2 is None:
+        resistance_ohm_m = 4.0 / (conductivity_s_m * math.pi * diameter_m * diameter_m)
+    else:
+        resistance_ohm_m = 1.0 / (conductivity_s_m * check_positive(f"{where}.area_m2", area_m2))
     return Electrodynamics(
-        kind=int(kind),
-        diameter_m=check_positive(f"{where}.diameter_m", diameter_m),
-        conductivity_s_m=check_positive(f"{where}.conductivity_s_m", conductivity_s_m),
+        kind=int(kind), collection_width_m=diameter_m, resistance_ohm_m=resistance_ohm_m,
         electron_density_m3=check_positive(f"{where}.electron_density_m3", electron_density_m3),
         ion_mass_kg=check_positive(f"{where}.ion_mass_kg", ion_mass_kg, allow_infinite=True),
         cathode_drop_v=check_non_negative(f"{where}.cathode_drop_v", cathode_drop_v),
@@ -232,7 +272,12 @@ def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
         field_model=FIELD_MODELS[field_model], dumbbell_load=DUMBBELL_LOADS[dumbbell_load],
         earth_rotation_rad_s=check_non_negative(f"{where}.earth_rotation_rad_s",
                                                 earth_rotation_rad_s),
-        gmst_epoch_rad=gmst_rad(epoch), igrf_g=g, igrf_h=h)
+        gmst_epoch_rad=gmst_rad(epoch), igrf_g=g, igrf_h=h, plasma_model=PLASMA_MODELS[plasma],
+        iri=build_iri_grid(epoch, f107_sfu, where) if plasma == "iri" else empty_iri_grid(),
+        epoch_ut_h=(epoch.hour * 3600 + epoch.minute * 60 + epoch.second
+                    + epoch.microsecond * 1e-6) / 3600.0,
+        plasma_update_period_s=check_non_negative(f"{where}.plasma_update_period_s",
+                                                  plasma_update_period_s))
 
 
 @kernel
@@ -272,7 +317,9 @@ def _linearised_field(ed, theta_rad, work):
 def element_fields(ed, pos_eci, vel_eci, t_s, work):
     """Fill the element quantities of ``work`` for the present state (MODEL.md, Section 2).
 
-    Midpoints, v_rel = v_mid - omega_E z_hat x r_mid, B(r_mid) from IGRF-13 at
+    Midpoints, the plasma density there (``ed.plasma_model``: the constant, or IRI at the
+    midpoint's geodetic position and UT), v_rel = v_mid - omega_E z_hat x r_mid, B(r_mid)
+    from IGRF at
     theta = GMST(epoch) + omega_E t (exact, or linearised about the tether's centre when
     ``ed.field_model`` is FIELD_LINEARISED and n_elem > 4), e_t = (r_e - r_(e+1))/l_e,
     l_e = |r_(e+1) - r_e| and E_m = (v_rel x B) . e_t, for every element (the dumbbell's rod
@@ -290,6 +337,12 @@ def element_fields(ed, pos_eci, vel_eci, t_s, work):
     """
     omega = ed.earth_rotation_rad_s
     theta = (ed.gmst_epoch_rad + omega * t_s) % _TWO_PI
+    cos_theta = math.cos(theta)
+    sin_theta = math.sin(theta)
+    ut_h = ed.epoch_ut_h + t_s / 3600.0
+    refresh_plasma = ed.plasma_model == PLASMA_IRI and not t_s < work.plasma_due_s[0] - 1e-9
+    if refresh_plasma:
+        work.plasma_due_s[0] = t_s + ed.plasma_update_period_s
     n_elem = pos_eci.shape[0] - 1
     linearised = ed.field_model == FIELD_LINEARISED and n_elem > 4
     for e in range(n_elem):
@@ -309,6 +362,15 @@ def element_fields(ed, pos_eci, vel_eci, t_s, work):
         for j in range(3):
             tangent[j] *= inv_length
         work.length_m[e] = length
+        if refresh_plasma:
+            # the midpoint in ECEF (frames.eci_to_ecef), then geodetic (WGS-84) for IRI
+            x = cos_theta * mid[0] + sin_theta * mid[1]
+            y = cos_theta * mid[1] - sin_theta * mid[0]
+            lat_deg, lon_deg, alt_km = geodetic(x, y, mid[2])
+            work.density_m3[e] = electron_density(ed.iri, lat_deg, lon_deg, alt_km, ut_h,
+                                                  work.iri_scratch)
+        elif ed.plasma_model != PLASMA_IRI:
+            work.density_m3[e] = ed.electron_density_m3
         if not linearised:
             field_eci(mid, theta, ed.igrf_g, ed.igrf_h, work.b_eci[e])
     if linearised:
@@ -361,7 +423,7 @@ def closed_circuit_force(ed, pos_eci, vel_eci, t_s, work, force_eci, total_force
     """Lorentz force on the nodes that the closed circuit would give now, N, ECI.
 
     :func:`element_fields`, then the OML solve over the elements (lengths l_e, field E_m;
-    :func:`edt_sim_ros.core.oml.solve_oml`), then the nodal assembly of f = I(s) e_t x B
+    :func:`edt_sim_ros.core.oml.solve_oml_profile`), then the nodal assembly of f = I(s) e_t x B
     (module docstring; MODEL.md "EMF, current and Lorentz force" and "Dumbbell model").
 
     The solve is warm-started from ``work.warm_start``: the anode potentials of the last two
@@ -400,8 +462,8 @@ def closed_circuit_force(ed, pos_eci, vel_eci, t_s, work, force_eci, total_force
         I_av = (1/L) Int_0^L I ds, A, L the current-path length.
     """
     element_fields(ed, pos_eci, vel_eci, t_s, work)
-    status, anode_v, cathode_a, zero_potential_m, mean_a = solve_oml(
-        work.em_v_m, work.length_m, ed.diameter_m, ed.conductivity_s_m, ed.electron_density_m3,
+    status, anode_v, cathode_a, zero_potential_m, mean_a = solve_oml_profile(
+        work.em_v_m, work.length_m, work.density_m3, ed.collection_width_m, ed.resistance_ohm_m,
         ed.ion_mass_kg, ed.cathode_drop_v, ed.emitter_impedance_ohm, ed.oml_steps,
         _anode_guess(work.warm_start, t_s), work.i_mean_a, work.i_first_a, work.i_node_a,
         work.phi_node_v)
@@ -474,6 +536,7 @@ class LorentzState:
     b_eci: np.ndarray  # (n_elem, 3) T
     tangent_eci: np.ndarray  # (n_elem, 3) e_t, sub-satellite toward main
     em_v_m: np.ndarray  # (n_elem,) V/m
+    density_m3: np.ndarray  # (n_elem,) N_e at the midpoints, m^-3
     length_m: np.ndarray  # (n_elem,) m
     i_mean_a: np.ndarray  # (n_elem,) A
     i_first_a: np.ndarray  # (n_elem,) A
@@ -516,5 +579,5 @@ def lorentz_state(ed, pos_eci, vel_eci, t_s, work=None):
         status=OmlStatus(status), anode_potential_v=anode_v, current_cathode_a=cathode_a,
         zero_potential_m=zero_m, current_mean_a=mean_a, total_force_eci=total,
         force_eci=force, **{name: getattr(work, name).copy() for name in (
-            "mid_pos_eci", "v_rel_eci", "b_eci", "tangent_eci", "em_v_m", "length_m",
+            "mid_pos_eci", "v_rel_eci", "b_eci", "tangent_eci", "em_v_m", "density_m3", "length_m",
             "i_mean_a", "i_first_a", "i_node_a", "phi_node_v")})

@@ -6,6 +6,7 @@ made here).  Loading a YAML file into this schema is done strictly by
 :mod:`edt_sim_ros.core.scenario_loader`.
 """
 
+import dataclasses
 from dataclasses import dataclass, field
 
 MODELS = ("ancf", "dumbbell")
@@ -26,6 +27,14 @@ GA_MAX_STEP_ORBIT_FRACTION = 0.01
 # Lowest orbit.altitude_m allowed, m: the Karman line.  Below it drag (not modelled) would bring
 # the system down within a revolution, so such a scenario describes no tether mission (choice).
 MIN_ALTITUDE_M = 100e3
+# tether.cross_section
+CROSS_SECTIONS = ("round", "tape")
+# environment.plasma: names of electrodynamics.PLASMA_MODELS (a test checks it)
+PLASMA_MODELS = ("constant", "iri")
+# environment.atmosphere: names of atmosphere.ATMOSPHERES (a test checks it)
+ATMOSPHERES = ("none", "exponential", "msis")
+# field.model: names of igrf.GENERATIONS (a test checks it)
+FIELD_GENERATIONS = ("igrf13", "igrf14")
 
 
 @dataclass(frozen=True)
@@ -48,13 +57,21 @@ class Tether:
     """The tether (paper Table 1; MODEL.md "Tether discretisation")."""
 
     length_m: float = 10_000.0  # L, unstretched
-    diameter_m: float = 0.5e-3  # d; cross-section A = pi d^2 / 4
+    diameter_m: float = 0.5e-3  # d, m (round section: A = pi d^2 / 4, perimeter pi d)
     density_kg_m3: float = 1450.0  # rho
     youngs_modulus_pa: float = 131e9  # E
     damping_s: float = 0.01  # Kelvin-Voigt alpha in sigma = E (eps + alpha eps_dot) (choice)
     elements: int = 20  # N two-node ANCF elements (convergence study in README)
     slack: bool = True  # clip the axial force at zero: a string cannot push (README)
     gauss_points: int = 2  # Gauss-Legendre points per element for gravity (>= 2)
+    cross_section: str = "round"  # round (diameter_m) or tape (width_m x thickness_m): the
+    #                               area A (conduction, mass, stiffness) and the perimeter p
+    #                               (OML collection, dI/ds ~ p / pi) of the section (issue 18)
+    width_m: float = 0.02  # tape width w, m (tape only; Sanmartin et al., Adv. Space Res. 56
+    #                        (2015): 1-6 cm)
+    thickness_m: float = 50e-6  # tape thickness t, m (tape only; same source: 10-54 um)
+    drag_coefficient: float = 2.2  # C_D of the tether in cross-flow (environment.atmosphere
+    #                                only; a cylinder in free-molecular flow, about 2.2, choice)
 
 
 @dataclass(frozen=True)
@@ -62,14 +79,28 @@ class Body:
     """An end body, a point mass."""
 
     mass_kg: float
+    drag_area_m2: float = 1.0  # A, the body's area facing the flow, m^2 (environment.atmosphere
+    #                            only; choice: 1 m^2; the shipped deorbit scenario sets its own)
+    drag_coefficient: float = 2.2  # C_D, free-molecular flow on a compact body (Vallado,
+    #                                4th ed., Section 8.6.2: 2.2, choice)
 
 
 @dataclass(frozen=True)
 class Orbit:
-    """Initial circular orbit of the main satellite (paper Section 4.1)."""
+    """Initial orbit (paper Section 4.1: circular, the defaults; issue 18: Keplerian elements)."""
 
-    altitude_m: float = 450e3  # main satellite altitude above R_E, >= MIN_ALTITUDE_M
+    altitude_m: float = 450e3  # main satellite altitude above R_E at t = 0, >= MIN_ALTITUDE_M
     inclination_rad: float = 0.0  # 0 = equatorial, prograde
+    eccentricity: float = 0.0  # e of the centre of mass's osculating orbit, [0, 1) (0: the
+    #                            paper's circular orbit); its perigee must stay above
+    #                            MIN_ALTITUDE_M
+    raan_rad: float = 0.0  # right ascension of the ascending node, rad (0: node on ECI +X)
+    argument_of_perigee_rad: float = 0.0  # omega, rad, from the ascending node
+    true_anomaly_rad: float = 0.0  # nu of the start, rad (0 with omega 0: at the node, as
+    #                                before these keys existed)
+    tle_line1: str = ""  # a two-line element set (both lines, or neither: ""): the main
+    tle_line2: str = ""  # satellite starts at its SGP4 state at electro.epoch (core/tle.py),
+    #                      which replaces altitude_m, inclination_rad and the elements above
 
 
 @dataclass(frozen=True)
@@ -150,6 +181,48 @@ class Electro:
 
 
 @dataclass(frozen=True)
+class Field:
+    """The geomagnetic field model (issue 18)."""
+
+    model: str = "igrf13"  # igrf13 (MODEL.md, the paper's; 1900-2025) or igrf14 (IGRF-14,
+    #                        ppigrf 2.1.0's IGRF14.shc; 1900-2030); electro.epoch must lie in it
+
+
+@dataclass(frozen=True)
+class Gravity:
+    """Gravity beyond the point-mass Earth of MODEL.md (issue 18)."""
+
+    j2: bool = False  # add the J2 zonal term (Curtis, Orbital Mechanics for Engineering
+    #                   Students, eq. 12.30) on every mass (choice: off, as in the paper)
+    j2_coefficient: float = 1.08262668e-3  # J2, dimensionless: EGM2008's -sqrt(5) C20_bar,
+    #                                        with earth.equatorial_radius_m as its radius
+
+
+@dataclass(frozen=True)
+class Environment:
+    """The plasma and the neutral atmosphere around the tether (issue 18)."""
+
+    plasma: str = "constant"  # constant (electro.electron_density_m3 everywhere, MODEL.md) or
+    #                           iri (IRI-2020 through PyIRI 0.1.7 at each element's midpoint,
+    #                           the dumbbell's rod midpoint; core/ionosphere.py)
+    f107_sfu: float = 150.0  # daily F10.7 solar flux, sfu (1e-22 W m^-2 Hz^-1), for iri:
+    #                          in [60, 370] (ionosphere.F107_RANGE_SFU); 150: issue 18's target
+    f107a_sfu: float = 150.0  # 81-day mean F10.7, sfu, for msis (same range)
+    ap: float = 15.0  # daily planetary index Ap, for msis, [0, 400] (15: moderate, choice)
+    atmosphere: str = "none"  # none (MODEL.md: no drag), exponential (the test atmosphere
+    #                           below) or msis (NRLMSIS 2.1 through pymsis 0.13.0): drag on
+    #                           both bodies and every tether element (core/atmosphere.py)
+    exponential_density_kg_m3: float = 1.184e-12  # rho_0 of exponential, kg/m^3, at
+    #                                               exponential_altitude_m (Vallado, 4th ed.,
+    #                                               Table 8-4, 450 km)
+    exponential_altitude_m: float = 450e3  # h_0 of exponential, m above R_E (same table)
+    exponential_scale_height_m: float = 60.828e3  # H of exponential, m (same table, 450 km)
+    update_period_s: float = 1.0  # the IRI densities and the drag are held this long once
+    #                               computed, s (0: every step); in 1 s the tether moves 7.6 km
+    #                               and N_e and rho change by < 1e-3 (README measurement)
+
+
+@dataclass(frozen=True)
 class Scenario:
     """One simulation: what is simulated, from which state, with which numerics."""
 
@@ -164,3 +237,6 @@ class Scenario:
     integrator: Integrator = field(default_factory=Integrator)
     capture: Capture = field(default_factory=Capture)
     electro: Electro = field(default_factory=Electro)
+    gravity: Gravity = field(default_factory=Gravity)
+    environment: Environment = field(default_factory=Environment)
+    field: Field = dataclasses.field(default_factory=Field)  # last: its name shadows field()

@@ -12,6 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from edt_sim_ros.core import atmosphere as atm
 from edt_sim_ros.core import coupling as cp
 from edt_sim_ros.core import generalized_alpha as ga
 from edt_sim_ros.core import guards
@@ -21,8 +22,9 @@ from edt_sim_ros.core.diagnostics import (angular_momentum, center_of_mass, libr
 from edt_sim_ros.core.electrodynamics import build_electrodynamics, closed_circuit_force
 from edt_sim_ros.core.electrodynamics import workspace as ed_workspace
 from edt_sim_ros.core.errors import SimulationError
+from edt_sim_ros.core.frames import gmst_rad, parse_epoch
 from edt_sim_ros.core.initial_state import initial_state
-from edt_sim_ros.core.mechanics import build_ancf, build_dumbbell
+from edt_sim_ros.core.mechanics import build_ancf, build_dumbbell, j2_factor
 from edt_sim_ros.core.oml import raise_for_status
 from edt_sim_ros.core.scenario_loader import ancf_stable_step_s
 from edt_sim_ros.core.stepping import propagate, stepper
@@ -37,35 +39,76 @@ class ClosedLorentz(NamedTuple):
     moment_nm: np.ndarray  #: (3,) its moment about the centre of mass, N m, ECI
 
 
+def section(tether):
+    """(area A in m^2, perimeter p in m) of the tether's cross-section (``tether.cross_section``):
+    a round wire pi d^2 / 4 and pi d, a tape w t and 2 (w + t)."""
+    if tether.cross_section == "tape":
+        return tether.width_m * tether.thickness_m, 2.0 * (tether.width_m + tether.thickness_m)
+    return math.pi * tether.diameter_m ** 2 / 4, math.pi * tether.diameter_m
+
+
 def build_mechanics(scenario):
     """The :class:`~edt_sim_ros.core.mechanics.Mechanics` record of a scenario's model."""
     tether = scenario.tether
     mu = scenario.earth.mu_m3_s2
+    j2 = (j2_factor(mu, scenario.gravity.j2_coefficient, scenario.earth.equatorial_radius_m)
+          if scenario.gravity.j2 else 0.0)
     if scenario.model == "dumbbell":
         return build_dumbbell(mu, scenario.main.mass_kg, scenario.sub.mass_kg, tether.length_m,
-                              scenario.integrator.constraint_rate_rad_s)
-    area = math.pi * tether.diameter_m ** 2 / 4
+                              scenario.integrator.constraint_rate_rad_s, j2)
+    area, _ = section(tether)
     point_mass = np.zeros(tether.elements + 1)
     point_mass[0] = scenario.main.mass_kg
     point_mass[-1] = scenario.sub.mass_kg
     stiffness = tether.youngs_modulus_pa * area
     return build_ancf(mu, point_mass, tether.length_m, tether.elements, stiffness,
                       stiffness * tether.damping_s, tether.density_kg_m3 * area, tether.slack,
-                      tether.gauss_points)
+                      tether.gauss_points, j2)
 
 
 def build_electro(scenario, mechanics):
     """The :class:`~edt_sim_ros.core.electrodynamics.Electrodynamics` record of a scenario."""
     electro = scenario.electro
+    area, perimeter = section(scenario.tether)
+    round_wire = scenario.tether.cross_section == "round"
     return build_electrodynamics(
-        mechanics.kind, scenario.tether.diameter_m, epoch=electro.epoch,
+        mechanics.kind, scenario.tether.diameter_m if round_wire else perimeter / math.pi,
+        epoch=electro.epoch,
         conductivity_s_m=electro.conductivity_s_m,
         electron_density_m3=electro.electron_density_m3, ion_mass_kg=electro.ion_mass_kg,
         cathode_drop_v=electro.cathode_drop_v,
         emitter_impedance_ohm=electro.emitter_impedance_ohm, oml_steps=electro.oml_steps,
         field_model=electro.field_model, dumbbell_load=electro.dumbbell_load,
         earth_rotation_rad_s=scenario.earth.rotation_rate_rad_s,
-        where="electro")
+        where="electro", field_generation=scenario.field.model,
+        area_m2=None if round_wire else area, plasma=scenario.environment.plasma,
+        f107_sfu=scenario.environment.f107_sfu,
+        plasma_update_period_s=scenario.environment.update_period_s)
+
+
+def build_atmosphere(scenario):
+    """The :class:`~edt_sim_ros.core.atmosphere.Atmosphere` of a scenario (drag), or None."""
+    env = scenario.environment
+    if env.atmosphere == "none":
+        return None
+    epoch = parse_epoch(scenario.electro.epoch, "electro.epoch")
+    grid, axes = atm.no_atmosphere().log_density, atm.no_atmosphere().axes
+    if env.atmosphere == "msis":
+        grid, axes = atm.build_msis_grid(epoch, env.f107_sfu, env.f107a_sfu, env.ap)
+    _, perimeter = section(scenario.tether)
+    return atm.Atmosphere(
+        model=atm.ATMOSPHERES[env.atmosphere],
+        body_drag_area_m2=np.array([scenario.main.drag_coefficient * scenario.main.drag_area_m2,
+                                    scenario.sub.drag_coefficient * scenario.sub.drag_area_m2]),
+        tether_drag_width_m=scenario.tether.drag_coefficient * perimeter / math.pi,
+        earth_rotation_rad_s=scenario.earth.rotation_rate_rad_s,
+        earth_radius_m=scenario.earth.equatorial_radius_m,
+        reference_density_kg_m3=env.exponential_density_kg_m3,
+        reference_altitude_m=env.exponential_altitude_m,
+        scale_height_m=env.exponential_scale_height_m, gmst_epoch_rad=gmst_rad(epoch),
+        epoch_ut_h=(epoch.hour * 3600 + epoch.minute * 60 + epoch.second
+                    + epoch.microsecond * 1e-6) / 3600.0,
+        log_density=grid, axes=axes, update_period_s=env.update_period_s)
 
 
 def max_step_s(scenario):
@@ -124,7 +167,8 @@ class Simulation:
         integrator = scenario.integrator
         self._stepper = stepper(self.integrator_method, n_nodes, integrator.max_strain,
                                 integrator.spectral_radius, integrator.newton_tolerance_m,
-                                integrator.max_newton_iterations)
+                                integrator.max_newton_iterations,
+                                atmosphere=build_atmosphere(scenario))
         self.electro_enabled = scenario.electro.enabled
         self._force_at_end = integrator.generalized_alpha_lorentz_force_at == "predicted_end"
         self._coupling = cp.coupling(n_nodes)
@@ -292,6 +336,7 @@ class Simulation:
     def _integrate(self, interval_s):
         steps = max(1, math.ceil(interval_s / self.max_step_s - 1e-9))
         dt = interval_s / steps
+        self._stepper.clock[0] = self.time_s
         if self.electro_enabled:
             done, status = cp.propagate_electrodynamic(
                 self._stepper, self.mechanics, self.electrodynamics, self.pos_eci, self.vel_eci,
