@@ -64,8 +64,8 @@ def test_json_has_the_documented_keys():
 
 
 @pytest.mark.parametrize("arguments, words", [
-    (["--date", "2027-01-01"], "outside IGRF-13"),
-    (["--date", "2031-01-01"], "outside IGRF-13"),
+    (["--date", "2031-01-01"], "outside IGRF-14"),
+    (["--date", "1899-06-01"], "outside IGRF-14"),
     (["--date", "2024-02-30"], "is not a date-time"),
     (["--date", "2024-01-01", "--f107-sfu", "20"], "--f107-sfu: 20 sfu is outside"),
     (["--date", "2024-01-01", "--ap", "401"], "--ap: 401  is outside"),
@@ -80,6 +80,13 @@ def test_bad_input_is_one_line_and_exit_2(arguments, words):
     assert words in done.stderr
 
 
-def test_a_date_inside_igrf14_only_is_refused_naming_the_model():
-    with pytest.raises(InputError, match="outside IGRF-13, which covers 1900.0 to 2025.0"):
-        point_environment(datetime(2027, 1, 1, tzinfo=UTC), **POINT, **SOLAR)
+def test_a_date_inside_igrf14_only_gives_igrf14_and_no_igrf13():
+    """2027 (the deorbit study's epoch): IGRF-13's span ended in 2025, IGRF-14's holds it."""
+    when = datetime(2027, 1, 1, tzinfo=UTC)
+    result = point_environment(when, **POINT, **SOLAR)
+    assert result["b_igrf13_ned_nt"] is None
+    assert np.abs(np.array(result["b_igrf14_ned_nt"]) - _ppigrf_ned(when, shc_fn_igrf14)).max() < 1.0
+    done = subprocess.run([EDT, "environment", "--date", "2027-01-01", "--lat-deg", "10",
+                           "--lon-deg", "20", "--altitude-km", "400"],
+                          capture_output=True, text=True, timeout=300, check=True)
+    assert "IGRF-13            (the date is outside its span)" in done.stdout

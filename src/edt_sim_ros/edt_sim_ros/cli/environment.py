@@ -17,6 +17,7 @@ from edt_sim_ros.core.scenario import Electro
 AP_RANGE = (0.0, 400.0)  # the planetary index Ap is defined on 0-400
 ALTITUDE_RANGE_KM = (100.0, 2000.0)  # where IRI and MSIS describe the thermosphere
 _NT_PER_TESLA = 1e9
+GENERATIONS = ("igrf13", "igrf14")
 
 
 def add_arguments(parser):
@@ -86,14 +87,15 @@ def point_environment(epoch, lat_deg, lon_deg, altitude_km, f107_sfu=150.0, f107
     -------
     dict
         ``b_igrf13_ned_nt``, ``b_igrf14_ned_nt`` (north, east, down, nT; the simulator's IGRF
-        kernel), ``electron_density_constant_m3`` (the scenario default, electro.
+        kernel; None for a generation whose span does not hold the date: IGRF-13 ends in 2025,
+        IGRF-14 in 2030), ``electron_density_constant_m3`` (the scenario default, electro.
         electron_density_m3), ``electron_density_iri_m3`` (the simulator's IRI kernel,
         core/ionosphere.py), ``neutral_density_msis_kg_m3`` (pymsis, NRLMSIS 2.1).
 
     Raises
     ------
     InputError
-        A value out of range (the date outside either IGRF generation included).
+        A value out of range, or a date outside both IGRF generations.
     """
     _between("--lat-deg", lat_deg, -90.0, 90.0, "deg")
     _between("--lon-deg", lon_deg, -360.0, 360.0, "deg")
@@ -101,8 +103,15 @@ def point_environment(epoch, lat_deg, lon_deg, altitude_km, f107_sfu=150.0, f107
     _between("--f107-sfu", f107_sfu, *F107_RANGE_SFU, "sfu")
     _between("--f107a-sfu", f107a_sfu, *F107_RANGE_SFU, "sfu")
     _between("--ap", ap, *AP_RANGE, "")
-    fields = {generation: coefficients(epoch, "--date", generation)
-              for generation in ("igrf13", "igrf14")}
+    fields, refusals = {}, []
+    for generation in GENERATIONS:
+        try:
+            fields[generation] = coefficients(epoch, "--date", generation)
+        except InputError as refusal:  # outside this generation's span: null, said in text
+            fields[generation] = None
+            refusals.append(refusal)
+    if len(refusals) == len(GENERATIONS):
+        raise refusals[-1]
     lat, lon = math.radians(lat_deg), math.radians(lon_deg)
     e2 = WGS84_F * (2.0 - WGS84_F)
     n = WGS84_A_M / math.sqrt(1.0 - e2 * math.sin(lat) ** 2)
@@ -111,7 +120,11 @@ def point_environment(epoch, lat_deg, lon_deg, altitude_km, f107_sfu=150.0, f107
                        (n + h) * math.cos(lat) * math.sin(lon),
                        (n * (1.0 - e2) + h) * math.sin(lat)])  # NIMA TR8350.2 eq. 4-14
     result = {}
-    for generation, (g, hh) in fields.items():
+    for generation, gh in fields.items():
+        if gh is None:
+            result[f"b_{generation}_ned_nt"] = None
+            continue
+        g, hh = gh
         b_ecef = np.empty(3)
         field_ecef(r_ecef, g, hh, b_ecef)
         result[f"b_{generation}_ned_nt"] = [c * _NT_PER_TESLA
@@ -146,8 +159,12 @@ def run(args):
         return 0
     print(f"Environment at {epoch.isoformat()}, geodetic latitude {args.lat_deg:g} deg, "
           f"longitude {args.lon_deg:g} deg, {args.altitude_km:g} km above WGS-84:")
-    for generation in ("igrf13", "igrf14"):
-        north, east, down = result[f"b_{generation}_ned_nt"]
+    for generation in GENERATIONS:
+        b_ned_nt = result[f"b_{generation}_ned_nt"]
+        if b_ned_nt is None:
+            print(f"  B, IGRF-{generation[4:]}            (the date is outside its span)")
+            continue
+        north, east, down = b_ned_nt
         print(f"  B, IGRF-{generation[4:]} (N, E, D)  {north:11.2f} {east:11.2f} {down:11.2f} nT")
     print(f"  N_e, constant            {result['electron_density_constant_m3']:.4g} m^-3")
     print(f"  N_e, IRI-2020 (F10.7 {args.f107_sfu:g})  "
