@@ -17,7 +17,8 @@ from edt_msgs_py.topics import SIM_PUBLISHES
 from edt_sim_ros.bag import BagWriter
 from edt_sim_ros.bag.writer import DEFAULT_CHUNK_SIZE_B
 from edt_sim_ros.core.simulation import Simulation
-from edt_sim_ros.nodes.state_messages import state_messages
+from edt_sim_ros.loop.sample import sample_of
+from edt_sim_ros.nodes.messages import state_messages
 from edt_sim_ros.scenarios import load
 
 STATES = 600
@@ -32,7 +33,7 @@ def _states():
     sim = Simulation(load("reference"))
     states = []
     for _ in range(STATES):
-        states.append([(t.name, m) for t, m in state_messages(sim, True)])
+        states.append([(t.name, m) for t, m in state_messages(sample_of(sim, 1.0))])
         sim.advance(1.0)
     return states
 

@@ -26,7 +26,8 @@ from edt_sim_ros.bag import BagWriter
 from edt_sim_ros.cli.main import main as edt_main
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.simulation import Simulation
-from edt_sim_ros.nodes.state_messages import state_messages
+from edt_sim_ros.loop.sample import sample_of
+from edt_sim_ros.nodes.messages import state_messages
 from edt_sim_ros.scenarios import load
 
 # The synthetic run: 3.5 orbits sampled each second from t0, a damped pitch oscillation (a fast
@@ -318,7 +319,7 @@ def test_bag_of_a_real_run_is_analysable(tmp_path):
             bag.add_topic(topic.name, topic.type_string, [topic.qos])
 
         def record(switch):
-            for topic, message in state_messages(sim, switch):
+            for topic, message in state_messages(sample_of(sim, switch)):
                 bag.write(topic.name, message, log_time_ns=convert.seconds_to_ns(sim.time_s))
 
         record(False)

@@ -21,8 +21,9 @@ from conftest import EDT
 from edt_controller_ros.laws import LAWS
 from edt_msgs_py.topics import CURRENT_CMD, SWITCH_STATE, TETHER_NODES
 from edt_sim_ros.bag import BagReader
-from edt_sim_ros.closed_loop import published_topics, run_in_process
+from edt_sim_ros.closed_loop import run_in_process
 from edt_sim_ros.core.errors import InputError
+from edt_sim_ros.nodes.messages import published_topics
 from edt_sim_ros.scenarios import load, resolve
 
 SCENARIO = "case1"

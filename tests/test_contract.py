@@ -236,22 +236,38 @@ def test_ns_to_seconds_to_ns_is_exact_below_2_to_the_52():
 
 # --- commands ---------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("closed, button", [(True, 1), (False, 0), (np.bool_(True), 1)])
-def test_command_round_trips_with_the_stamp_of_the_state_it_answers(closed, button):
+@pytest.mark.parametrize("answer, button, u", [
+    (True, 1, 1.0), (False, 0, 0.0), (np.bool_(True), 1, 1.0), (1.0, 1, 1.0), (0, 0, 0.0),
+    (0.25, 1, 0.25), (0.1, 1, float(np.float32(0.1))), (5e-324, 0, 0.0)])
+def test_command_round_trips_with_the_stamp_of_the_state_it_answers(answer, button, u):
+    """buttons[0] = 1 exactly when u > 0 (an on-off law's commands as they always were), axes[0]
+    = u as a float32 (a fraction too small for one is 0: open)."""
     stamp = convert.stamp_from_ns(5_612_000_000_123)
-    msg = convert.command(closed, stamp)
-    assert msg.header.stamp == stamp and list(msg.buttons) == [button] and len(msg.axes) == 0
-    assert convert.command_from_joy(msg) == (5_612_000_000_123, bool(closed))
+    msg = convert.command(answer, stamp)
+    assert msg.header.stamp == stamp and list(msg.buttons) == [button] and list(msg.axes) == [u]
+    assert convert.command_from_joy(msg) == (5_612_000_000_123, u)
 
 
-@pytest.mark.parametrize("buttons, axes", [([], []), ([2], []), ([1, 0], []), ([1], [0.5])])
+@pytest.mark.parametrize("button, u", [(1, 1.0), (0, 0.0)])
+def test_a_command_without_axes_is_read_from_its_button(button, u):
+    msg = convert.command(u, convert.stamp_from_ns(7))
+    msg.axes = []
+    assert convert.command_from_joy(msg) == (7, u)
+
+
+@pytest.mark.parametrize("buttons, axes", [([], []), ([2], []), ([1, 0], []), ([1], [0.5, 0.5]),
+                                           ([0], [0.5]), ([1], [0.0]), ([1], [1.5]),
+                                           ([1], [-0.5]), ([1], [float("nan")])])
 def test_a_malformed_command_is_refused(buttons, axes):
     msg = convert.command(True, convert.stamp_from_ns(0))
     msg.buttons, msg.axes = buttons, axes
-    with pytest.raises(ValueError, match=r"buttons \[1\] \(closed\) or \[0\] \(open\)"):
+    with pytest.raises(ValueError, match=r"buttons \[1\] \(current on\) or \[0\]|axis is the "
+                                         r"switch fraction in \[0, 1\], button 1 exactly when"):
         convert.command_from_joy(msg)
-    with pytest.raises(TypeError, match="bool"):
-        convert.command(1, convert.stamp_from_ns(0))
+    with pytest.raises(TypeError, match="a bool or a number in"):
+        convert.command("1", convert.stamp_from_ns(0))
+    with pytest.raises(ValueError, match=r"a number in \[0, 1\], got 1.5"):
+        convert.command(1.5, convert.stamp_from_ns(0))
 
 
 # --- message round trips ----------------------------------------------------------------------
@@ -367,3 +383,78 @@ def test_vectors_libration_scalars_and_marker_round_trip_exactly():
     marker = convert.tether_marker(positions, com, stamp)
     assert marker.header.frame_id == "com" and marker.type == marker.LINE_STRIP
     assert convert.points_from_marker(marker).tobytes() == (positions - com).tobytes()
+
+
+# --- the loop's sample through the messages ---------------------------------------------------
+
+def sample_bits(sample):
+    """Every field of a Sample, each float as its exact hex form (bit for bit, -0.0 too)."""
+    from dataclasses import fields
+
+    out = []
+    for spec in fields(sample):
+        value = getattr(sample, spec.name)
+        if isinstance(value, np.ndarray):
+            assert value.dtype == np.float64 and not value.flags.writeable, spec.name
+            value = (value.shape, tuple(float(v).hex() for v in value.ravel()))
+        elif isinstance(value, float):
+            value = value.hex()
+        out.append((spec.name, value))
+    return out
+
+
+def real_samples():
+    """Samples of a real run: ANCF with the Lorentz force, the switch open, then closed."""
+    from edt_sim_ros.core.simulation import Simulation
+    from edt_sim_ros.loop.sample import sample_of
+    from edt_sim_ros.scenarios import load
+
+    sim = Simulation(load("reference", ["tether.elements=4", "electro.enabled=true"]))
+    samples = [sample_of(sim, 0.0)]
+    sim.switch_fraction = 1.0
+    sim.advance(1.5)
+    samples.append(sample_of(sim, 1.0))
+    return samples
+
+
+def awkward_sample(rng):
+    from edt_sim_ros.loop.sample import Sample
+
+    def frozen(shape):
+        values = awkward_floats(rng, shape)
+        values.setflags(write=False)
+        return values
+
+    return Sample(stamp_ns=(2**31 - 1) * 10**9 + 999_999_999, r_nodes_eci_m=frozen((6, 3)),
+                  r_com_eci_m=frozen((3,)), v_com_eci_mps=frozen((3,)),
+                  f_lorentz_closed_eci_n=frozen((3,)), tau_lorentz_closed_eci_nm=frozen((3,)),
+                  libration_in_plane_rad=-0.0, libration_out_of_plane_rad=5e-324,
+                  libration_rad=np.pi, current_a=1.7976931348623157e308, switch_fraction=1.0)
+
+
+@pytest.mark.parametrize("with_marker", [False, True])
+def test_a_sample_decoded_from_its_messages_is_the_sample_bit_for_bit(with_marker):
+    """decode(encode(sample)) == sample, for real states and for awkward values; the messages
+    of one state share one stamp and come in the contract's publication order."""
+    from edt_sim_ros.nodes.messages import published_topics, sample_from_messages, state_messages
+
+    for sample in real_samples() + [awkward_sample(np.random.default_rng(5))]:
+        messages = state_messages(sample, with_marker)
+        assert [topic for topic, _ in messages] == list(published_topics(with_marker))
+        stamps = {convert.ns_from_stamp(msg.header.stamp if hasattr(msg, "header") else msg.clock)
+                  for topic, msg in messages if topic.stamped or topic is topics.CLOCK}
+        assert stamps == {sample.stamp_ns}
+        assert sample_bits(sample_from_messages(messages)) == sample_bits(sample)
+
+
+def test_the_switch_state_says_whether_current_flows():
+    """/edt/switch_state is a Bool: a sample's fraction reads back as 1.0 when u > 0, else 0.0
+    (the fraction itself is the command's, on /edt/current_cmd)."""
+    from dataclasses import replace
+
+    from edt_sim_ros.nodes.messages import sample_from_messages, state_messages
+
+    sample = awkward_sample(np.random.default_rng(6))
+    for u, read in ((0.25, 1.0), (0.0, 0.0), (1.0, 1.0)):
+        assert sample_from_messages(state_messages(replace(sample, switch_fraction=u))) \
+            .switch_fraction == read

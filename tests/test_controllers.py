@@ -365,16 +365,30 @@ def test_assembler_drops_older_incomplete_stamps_and_duplicates():
     assert asm.offer(Part.NODES, 7, p[Part.NODES])[0] is Offer.STALE
 
 
-def test_wrapper_rejects_a_law_that_does_not_answer_a_bool():
-    from edt_controller_ros.node import decide
+class Answering:
+    """A law that answers ``value`` whatever the state."""
 
-    class Sloppy:
-        def command(self, state):
-            return 1
+    def __init__(self, value):
+        self.value = value
 
-    with pytest.raises(TypeError, match="Sloppy.command must return a bool"):
-        decide(Sloppy(), make_state())
-    assert decide(OnOffLaw(), make_state()) is True
+    def command(self, state):
+        return self.value
+
+
+def test_a_law_answers_a_bool_or_a_fraction_and_nothing_else():
+    from edt_controller_ros.decide import decide
+
+    assert decide(OnOffLaw(), make_state()) == 1.0 and decide(PassiveLaw(), make_state()) == 0.0
+    assert decide(Answering(np.bool_(True)), make_state()) == 1.0
+    assert decide(Answering(0.25), make_state()) == 0.25  # a float32 exactly
+    assert decide(Answering(0.1), make_state()) == float(np.float32(0.1))  # as Joy's axes carry it
+    assert decide(Answering(1), make_state()) == 1.0
+    with pytest.raises(TypeError, match=r"Answering.command must return a bool or a number in "
+                                        r"\[0, 1\], got str: 'yes'"):
+        decide(Answering("yes"), make_state())
+    for bad in (1.5, -0.1, math.nan, math.inf):
+        with pytest.raises(ValueError, match="Answering.command must return"):
+            decide(Answering(bad), make_state())
 
 
 def test_the_documented_example_law_decides_as_its_docstring_says():
@@ -387,13 +401,13 @@ def test_the_documented_example_law_decides_as_its_docstring_says():
     law = build_law(f"{REPO / 'examples' / 'calm_on_off.py'}:CalmOnOff",
                     ["max_libration_deg=30"])
     calm, tumbling = (0.1, 0.0, 0.1), (0.9, 0.0, 0.9)  # rad: 5.7 and 51.6 deg
-    assert decide_of(law, make_state((0.0, -0.1, 0.0), libration=calm)) is True
-    assert decide_of(law, make_state((0.0, -0.1, 0.0), libration=tumbling)) is False
-    assert decide_of(law, make_state((0.0, 0.1, 0.0), libration=calm)) is False
+    assert decide_of(law, make_state((0.0, -0.1, 0.0), libration=calm)) == 1.0
+    assert decide_of(law, make_state((0.0, -0.1, 0.0), libration=tumbling)) == 0.0
+    assert decide_of(law, make_state((0.0, 0.1, 0.0), libration=calm)) == 0.0
 
 
 def decide_of(law, state):
-    from edt_controller_ros.node import decide
+    from edt_controller_ros.decide import decide
 
     return decide(law, state)
 

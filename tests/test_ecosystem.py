@@ -29,7 +29,9 @@ from edt_msgs_py.topics import (DIAGNOSTICS, SCENARIO, SIM_PUBLISHES, TETHER_MAR
                                 TETHER_NODES, resolved)
 from edt_sim_ros import launcher
 from edt_sim_ros.bag import BagReader
-from edt_sim_ros.closed_loop import STATUS_KEYS, run_in_process, scenario_yaml
+from edt_sim_ros.closed_loop import run_in_process
+from edt_sim_ros.loop.status import STATUS_KEYS
+from edt_sim_ros.nodes.recording import scenario_yaml
 from edt_sim_ros.nodes.sim_settings import SimSettings
 from edt_sim_ros.scenarios import load, resolve
 

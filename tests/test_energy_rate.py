@@ -23,7 +23,9 @@ import numpy as np
 import pytest
 
 from edt_controller_ros.laws import AlwaysOnLaw, EnergyRateLaw, LibrationDamperLaw, PassiveLaw
-from edt_sim_ros.closed_loop import ClosedLoop, InProcessTransport, LoopSettings
+from edt_sim_ros.loop.in_process import InProcessTransport
+from edt_sim_ros.loop.protocol import ClosedLoop
+from edt_sim_ros.loop.settings import LoopSettings
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
 

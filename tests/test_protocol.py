@@ -39,8 +39,11 @@ from edt_msgs_py.topics import (CURRENT, CURRENT_CMD, ROSOUT, SWITCH_STATE, TETH
                                 TETHER_NODES)
 from edt_sim_ros import launcher
 from edt_sim_ros.bag import BagReader
-from edt_sim_ros.closed_loop import (DROP_WARNING_PERIOD_S, ClosedLoop, LoopSettings,
-                                     run_in_process, run_recorded)
+from edt_sim_ros.closed_loop import run_in_process
+from edt_sim_ros.loop.protocol import DROP_WARNING_PERIOD_S, ClosedLoop
+from edt_sim_ros.loop.settings import LoopSettings
+from edt_sim_ros.nodes.messages import StateEncoder, answer_of
+from edt_sim_ros.nodes.recording import run_recorded
 from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
@@ -96,6 +99,7 @@ class ScriptedTransport:
         self.script, self.publishers = script, publishers
         self.lose_at, self.comes_back = lose_at, comes_back
         self.sent, self.queue, self.warnings, self.waits = [], [], [], []
+        self.encoder = StateEncoder(serialize=False)
 
     def wait_for_controller(self, timeout_s):
         self.waits.append(timeout_s)
@@ -109,7 +113,8 @@ class ScriptedTransport:
     def command_publisher_names(self):
         return [f"/controller_{i}" for i in range(self.publishers)]
 
-    def send(self, messages, serialized=None):
+    def send(self, sample, with_marker):
+        messages, _ = self.encoder.encode(sample, with_marker)  # as the graph transport does
         stamp_ns = next(stamp_of(m) for topic, m in messages if topic is TETHER_NODES)
         self.sent.append((stamp_ns, dict((topic.name, m) for topic, m in messages)))
         k = len(self.sent) - 1
@@ -121,7 +126,7 @@ class ScriptedTransport:
 
     def receive(self, wait_s):
         out, self.queue = self.queue, []
-        return out
+        return [answer_of(msg) for msg in out]
 
     def warn(self, text):
         self.warnings.append(text)

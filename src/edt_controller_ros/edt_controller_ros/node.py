@@ -5,7 +5,8 @@ The wrapper subscribes to the sim's stamped state topics (``CONTROLLER_STATE_TOP
 parts of one ``header.stamp`` have arrived it builds a
 :class:`~edt_controller_ros.state.ControllerState` (every value of that stamp), calls the law's
 ``command(state)`` once and publishes exactly one command on ``/edt/current_cmd`` (a
-``sensor_msgs/Joy``, buttons [1] closed or [0] open) stamped with the answered state's
+``sensor_msgs/Joy``: axes [u], the switch fraction in [0, 1], buttons [1] if u > 0 else [0];
+a law answers a bool, closed or open, or u) stamped with the answered state's
 ``header.stamp``. It is event-driven (no timer, no clock); each stamp is answered once, in
 increasing stamp order (:mod:`edt_controller_ros.assembler` has the rules).
 
@@ -16,7 +17,7 @@ the node answers its parameter services (``ros2 param list`` works on it).
 
 Writing your own controller
 ---------------------------
-A law is any class with ``command(state) -> bool``; it needs no ROS, and the keyword arguments
+A law is any class with ``command(state) -> bool`` (or a fraction u in [0, 1]); it needs no ROS, and the keyword arguments
 of its ``__init__`` are its parameters (:mod:`edt_controller_ros.parameters`). Run it from its
 file, with a parameter, through the generic executable::
 
@@ -34,13 +35,13 @@ parameters become the node's) or ``run_controller(MyLaw(...))`` (an object, as i
 import copy
 from functools import partial
 
-import numpy as np
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 
 from edt_controller_ros.assembler import Offer, Part, StateAssembler
+from edt_controller_ros.decide import decide
 from edt_controller_ros.ros_parameters import law_for_node
 from edt_msgs_py.convert import (command, current_from_tether_current,
                                  libration_from_vector3_stamped, ns_from_stamp,
@@ -61,23 +62,9 @@ PART_SOURCES = {
 }
 
 
-def decide(law, state):
-    """Call ``law.command(state)`` once and check it answered a bool.
-
-    Raises
-    ------
-    TypeError
-        If the law returned anything but a bool (or numpy bool).
-    """
-    value = law.command(state)
-    if not isinstance(value, (bool, np.bool_)):
-        raise TypeError(f"{type(law).__name__}.command must return a bool, got "
-                        f"{type(value).__name__}: {value!r}")
-    return bool(value)
-
-
 def answer(law, state):
-    """The command message answering ``state``: ``decide`` stamped with the state's stamp."""
+    """The command message answering ``state``: :func:`~edt_controller_ros.decide.decide`'s
+    switch fraction, stamped with the state's stamp."""
     return command(decide(law, state), stamp_from_ns(state.stamp_ns))
 
 

@@ -8,26 +8,36 @@
   ``VISUALIZATION_QOS``, ``ROSOUT_QOS``, ``LATCHED_QOS``, ``DIAGNOSTICS_QOS``.
 - :mod:`edt_msgs_py.frames`: the frame ids ``ECI_FRAME``, ``COM_FRAME``, ``LVLH_FRAME``.
 - :mod:`edt_msgs_py.convert`: messages <-> SI numpy arrays, stamps <-> integer nanoseconds.
+- :mod:`edt_msgs_py.values`: stamps (integer ns) and the command fraction, without ROS.
 
-Importing it never calls ``rclpy.init``.
+Importing it never calls ``rclpy.init``, and imports no ROS module until a name of the
+contract is used: the package's names are loaded on first use, so the ROS-free closed loop
+(``edt_sim_ros.loop``) can take :mod:`edt_msgs_py.values` without rclpy.
 """
 
-from edt_msgs_py.frames import COM_FRAME, ECI_FRAME, LVLH_FRAME
-from edt_msgs_py.qos import (CLOCK_QOS, DIAGNOSTICS_QOS, LATCHED_QOS, LOCKSTEP_DEPTH,
-                             LOCKSTEP_QOS, ROSOUT_QOS, VISUALIZATION_QOS)
-from edt_msgs_py.topics import (ALL_TOPICS, CLOCK, COM, CONTROLLER_STATE_TOPICS, CURRENT,
-                                CURRENT_CMD, DIAGNOSTICS, LIBRATION, LIBRATION_ANGLE,
-                                LORENTZ_FORCE, LORENTZ_TORQUE, ROSOUT, SCENARIO, SIM_LATCHED,
-                                SIM_LOG, SIM_OPTIONAL, SIM_PUBLISHES, SIM_STATUS, SIM_SUBSCRIBES,
-                                SWITCH_STATE, TETHER_CURRENT, TETHER_MARKER, TETHER_NODES,
-                                Direction, Topic, resolved, topic_by_name)
+import importlib
 
-__all__ = [
-    "ALL_TOPICS", "CLOCK", "CLOCK_QOS", "COM", "COM_FRAME", "CONTROLLER_STATE_TOPICS", "CURRENT",
-    "CURRENT_CMD", "DIAGNOSTICS", "DIAGNOSTICS_QOS", "Direction", "ECI_FRAME", "LATCHED_QOS",
-    "LIBRATION", "LIBRATION_ANGLE", "LOCKSTEP_DEPTH", "LOCKSTEP_QOS", "LORENTZ_FORCE",
-    "LORENTZ_TORQUE", "LVLH_FRAME", "ROSOUT", "ROSOUT_QOS", "SCENARIO", "SIM_LATCHED", "SIM_LOG",
-    "SIM_OPTIONAL", "SIM_PUBLISHES", "SIM_STATUS", "SIM_SUBSCRIBES", "SWITCH_STATE",
-    "TETHER_CURRENT", "TETHER_MARKER", "TETHER_NODES", "Topic", "VISUALIZATION_QOS", "resolved",
-    "topic_by_name",
-]
+#: where each exported name lives (imported on first use: see the module docstring)
+_HOMES = {
+    **dict.fromkeys(("COM_FRAME", "ECI_FRAME", "LVLH_FRAME"), "frames"),
+    **dict.fromkeys(("CLOCK_QOS", "DIAGNOSTICS_QOS", "LATCHED_QOS", "LOCKSTEP_DEPTH",
+                     "LOCKSTEP_QOS", "ROSOUT_QOS", "VISUALIZATION_QOS"), "qos"),
+    **dict.fromkeys(("ALL_TOPICS", "CLOCK", "COM", "CONTROLLER_STATE_TOPICS", "CURRENT",
+                     "CURRENT_CMD", "DIAGNOSTICS", "LIBRATION", "LIBRATION_ANGLE",
+                     "LORENTZ_FORCE", "LORENTZ_TORQUE", "ROSOUT", "SCENARIO", "SIM_LATCHED",
+                     "SIM_LOG", "SIM_OPTIONAL", "SIM_PUBLISHES", "SIM_STATUS", "SIM_SUBSCRIBES",
+                     "SWITCH_STATE", "TETHER_CURRENT", "TETHER_MARKER", "TETHER_NODES",
+                     "Direction", "Topic", "resolved", "topic_by_name"), "topics"),
+}
+
+
+def __getattr__(name):
+    """The exported ``name`` from its module, imported on first use (PEP 562)."""
+    if name not in _HOMES:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{_HOMES[name]}"), name)
+    globals()[name] = value
+    return value
+
+
+__all__ = sorted(_HOMES)

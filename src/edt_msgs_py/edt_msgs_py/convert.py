@@ -8,7 +8,6 @@ Float values go into float64 message fields unchanged, so every ``x -> message -
 is exact. Simulated time is best held as integer nanoseconds (:func:`seconds_to_ns`).
 """
 
-from fractions import Fraction
 from typing import NamedTuple
 
 import numpy as np
@@ -23,19 +22,13 @@ from std_msgs.msg import Bool, Float64, String
 from visualization_msgs.msg import Marker
 
 from edt_msgs_py.frames import COM_FRAME, ECI_FRAME, LVLH_FRAME
+from edt_msgs_py.values import (NS_PER_S, check_int_ns, command_fraction, ns_to_seconds,
+                                seconds_to_ns)
 
-NS_PER_S = 1_000_000_000
 _INT32_MIN, _INT32_MAX = -(2**31), 2**31 - 1
 
 
 # --- validators -----------------------------------------------------------------------------
-
-def _check_int_ns(ns, what):
-    if isinstance(ns, bool) or not isinstance(ns, (int, np.integer)):
-        raise TypeError(f"{what} must be an integer number of nanoseconds, got {type(ns).__name__}"
-                        " (use seconds_to_ns for seconds)")
-    return int(ns)
-
 
 def _vector3(value, what):
     arr = np.asarray(value, dtype=np.float64)
@@ -77,28 +70,6 @@ def _header(msg, stamp, frame_id):
 
 # --- time -------------------------------------------------------------------------------------
 
-def seconds_to_ns(t_s):
-    """Time in seconds (float) -> integer nanoseconds, rounded to the nearest ns.
-
-    Exact: the float's exact binary value is rounded (half to even), no ``t * 1e9`` rounding error,
-    so ``seconds_to_ns(ns_to_seconds(ns)) == ns`` for every |ns| < 2**52 (about 52 days).
-
-    Raises
-    ------
-    ValueError
-        If ``t_s`` is not finite.
-    """
-    t_s = float(t_s)
-    if not np.isfinite(t_s):
-        raise ValueError(f"time must be finite, got {t_s}")
-    return round(Fraction(t_s) * NS_PER_S)
-
-
-def ns_to_seconds(ns):
-    """Integer nanoseconds -> seconds, the float nearest to ns / 1e9 (correctly rounded)."""
-    return _check_int_ns(ns, "ns") / NS_PER_S
-
-
 def stamp_from_ns(ns):
     """Integer nanoseconds -> ``builtin_interfaces/msg/Time`` (sec, nanosec in [0, 1e9)), exact.
 
@@ -109,7 +80,7 @@ def stamp_from_ns(ns):
     ValueError
         If the seconds do not fit the message's int32 ``sec``.
     """
-    sec, nanosec = divmod(_check_int_ns(ns, "ns"), NS_PER_S)
+    sec, nanosec = divmod(check_int_ns(ns, "ns"), NS_PER_S)
     if not _INT32_MIN <= sec <= _INT32_MAX:
         raise ValueError(f"time {ns} ns is outside the int32 seconds of builtin_interfaces/Time")
     return Time(sec=sec, nanosec=nanosec)
@@ -157,7 +128,7 @@ def boolean(value):
     return Bool(data=bool(value))
 
 
-#: ``/edt/current_cmd``'s one button: pressed = circuit closed
+#: ``/edt/current_cmd``'s one button: pressed = current flows (u > 0)
 _BUTTON_CLOSED, _BUTTON_OPEN = 1, 0
 
 
@@ -165,35 +136,51 @@ class Command(NamedTuple):
     """A controller's command as SI values."""
 
     stamp_ns: int  #: the stamp of the state it answers, integer ns of sim time
-    closed: bool  #: True = circuit closed
+    u: float  #: the switch fraction in [0, 1]: 1.0 circuit closed, 0.0 open
 
 
-def command(closed, stamp):
-    """A command -> ``sensor_msgs/msg/Joy``: header.stamp = the answered state's, buttons [1|0].
+def command(u, stamp):
+    """A command -> ``sensor_msgs/msg/Joy``: header.stamp = the answered state's,
+    buttons = [1] if u > 0 else [0], axes = [u].
+
+    ``u`` is a bool or a switch fraction in [0, 1] (:func:`command_fraction`); an on-off law's
+    commands keep the buttons they always had.
 
     Raises
     ------
-    TypeError
-        If ``closed`` is not a bool (a numpy bool is accepted) or ``stamp`` not a ``Time``.
+    TypeError, ValueError
+        As :func:`command_fraction`; TypeError if ``stamp`` is not a ``Time``.
     """
+    u = command_fraction(u)
     msg = _header(Joy(), stamp, "")
-    msg.buttons = [_BUTTON_CLOSED if boolean(closed).data else _BUTTON_OPEN]
+    msg.buttons = [_BUTTON_CLOSED if u > 0.0 else _BUTTON_OPEN]
+    msg.axes = [u]
     return msg
 
 
 def command_from_joy(msg):
     """``sensor_msgs/msg/Joy`` of ``/edt/current_cmd`` -> :class:`Command`.
 
+    The fraction is ``axes[0]`` when there is one axis, else the button (1 -> 1.0, 0 -> 0.0).
+
     Raises
     ------
     ValueError
-        Unless it has exactly one button, 1 or 0, and no axes.
+        Unless it has exactly one button, 1 or 0, and no axis or one in [0, 1] that agrees
+        with the button (button 1 exactly when u > 0).
     """
-    buttons = list(msg.buttons)
-    if len(msg.axes) or buttons not in ([_BUTTON_CLOSED], [_BUTTON_OPEN]):
-        raise ValueError(f"a command has buttons [1] (closed) or [0] (open) and no axes, got "
-                         f"buttons {buttons} and {len(msg.axes)} axes")
-    return Command(ns_from_stamp(msg.header.stamp), buttons == [_BUTTON_CLOSED])
+    buttons, axes = list(msg.buttons), [float(a) for a in msg.axes]
+    if buttons not in ([_BUTTON_CLOSED], [_BUTTON_OPEN]) or len(axes) > 1:
+        raise ValueError(f"a command has buttons [1] (current on) or [0] (open) and at most one "
+                         f"axis, got buttons {buttons} and {len(axes)} axes")
+    closed = buttons == [_BUTTON_CLOSED]
+    if not axes:
+        return Command(ns_from_stamp(msg.header.stamp), 1.0 if closed else 0.0)
+    u = axes[0]
+    if not 0.0 <= u <= 1.0 or (u > 0.0) != closed:
+        raise ValueError(f"a command's axis is the switch fraction in [0, 1], button 1 exactly "
+                         f"when it is > 0; got axes {axes} with buttons {buttons}")
+    return Command(ns_from_stamp(msg.header.stamp), u)
 
 
 # --- the tether's current, stamped -------------------------------------------------------------

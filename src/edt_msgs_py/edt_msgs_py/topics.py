@@ -34,6 +34,7 @@ from visualization_msgs.msg import Marker
 
 from edt_msgs_py.qos import (CLOCK_QOS, DIAGNOSTICS_QOS, LATCHED_QOS, LOCKSTEP_QOS, ROSOUT_QOS,
                              VISUALIZATION_QOS)
+from edt_msgs_py.values import CURRENT_CMD_NAME
 
 
 class Direction(enum.Enum):
@@ -134,13 +135,18 @@ LORENTZ_TORQUE = Topic(
     "N m, ECI")
 SWITCH_STATE = Topic("/edt/switch_state", Bool, "std_msgs/msg/Bool", LOCKSTEP_QOS,
                      Direction.FROM_SIM, False,
-                     "the switch state applied over the step just taken, true = closed")
+                     "the switch state applied over the step just taken, true = current on (switch "
+                     "fraction u > 0)")
 #: sensor_msgs/Joy is the shipped stamped message of a command (std_msgs has no stamped Bool):
-#: header + int32 buttons, read by every ROS tool and bag reader; one button, 1 or 0.
+#: header + int32 buttons + float32 axes, read by every ROS tool and bag reader.  The command is
+#: a switch fraction u in [0, 1] (1 closed, 0 open; an on-off law gives only those): buttons =
+#: [1] if u > 0 else [0] (what on-off commands always were), axes = [u]; a reader takes axes[0]
+#: when there is one, else the button (``convert.command`` / ``convert.command_from_joy``).
 CURRENT_CMD = Topic(
-    "/edt/current_cmd", Joy, "sensor_msgs/msg/Joy", LOCKSTEP_QOS, Direction.TO_SIM, True,
-    "controller command: header.stamp = the stamp of the state it answers; buttons = [1] "
-    "circuit closed, [0] open; axes empty; frame ''")
+    CURRENT_CMD_NAME, Joy, "sensor_msgs/msg/Joy", LOCKSTEP_QOS, Direction.TO_SIM, True,
+    "controller command: header.stamp = the stamp of the state it answers; axes = [u], the "
+    "switch fraction in [0, 1] (1 closed, 0 open); buttons = [1] if u > 0 else [0] (a command "
+    "without axes is read from its button); frame ''")
 TETHER_MARKER = Topic(
     "/edt/tether/marker", Marker, "visualization_msgs/msg/Marker", VISUALIZATION_QOS,
     Direction.FROM_SIM, True,

@@ -13,23 +13,9 @@ import json
 
 from edt_controller_ros.errors import LawError
 from edt_controller_ros.parameters import law_parameters, parse_law_params
-from edt_controller_ros.plugins import (ENTRY_POINT_GROUP, LawInfo, absolute_spec, build_law,
-                                        instantiate, law_catalog, law_class)
+from edt_controller_ros.plugins import (ENTRY_POINT_GROUP, LawInfo, absolute_spec, instantiate,
+                                        law_catalog, law_class)
 from edt_sim_ros.core.errors import InputError
-
-
-def law_from_spec(spec, params=()):
-    """A new law object for ``--controller SPEC`` and ``--controller-param NAME=VALUE`` items.
-
-    Raises
-    ------
-    InputError
-        A bad spec or parameter (edt_controller_ros's LawError, same one-line message).
-    """
-    try:
-        return build_law(spec, params)
-    except LawError as error:
-        raise InputError(str(error)) from None
 
 
 def controller_ros_args(spec, params=()):
@@ -42,7 +28,7 @@ def controller_ros_args(spec, params=()):
     Raises
     ------
     InputError
-        As :func:`law_from_spec`.
+        A bad spec or parameter (edt_controller_ros's LawError, the same one-line message).
     """
     try:
         cls = law_class(spec)

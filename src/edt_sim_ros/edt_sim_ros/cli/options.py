@@ -51,6 +51,27 @@ def whole_number(low, high):
     return check
 
 
+_BOUND_TYPES = {(">", 0.0): positive_float, (">=", 0.0): non_negative_float}
+
+
+def add_setting(parser, name, given_only=False):
+    """Add the flag of the loop knob ``name`` (``--control-period-s`` for ``control_period_s``)
+    with the type, unit, description and default of its
+    :class:`~edt_sim_ros.loop.settings.LoopSettings` field.
+
+    With ``given_only`` the parsed value is None unless the flag is given (a command that must
+    tell; the schema's default applies then, and the help says so).
+    """
+    from edt_sim_ros.loop.settings import setting_field
+
+    spec = setting_field(name)
+    meta = spec.metadata
+    units = f"{meta['units']}; " if meta["units"] else ""
+    parser.add_argument("--" + name.replace("_", "-"), type=_BOUND_TYPES[meta["bound"]],
+                        default=None if given_only else spec.default, metavar="S",
+                        help=f"{meta['description']} ({units}default {spec.default:g})")
+
+
 def add_scenario_options(parser):
     """SCENARIO, --set, --model and the run length (--duration-s or --orbits)."""
     parser.add_argument("scenario", metavar="SCENARIO",

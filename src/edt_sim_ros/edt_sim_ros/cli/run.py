@@ -34,10 +34,8 @@ from pathlib import Path
 from edt_controller_ros.plugins import is_law_spec, registered_laws
 from edt_sim_ros import launcher
 from edt_sim_ros.cli.controllers import controller_ros_args
-from edt_sim_ros.cli.options import (add_scenario_options, namespace, non_negative_float,
-                                     positive_float, scenario_overrides)
+from edt_sim_ros.cli.options import add_scenario_options, add_setting, namespace, scenario_overrides
 from edt_sim_ros.cli.simulate import print_summary
-from edt_sim_ros.closed_loop import MARKER_PERIOD_S
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.scenarios import resolve
 
@@ -56,19 +54,12 @@ def add_arguments(parser):
                         help="a parameter of the law (repeatable; ./edt controllers SPEC lists "
                              "them)")
     parser.add_argument("--bag", metavar="PATH", help="record the run to this MCAP file")
-    parser.add_argument("--control-period-s", type=positive_float, default=1.0, metavar="S",
-                        help="simulated time between two states / commands (default 1)")
+    add_setting(parser, "control_period_s")
     parser.add_argument("--free-run", action="store_true",
                         help="do not wait for each command (the default is lockstep)")
-    parser.add_argument("--command-timeout-s", type=positive_float, default=5.0, metavar="S",
-                        help="lockstep: wall-clock seconds to wait for each command before "
-                             "counting a miss (default 5)")
-    parser.add_argument("--connect-timeout-s", type=positive_float, default=60.0, metavar="S",
-                        help="lockstep: wall-clock seconds to wait for a controller at the start "
-                             "and after it is gone, before the run stops (default 60)")
-    parser.add_argument("--marker-period-s", type=non_negative_float, default=MARKER_PERIOD_S,
-                        metavar="S", help="simulated time between two tether markers for RViz "
-                                          f"and Foxglove (default {MARKER_PERIOD_S:g}; 0 = none)")
+    add_setting(parser, "command_timeout_s")
+    add_setting(parser, "connect_timeout_s")
+    add_setting(parser, "marker_period_s")
     parser.add_argument("--namespace", type=namespace, metavar="NS",
                         help="run both nodes under this ROS namespace (-r __ns:=NS), e.g. run7: "
                              "several graphs can then share one ROS domain")

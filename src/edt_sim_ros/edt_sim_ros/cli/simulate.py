@@ -27,7 +27,8 @@ import sys
 import time
 from pathlib import Path
 
-from edt_sim_ros.cli.options import add_scenario_options, positive_float, scenario_overrides
+from edt_sim_ros.cli.options import (add_scenario_options, add_setting, positive_float,
+                                     scenario_overrides)
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.run import TRACE_COLUMNS, run as run_simulation
 from edt_sim_ros.core.simulation import Simulation
@@ -52,8 +53,7 @@ def add_arguments(parser):
     loop.add_argument("--controller-param", dest="controller_params", action="append",
                       default=[], metavar="NAME=VALUE",
                       help="with --controller: a parameter of the law, e.g. dwell_s=20")
-    loop.add_argument("--control-period-s", type=positive_float, metavar="S",
-                      help="with --controller: simulated time between two commands (default 1)")
+    add_setting(loop, "control_period_s", given_only=True)  # only with --controller
     loop.add_argument("--bag", metavar="PATH",
                       help="with --controller: record the run to this MCAP file")
 
@@ -99,8 +99,8 @@ def run(args):
 
 def run_closed_loop(args):
     """``--controller``: the law in lockstep in this process (the sample options do not apply)."""
-    from edt_sim_ros.cli.controllers import law_from_spec  # the laws: only when needed
-    from edt_sim_ros.closed_loop import run_in_process  # rclpy: only when needed
+    from edt_sim_ros.closed_loop import run_in_process  # the laws: only when needed
+    from edt_sim_ros.loop.in_process import law_from_spec
 
     for option, value in (("--switch", args.switch), ("--trace", args.trace)):
         if value:
@@ -111,8 +111,9 @@ def run_closed_loop(args):
     law = law_from_spec(args.controller, args.controller_params)
     if args.bag:
         Path(args.bag).resolve().parent.mkdir(parents=True, exist_ok=True)
-    summary = run_in_process(scenario, law, args.duration_s,
-                             args.control_period_s or 1.0, args.bag, orbits=args.orbits or 1.0,
+    period = {} if args.control_period_s is None else {"control_period_s": args.control_period_s}
+    summary = run_in_process(scenario, law, args.duration_s, bag=args.bag, **period,
+                             orbits=args.orbits or 1.0,
                              source=resolve(args.scenario), progress=sys.stderr.isatty())
     summary["controller"] = args.controller  # the spec as given, not the law's class name
     print_summary(summary, args.json)

@@ -47,11 +47,15 @@ class RunSummary:
     force_mean_n: float  # time mean of |applied total Lorentz force|, N
 
 
-def sample_row(sim):
-    """One trace row of the present state, in the order of :data:`TRACE_COLUMNS`."""
+def sample_row(sim, libration_angles=None):
+    """One trace row of the present state, in the order of :data:`TRACE_COLUMNS`.
+
+    ``libration_angles``: the state's ``sim.libration_angles()`` when the caller has them
+    already (the closed loop's sample), else they are computed here.
+    """
     row = np.empty(len(TRACE_COLUMNS))
     row[0] = sim.time_s
-    row[1:4] = sim.libration_angles()
+    row[1:4] = sim.libration_angles() if libration_angles is None else libration_angles
     row[4] = sim.energy_j()
     row[5:8] = sim.pos_eci[0]
     row[8:11] = sim.vel_eci[0]
@@ -85,9 +89,12 @@ class RunTracker:
         self._electro0 = sim.electro_integrals()
         self._extremes = np.zeros(3)
 
-    def sample(self, sim):
-        """The trace row of the present state (checked finite); updates the extremes."""
-        row = sample_row(sim)
+    def sample(self, sim, libration_angles=None):
+        """The trace row of the present state (checked finite); updates the extremes.
+
+        ``libration_angles``: as :func:`sample_row`'s.
+        """
+        row = sample_row(sim, libration_angles)
         _check_finite(row)
         self._extremes = np.maximum(self._extremes, np.abs(row[1:4]))
         return row

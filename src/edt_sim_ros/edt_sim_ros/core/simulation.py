@@ -158,6 +158,26 @@ class Simulation:
         cp.refresh_applied(self._coupling, self._switch_closed)
 
     @property
+    def switch_fraction(self):
+        """The switch as a fraction of the closed-circuit current: 1.0 closed, 0.0 open.
+
+        Settable between steps to exactly 0 or 1 (sets :attr:`switch_closed`).
+
+        Raises
+        ------
+        SimulationError
+            On setting any other value: a fractional current is not realised.
+        """
+        return 1.0 if self._switch_closed else 0.0
+
+    @switch_fraction.setter
+    def switch_fraction(self, u):
+        if u != 0 and u != 1:
+            raise SimulationError(f"a fractional current is not realised (switch_fraction = "
+                                  f"{u!r}): the switch is closed (1) or open (0)")
+        self.switch_closed = u == 1
+
+    @property
     def current_available_a(self):
         """I_av = (1/L) Int I ds of the closed circuit, A, as last computed (0: no electro)."""
         return float(self._coupling.scalars[cp.CURRENT_AVAILABLE_A])

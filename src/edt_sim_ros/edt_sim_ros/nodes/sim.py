@@ -5,13 +5,15 @@
 Lockstep (default; the PX4-SITL pattern): it waits until a controller is connected, and after
 each publication waits for the ``/edt/current_cmd`` stamped with that state's stamp before
 stepping on (the protocol, with late commands, misses, a lost or a second controller, is
-:mod:`edt_sim_ros.closed_loop`'s).  Free-run: it steps on at ``real_time_factor`` (0 = flat out)
+:mod:`edt_sim_ros.loop.protocol`'s).  Free-run: it steps on at ``real_time_factor`` (0 = flat out)
 and applies the latest command.  With ``bag`` set it records its own run in-process
 (log_time = sim time): every state it publishes and every command it receives.  It answers its
 parameter services while it runs (the parameters are read-only).
 Parameters: :class:`~edt_sim_ros.nodes.sim_settings.SimSettings`.  The loop itself is
-:class:`edt_sim_ros.closed_loop.ClosedLoop`, shared with the in-process run
-(``./edt simulate --controller``); this node gives it the graph as its transport.
+:class:`edt_sim_ros.loop.protocol.ClosedLoop`, shared with the in-process run
+(``./edt simulate --controller``); this node gives it the graph as its transport, which encodes
+each SI sample as the contract's messages (:mod:`edt_sim_ros.nodes.messages`) and decodes the
+commands.
 
 Standard tools: its topics are relative (``--ros-args -r __ns:=/run7`` moves the whole graph);
 it publishes the scenario once, latched, on ``edt/scenario``, its health on ``/diagnostics``
@@ -21,6 +23,7 @@ its summary at the end (INFO).  Its parameters carry descriptions, units and bou
 defaults for ``--params-file``.
 """
 
+import dataclasses
 import json
 import sys
 import time
@@ -33,8 +36,9 @@ from rclpy.node import Node
 from edt_msgs_py import convert
 from edt_msgs_py.topics import CONTROLLER_STATE_TOPICS, CURRENT_CMD, DIAGNOSTICS, SCENARIO
 from edt_msgs_py.waiting import SubscriptionWaiter
-from edt_sim_ros.closed_loop import (SIM_NODE_NAME, LoopSettings, published_topics, run_recorded,
-                                     scenario_yaml)
+from edt_sim_ros.loop.settings import LoopSettings
+from edt_sim_ros.nodes.messages import StateEncoder, answer_of, published_topics
+from edt_sim_ros.nodes.recording import SIM_NODE_NAME, run_recorded, scenario_yaml
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.nodes.sim_settings import declare_and_read
@@ -68,16 +72,19 @@ class SimNode(Node):
 
 
 class GraphTransport:
-    """The closed loop's transport over the graph: publish on the contract's topics, wait for
-    ``/edt/current_cmd`` (:class:`~edt_sim_ros.closed_loop.Transport`).
+    """The closed loop's transport over the graph: publish each sample on the contract's
+    topics, wait for ``/edt/current_cmd`` (:class:`~edt_sim_ros.loop.protocol.Transport`).
 
     Parameters
     ----------
     node : SimNode
+    encoder : StateEncoder
+        Builds each sample's messages once (serializing when a bag records the run: the bag
+        shares the bytes).
     """
 
-    def __init__(self, node):
-        self.node = node
+    def __init__(self, node, encoder):
+        self.node, self.encoder = node, encoder
 
     #: wall-clock period of the checks while waiting for a controller, s
     POLL_S = 0.05
@@ -114,20 +121,23 @@ class GraphTransport:
                               for info in infos)
             time.sleep(self.POLL_S)
 
-    def send(self, messages, serialized=None):
-        """Publish the state (the serialized bytes when there are some: no second encoding)."""
+    def send(self, sample, with_marker):
+        """Publish the sample's messages (the serialized bytes when there are some: no second
+        encoding)."""
+        messages, serialized = self.encoder.encode(sample, with_marker)
         for topic, msg in serialized if serialized is not None else messages:
             self.node.pubs[topic.name].publish(msg)
 
     def receive(self, wait_s):
-        """Command messages received within ``wait_s`` s of wall clock."""
-        return [msg for _, msg in self.node.commands.wait(wait_s)]
+        """The commands received within ``wait_s`` s of wall clock, decoded
+        (:func:`~edt_sim_ros.nodes.messages.answer_of`)."""
+        return [answer_of(msg) for _, msg in self.node.commands.wait(wait_s)]
 
     def warn(self, text):
         self.node.get_logger().warning(text)
 
     def report(self, status):
-        """Publish a :class:`~edt_sim_ros.closed_loop.LoopStatus` on ``/diagnostics``: one
+        """Publish a :class:`~edt_sim_ros.loop.status.LoopStatus` on ``/diagnostics``: one
         status named ``<node full name>: run`` (diagnostic_updater's naming), stamped with the
         present sim time."""
         node = self.node
@@ -138,14 +148,13 @@ class GraphTransport:
 
 
 def loop_settings(settings, orbital_period_s):
-    """The :class:`~edt_sim_ros.closed_loop.LoopSettings` of the node's parameters."""
+    """The :class:`~edt_sim_ros.loop.settings.LoopSettings` of the node's parameters (each
+    loop knob the node has, by name; the run length from ``duration_s`` or ``orbits``)."""
     s = settings
+    knobs = {spec.name: getattr(s, spec.name) for spec in dataclasses.fields(LoopSettings)
+             if spec.name != "duration_s" and hasattr(s, spec.name)}
     return LoopSettings(
-        duration_s=s.duration_s if s.duration_s > 0 else s.orbits * orbital_period_s,
-        control_period_s=s.control_period_s, lockstep=s.lockstep,
-        command_timeout_s=s.command_timeout_s, connect_timeout_s=s.connect_timeout_s,
-        real_time_factor=s.real_time_factor,
-        marker_period_s=s.marker_period_s, progress=s.progress)
+        duration_s=s.duration_s if s.duration_s > 0 else s.orbits * orbital_period_s, **knobs)
 
 
 def summary_line(summary):
@@ -168,9 +177,11 @@ def run_node(node):
     s = node.settings
     sim = Simulation(load(s.scenario, s.overrides))
     node.pubs[SCENARIO.name].publish(convert.text(scenario_yaml(sim.scenario)))
-    transport = GraphTransport(node)
+    encoder = StateEncoder(serialize=bool(s.bag))
+    transport = GraphTransport(node, encoder)
     summary = run_recorded(sim, transport, loop_settings(s, sim.orbital_period_s), s.bag,
-                           s.scenario, namespace=node.get_namespace(), report=transport.report)
+                           s.scenario, namespace=node.get_namespace(), report=transport.report,
+                           encoder=encoder)
     node.get_logger().info(summary_line(summary))
     if s.summary_path:
         with open(s.summary_path, "w") as stream:

@@ -1,7 +1,10 @@
 """The ROS parameters of the ``sim`` node, declared, described, read and validated in one place.
 
-Each field of :class:`SimSettings` is a parameter; its metadata (:func:`_doc`) gives the
-description, units and bound that ``ros2 param describe`` shows.  They are declared and checked
+Each field of :class:`SimSettings` is a parameter; its metadata
+(:func:`~edt_sim_ros.loop.settings.setting`) gives the description, units and bound that
+``ros2 param describe`` shows.  The loop's knobs (periods, timeouts, the marker, lockstep) are
+the fields of :class:`~edt_sim_ros.loop.settings.LoopSettings` itself, default and metadata
+(:func:`~edt_sim_ros.loop.settings.same_setting`): declared once.  They are declared and checked
 by the controller package's :func:`~edt_controller_ros.ros_parameters.declare_typed` (the same
 rules as a law's parameters: an int is taken for a float, a bound is enforced, the final
 declaration is statically typed, read only, with its descriptor), so a law's and the sim's
@@ -10,7 +13,7 @@ every one with its default.
 """
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, fields
 
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.exceptions import ParameterUninitializedException
@@ -19,48 +22,31 @@ from rclpy.parameter import Parameter
 from edt_controller_ros.errors import LawError
 from edt_controller_ros.parameters import LawParameter
 from edt_controller_ros.ros_parameters import declare_typed
-from edt_sim_ros.closed_loop import MARKER_PERIOD_S
 from edt_sim_ros.core.errors import InputError
-
-
-def _doc(description, units="", bound=None):
-    """A field's parameter metadata: what it is, its units and its bound, e.g. (">", 0.0)."""
-    return {"description": description, "units": units, "bound": bound}
-
-
-def _field(default, description, units="", bound=None):
-    return field(default=default, metadata=_doc(description, units, bound))
+from edt_sim_ros.loop.settings import bound_text, same_setting, setting
 
 
 @dataclass(frozen=True)
 class SimSettings:
     """Parameters of the sim node (SI units; wall-clock times say so)."""
 
-    scenario: str = _field("reference", "Scenario file path or shipped name (case1, case2, "
+    scenario: str = setting("reference", "Scenario file path or shipped name (case1, case2, "
                            "case3, reference).")
-    overrides: tuple = _field((), "Scenario overrides, each key=value (e.g. "
+    overrides: tuple = setting((), "Scenario overrides, each key=value (e.g. "
                               "tether.elements=4).")
-    control_period_s: float = _field(1.0, "Simulated time between two published states.", "s",
-                                     (">", 0.0))
-    lockstep: bool = _field(True, "Wait for the command answering each state before stepping "
-                            "on (false: free-run).")
-    command_timeout_s: float = _field(5.0, "Lockstep: wall-clock time to wait for a command "
-                                      "before counting a miss.", "s (wall clock)", (">", 0.0))
-    connect_timeout_s: float = _field(60.0, "Lockstep: wall-clock time to wait for a "
-                                      "controller at the start and after it is gone.",
-                                      "s (wall clock)", (">", 0.0))
-    real_time_factor: float = _field(0.0, "Free-run only: simulated seconds per wall-clock "
-                                     "second, 0 = as fast as it goes.", "", (">=", 0.0))
-    duration_s: float = _field(0.0, "Simulated time to run; 0 = orbits orbital periods.", "s",
+    control_period_s: float = same_setting("control_period_s")
+    lockstep: bool = same_setting("lockstep")
+    command_timeout_s: float = same_setting("command_timeout_s")
+    connect_timeout_s: float = same_setting("connect_timeout_s")
+    real_time_factor: float = same_setting("real_time_factor")
+    duration_s: float = setting(0.0, "Simulated time to run; 0 = orbits orbital periods.", "s",
                                (">=", 0.0))
-    orbits: float = _field(1.0, "Run length in orbital periods when duration_s is 0.",
+    orbits: float = setting(1.0, "Run length in orbital periods when duration_s is 0.",
                            "orbital periods", (">", 0.0))
-    bag: str = _field("", "MCAP file the node records its own run to; empty = none.")
-    marker_period_s: float = _field(MARKER_PERIOD_S, "Simulated time between two tether "
-                                    "markers (/edt/tether/marker); 0 = no marker.", "s",
-                                    (">=", 0.0))
-    summary_path: str = _field("", "Where to write the run's JSON summary; empty = none.")
-    progress: bool = _field(False, "Print progress (sim time, real-time factor) to stderr.")
+    bag: str = setting("", "MCAP file the node records its own run to; empty = none.")
+    marker_period_s: float = same_setting("marker_period_s")
+    summary_path: str = setting("", "Where to write the run's JSON summary; empty = none.")
+    progress: bool = same_setting("progress")
 
     def validate(self):
         """Raise InputError naming the first number that is not finite (bounds are checked as
@@ -69,12 +55,8 @@ class SimSettings:
             value = getattr(self, spec.name)
             if isinstance(value, float) and not math.isfinite(value):
                 raise InputError(f"parameter {spec.name} = {value!r}: must be a finite number "
-                                 f"{_bound_text(spec.metadata['bound'])}".rstrip())
+                                 f"{bound_text(spec.metadata['bound'])}".rstrip())
         return self
-
-
-def _bound_text(bound):
-    return "" if bound is None else f"{bound[0]} {bound[1]:g}"
 
 
 def sim_parameters():

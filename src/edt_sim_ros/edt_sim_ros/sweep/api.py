@@ -9,10 +9,11 @@ The output folder (``runs/NAME`` by default) holds::
 
 from pathlib import Path
 
+from edt_controller_ros.plugins import is_law_spec
 from edt_sim_ros.analysis.plots import plot_sweep_bars
-from edt_sim_ros.closed_loop import law_named
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.launcher import resolve as resolve_executable
+from edt_sim_ros.loop.in_process import law_from_spec
 from edt_sim_ros.sweep.execute import Progress, run_on_dask, run_serially
 from edt_sim_ros.sweep.runner import Status, ros_domain_id
 from edt_sim_ros.sweep.spec import SweepSpec, expand, load_sweep
@@ -32,15 +33,16 @@ def check_runnable(spec, runs, graph, ros_domain_id_base):
     Raises
     ------
     InputError
-        A controller is not a built-in law (in-process) or not an executable of
-        edt_controller_ros (graph); the graph runs' ROS_DOMAIN_IDs leave 0 to 232.
+        A controller is not a law (a registered name or ``path/to/file.py:ClassName``, loaded
+        by the plug-in loader), nor, with ``graph``, an executable of edt_controller_ros; the
+        graph runs' ROS_DOMAIN_IDs leave 0 to 232.
     """
     for name in spec.controllers:
         try:
-            if graph:
+            if graph and not is_law_spec(name):
                 resolve_executable(CONTROLLER_PACKAGE, name)
             else:
-                law_named(name)
+                law_from_spec(name)
         except InputError as error:
             raise InputError(f"{spec.source}: controllers: {error}") from None
     if graph and runs:

@@ -1,0 +1,347 @@
+"""The lockstep closed loop: send a sample, receive commands, step; no ROS, no messages.
+
+One loop, :class:`ClosedLoop`: send the present :class:`~edt_sim_ros.loop.sample.Sample` to
+the controller, take its command (a switch fraction u in [0, 1]), step the simulation one
+control period with it (``sim.switch_fraction = u``), and again.  Where samples go and where
+commands come from is a :class:`Transport`; an optional :class:`Recorder` keeps every sample
+and every command received (a bag: :mod:`edt_sim_ros.nodes.recording`):
+
+- the graph (:class:`edt_sim_ros.nodes.sim.GraphTransport`) encodes the sample as the
+  contract's messages, publishes them and decodes ``/edt/current_cmd`` from a controller process;
+- :class:`~edt_sim_ros.loop.in_process.InProcessTransport` hands the sample to a control law in
+  this process as the :class:`~edt_controller_ros.state.ControllerState` the controller node
+  would build from the messages (bit for bit the same values).
+
+The protocol (lockstep)
+-----------------------
+- A command carries the stamp of the state it answers.  After sending the state stamped t the
+  loop applies only the first command stamped t; a command stamped otherwise (late: an earlier
+  state; early: a later one; duplicate: t again) or malformed is dropped and counted
+  (``late_commands``; a throttled warning says why).
+- No answer within ``command_timeout_s``: a miss (``missed_commands``).  While a controller
+  still publishes commands the loop holds the last command and steps on; if none is left it
+  waits ``connect_timeout_s`` for one, sends the present state again to the one that came and
+  goes on as if it had been there; else the run stops: ``controller_lost``.
+- Exactly one controller: a second publisher of commands stops the run (its nodes named).
+- Free-run applies the latest command received, whatever its stamp.
+
+The circuit is open until the first command.  A run that stops on an error (the state turned
+non-finite, a lost or second controller) still returns its summary, with the message in
+``error``; the recorder gets the message (a bag: an ERROR on ``/rosout``).
+
+Status and pictures
+-------------------
+- With a ``report`` callable the loop hands it a :class:`~edt_sim_ros.loop.status.LoopStatus`
+  about once a second of wall clock (``settings.status_period_s``) and once at the end.  Between
+  two reports the loop only reads the monotonic clock.
+- The transport and the recorder are told which states carry the tether marker: one every
+  ``settings.marker_period_s`` of simulated time (deterministic: a bag holds the same markers
+  however fast the run went; 0 = none).
+"""
+
+import dataclasses
+import math
+import time
+from typing import NamedTuple, Protocol
+
+from edt_msgs_py.values import CURRENT_CMD_NAME, seconds_to_ns
+from edt_sim_ros.core.errors import SimulationError
+from edt_sim_ros.core.run import RunTracker
+from edt_sim_ros.loop.sample import sample_of
+from edt_sim_ros.loop.status import WALL_PARTS, status_of
+from edt_sim_ros.progress import StatusLine, sim_time_text
+
+_TIME_EPS_S = 1e-9
+#: least wall-clock time between two warnings about dropped commands, s
+DROP_WARNING_PERIOD_S = 5.0
+
+
+class Answer(NamedTuple):
+    """A command as the loop receives it."""
+
+    stamp_ns: int  #: the stamp of the state it answers
+    u: float  #: the switch fraction in [0, 1]
+    raw: object = None  #: the message it came in, if any (what a recorder keeps)
+
+
+class Malformed(NamedTuple):
+    """Something on the commands' channel that is not a command."""
+
+    reason: str  #: why, one line
+    raw: object = None  #: the message, if any
+
+
+class Transport(Protocol):
+    """Where the loop's samples go and where its commands come from."""
+
+    def wait_for_controller(self, timeout_s):
+        """Wait up to ``timeout_s`` (wall clock) until a controller is there to answer; True if
+        one is."""
+
+    def command_publishers(self):
+        """How many publishers of commands there are now (cheap: asked before every state)."""
+
+    def command_publisher_names(self):
+        """The fully qualified names of the nodes publishing commands."""
+
+    def send(self, sample, with_marker):
+        """Deliver one state (``with_marker``: this state carries the tether marker)."""
+
+    def receive(self, wait_s):
+        """The :class:`Answer` and :class:`Malformed` items (oldest first) that arrived within
+        ``wait_s`` s of wall clock (returns as soon as there are some)."""
+
+    def warn(self, text):
+        """Report a problem that does not stop the run (a missed or dropped command)."""
+
+
+class Recorder(Protocol):
+    """Keeps a run: every state sent and every command received, in that order."""
+
+    def state(self, sample, with_marker):
+        """Keep one state (after the transport had it)."""
+
+    def command(self, item, stamp_ns):
+        """Keep an :class:`Answer` or :class:`Malformed` received while the state stamped
+        ``stamp_ns`` was the present one."""
+
+    def error(self, text, stamp_ns):
+        """Keep the error that stopped the run at the state stamped ``stamp_ns``."""
+
+
+def _held_text(u):
+    return "closed" if u == 1.0 else "open" if u == 0.0 else f"at u = {u:g}"
+
+
+class ClosedLoop:
+    """One run: send the state, take a command, step; the summary at the end.
+
+    Parameters
+    ----------
+    sim : Simulation
+        The simulation to drive (from its present time on).
+    transport : Transport
+        Where states go and commands come from.
+    settings : LoopSettings
+    recorder : Recorder, optional
+        Keeps every state and every command received.
+    report : callable, optional
+        Called with a :class:`~edt_sim_ros.loop.status.LoopStatus` every
+        ``settings.status_period_s`` of wall clock and at the end.
+    """
+
+    def __init__(self, sim, transport, settings, recorder=None, report=None):
+        self.sim, self.transport, self.settings = sim, transport, settings
+        self.recorder, self.report = recorder, report
+        self.tracker = RunTracker(sim)
+        self.command = 0.0  # the switch fraction; open until a controller says otherwise
+        self.commands = 0  # applied
+        self.late = 0  # dropped: late, early, duplicate or malformed
+        self.missed = 0
+        self.controller_lost = False
+        self.error = None
+        self.switch_on_s = 0.0  # Int u dt
+        self.wall = dict.fromkeys(WALL_PARTS, 0.0)
+        self.sample = None  # the last state sent
+        self._with_marker = False  # whether it carried the marker
+        self._answered_ns = None  # stamp of the last applied command
+        self._drop_warned = -math.inf  # wall clock of the last warning about a dropped command
+        self._marker_period_ns = seconds_to_ns(settings.marker_period_s)
+        self._next_marker_ns = -math.inf  # the first state has a marker (if any)
+        self._start_wall = None
+
+    @property
+    def stamp_ns(self):
+        """The stamp of the present state, integer ns of sim time."""
+        return self.sample.stamp_ns
+
+    def publish(self, switch_applied):
+        """Sample the present state once; send it, then record it."""
+        start = time.perf_counter()
+        sample = self.sample = sample_of(self.sim, switch_applied)
+        with_marker = self._with_marker = (self._marker_period_ns > 0
+                                           and sample.stamp_ns >= self._next_marker_ns)
+        if with_marker:
+            self._next_marker_ns = sample.stamp_ns + self._marker_period_ns
+        self.transport.send(sample, with_marker)
+        sent = time.perf_counter()
+        self.wall["ros"] += sent - start
+        if self.recorder is not None:  # while the controller works on the state
+            self.recorder.state(sample, with_marker)
+            self.wall["recording"] += time.perf_counter() - sent
+
+    def _receive(self, wait_s):
+        """The transport's commands within ``wait_s``, each recorded as received."""
+        start = time.perf_counter()
+        received = self.transport.receive(wait_s)
+        self.wall["ros"] += time.perf_counter() - start
+        if self.recorder is not None:
+            for item in received:
+                self.recorder.command(item, self.stamp_ns)
+        return received
+
+    def _drop(self, why):
+        """Count a dropped command; warn at most every DROP_WARNING_PERIOD_S of wall clock."""
+        self.late += 1
+        now = time.monotonic()
+        if now - self._drop_warned >= DROP_WARNING_PERIOD_S:
+            self._drop_warned = now
+            self.transport.warn(f"dropped a command at t = {self.sim.time_s:g} s: {why} "
+                                f"({self.late} dropped so far)")
+
+    def _accept(self, item, state_ns):
+        """Apply ``item`` if it answers the state stamped ``state_ns`` (None: free-run, any
+        stamp) and none has yet; else drop it.  True when applied."""
+        if isinstance(item, Malformed):
+            self._drop(f"malformed: {item.reason}")
+            return False
+        stamp_ns = item.stamp_ns
+        if state_ns is not None and (stamp_ns != state_ns or stamp_ns == self._answered_ns):
+            kind = ("a duplicate" if stamp_ns == self._answered_ns else
+                    "late" if stamp_ns < state_ns else "early")
+            self._drop(f"{kind}, it answers t = {stamp_ns / 1e9:g} s (lockstep applies only the "
+                       f"command stamped t = {state_ns / 1e9:g} s)")
+            return False
+        self.command, self._answered_ns = item.u, stamp_ns
+        self.commands += 1
+        return True
+
+    def take_latest(self):
+        """Free-run: apply the latest command that has arrived, if any."""
+        for item in self._receive(0.0):
+            self._accept(item, None)
+
+    def take_answer(self, wait_s):
+        """Wait up to ``wait_s`` (wall clock) for the command answering the present state;
+        True when it came and was applied."""
+        state_ns = self.stamp_ns
+        deadline = time.monotonic() + wait_s
+        answered = False
+        while not answered:
+            remaining = deadline - time.monotonic()
+            for item in self._receive(max(remaining, 0.0)):
+                answered = self._accept(item, state_ns) or answered
+            if remaining <= 0:
+                break
+        return answered
+
+    def check_one_controller(self):
+        """Raise SimulationError if more than one node publishes commands."""
+        if self.transport.command_publishers() > 1:
+            names = self.transport.command_publisher_names()
+            raise SimulationError(
+                f"{len(names)} publishers of {CURRENT_CMD_NAME} at t = {self.sim.time_s:g} s "
+                f"({', '.join(names)}): lockstep takes exactly one controller (mixed commands "
+                "would be a wrong result); stop the others")
+
+    def await_command(self):
+        """Lockstep: the command for the present state, through misses and a lost controller.
+
+        Raises
+        ------
+        SimulationError
+            The controller is lost: no command publisher and none came back within
+            ``connect_timeout_s`` (``controller_lost`` is set).
+        """
+        s = self.settings
+        while not self.take_answer(s.command_timeout_s):
+            self.missed += 1
+            if self.transport.command_publishers():
+                self.transport.warn(
+                    f"no command within {s.command_timeout_s:g} s at t = {self.sim.time_s:g} s;"
+                    f" holding {_held_text(self.command)} (miss {self.missed})")
+                return
+            self.transport.warn(
+                f"no command within {s.command_timeout_s:g} s at t = {self.sim.time_s:g} s and "
+                f"no controller publishes {CURRENT_CMD_NAME}: waiting up to "
+                f"{s.connect_timeout_s:g} s for one (miss {self.missed})")
+            if not self.transport.wait_for_controller(s.connect_timeout_s):
+                self.controller_lost = True
+                raise SimulationError(
+                    f"controller lost at t = {self.sim.time_s:g} s: no publisher of "
+                    f"{CURRENT_CMD_NAME} came back within {s.connect_timeout_s:g} s")
+            self.transport.send(self.sample, self._with_marker)  # for the one that came
+
+    def summary(self):
+        """The summary dict of the run so far (the keys of :meth:`run`)."""
+        wall = time.monotonic() - self._start_wall
+        summary = dataclasses.asdict(self.tracker.summary(self.sim))
+        summary.update(commands=self.commands, late_commands=self.late,
+                       missed_commands=self.missed, controller_lost=self.controller_lost,
+                       error=self.error,
+                       switch_on_fraction=self.switch_on_s / max(self.sim.time_s, 1e-12),
+                       real_time_factor=self.sim.time_s / max(wall, 1e-9), wall_time_s=wall,
+                       **{f"wall_{part}_s": seconds for part, seconds in self.wall.items()})
+        return summary
+
+    def status(self, summary, final=False):
+        """The :class:`~edt_sim_ros.loop.status.LoopStatus` of ``summary``."""
+        return status_of(summary, self.transport.command_publishers() > 0,
+                         self.settings.lockstep, final)
+
+    def run(self):
+        """Run ``settings.duration_s`` of simulated time; the summary dict.
+
+        A run stopped by a SimulationError on the way (non-finite state, lost or second
+        controller) returns its summary too, with the message in ``error`` (else None).
+
+        Returns
+        -------
+        dict
+            The :class:`~edt_sim_ros.core.run.RunSummary` fields, then ``commands`` (applied),
+            ``late_commands`` (dropped), ``missed_commands``, ``controller_lost``, ``error``,
+            ``switch_on_fraction`` (the time mean of u), ``real_time_factor``, ``wall_time_s``
+            and ``wall_<part>_s`` for each of :data:`~edt_sim_ros.loop.status.WALL_PARTS`.
+
+        Raises
+        ------
+        SimulationError
+            Lockstep and no controller connected within ``connect_timeout_s`` (nothing ran).
+        """
+        s = self.settings
+        if s.lockstep and not self.transport.wait_for_controller(s.connect_timeout_s):
+            raise SimulationError(
+                f"no controller connected within {s.connect_timeout_s:g} s "
+                "(lockstep needs one: start a controller, or set lockstep:=false)")
+        end = self.sim.time_s + s.duration_s
+        start_wall = self._start_wall = time.monotonic()
+        progress = StatusLine(enabled=s.progress)
+        next_status = start_wall if self.report is not None else math.inf
+        try:
+            self.publish(switch_applied=0.0)
+            while self.sim.time_s < end - _TIME_EPS_S:
+                if s.lockstep:
+                    self.check_one_controller()
+                    self.await_command()
+                else:
+                    self.take_latest()
+                    if s.real_time_factor > 0:
+                        ahead = (self.sim.time_s / s.real_time_factor
+                                 - (time.monotonic() - start_wall))
+                        if ahead > 0:
+                            time.sleep(ahead)
+                step = min(s.control_period_s, end - self.sim.time_s)
+                u = self.command
+                self.sim.switch_fraction = u
+                start = time.perf_counter()
+                self.sim.advance(step)
+                self.wall["physics"] += time.perf_counter() - start
+                self.switch_on_s += step * u
+                self.publish(switch_applied=u)
+                # while the controller works on the state
+                self.tracker.sample(self.sim, self.sample.libration_angles)
+                if time.monotonic() >= next_status:
+                    next_status = time.monotonic() + s.status_period_s
+                    self.report(self.status(self.summary()))
+                if s.progress:
+                    progress.show(sim_time_text(self.sim.time_s, end,
+                                                time.monotonic() - start_wall))
+        except SimulationError as error:
+            self.error = str(error)
+            if self.recorder is not None:
+                self.recorder.error(self.error, seconds_to_ns(self.sim.time_s))
+        progress.close()
+        summary = self.summary()
+        if self.report is not None:
+            self.report(self.status(summary, final=True))
+        return summary

@@ -1,0 +1,94 @@
+"""One SI sample of the simulation per control period: what crosses the loop's seam.
+
+:func:`sample_of` computes it once from a :class:`~edt_sim_ros.core.simulation.Simulation`
+(one closed-circuit Lorentz evaluation, one libration evaluation); the run's tracker, the
+in-process controller and the sim node's message encoder
+(:mod:`edt_sim_ros.nodes.messages`) all read this one sample.  Its arrays are read-only
+copies, so a law can keep them.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from edt_msgs_py.values import NS_PER_S, seconds_to_ns
+
+
+def _frozen(array):
+    array.setflags(write=False)
+    return array
+
+
+@dataclasses.dataclass(frozen=True, eq=False, slots=True)
+class Sample:
+    """The state at one stamp, SI units, ECI (arrays read-only float64).
+
+    Attributes
+    ----------
+    stamp_ns : int
+        Simulated time, integer ns (the ``header.stamp`` of the state's messages).
+    r_nodes_eci_m : ndarray (n, 3)
+        Node positions, m; row 0 the main satellite, row -1 the sub-satellite.
+    r_com_eci_m, v_com_eci_mps : ndarray (3,)
+        Centre of mass position, m, and velocity, m/s.
+    f_lorentz_closed_eci_n : ndarray (3,)
+        Total Lorentz force the closed circuit gives in this state, N (whatever the switch).
+    tau_lorentz_closed_eci_nm : ndarray (3,)
+        Its moment about the centre of mass, sum_k (r_k - r_G) x F_k, N m.
+    libration_in_plane_rad, libration_out_of_plane_rad, libration_rad : float
+        Pitch, roll and the paper's angle, rad (MODEL.md "Libration angle"); this order
+        everywhere at the seam (the ``/edt/libration`` message's x, y, z).
+    current_a : float
+        Mean tether current flowing, A (0 while the switch is open).
+    switch_fraction : float
+        The switch fraction u applied over the step that ended here (0 open, 1 closed).
+    """
+
+    stamp_ns: int
+    r_nodes_eci_m: np.ndarray
+    r_com_eci_m: np.ndarray
+    v_com_eci_mps: np.ndarray
+    f_lorentz_closed_eci_n: np.ndarray
+    tau_lorentz_closed_eci_nm: np.ndarray
+    libration_in_plane_rad: float
+    libration_out_of_plane_rad: float
+    libration_rad: float
+    current_a: float
+    switch_fraction: float
+
+    @property
+    def time_s(self):
+        """The stamp in seconds (``stamp_ns / 1e9``, as a controller reads it from a message)."""
+        return self.stamp_ns / NS_PER_S
+
+    @property
+    def libration_angles(self):
+        """(paper, in-plane, out-of-plane), rad: the order of the core's ``libration_angles``."""
+        return self.libration_rad, self.libration_in_plane_rad, self.libration_out_of_plane_rad
+
+
+def sample_of(sim, switch_fraction):
+    """The :class:`Sample` of ``sim``'s present state.
+
+    Parameters
+    ----------
+    sim : Simulation
+    switch_fraction : float
+        The switch fraction applied over the step just taken.
+
+    Raises
+    ------
+    SimulationError
+        The closed-circuit evaluation failed (the OML solve).
+    """
+    paper, in_plane, out_of_plane = sim.libration_angles()
+    r_com, v_com = sim.center_of_mass()
+    lorentz = sim.closed_lorentz_now_eci()  # one closed-circuit evaluation per state
+    return Sample(
+        stamp_ns=seconds_to_ns(sim.time_s), r_nodes_eci_m=_frozen(sim.pos_eci.copy()),
+        r_com_eci_m=_frozen(r_com), v_com_eci_mps=_frozen(v_com),
+        f_lorentz_closed_eci_n=_frozen(lorentz.force_n),
+        tau_lorentz_closed_eci_nm=_frozen(lorentz.moment_nm),
+        libration_in_plane_rad=float(in_plane), libration_out_of_plane_rad=float(out_of_plane),
+        libration_rad=float(paper), current_a=float(sim.current_a),
+        switch_fraction=float(switch_fraction))

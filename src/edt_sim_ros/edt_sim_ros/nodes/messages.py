@@ -1,0 +1,136 @@
+"""The loop's values as the contract's messages and back: the only place they are encoded.
+
+- :func:`state_messages` turns a :class:`~edt_sim_ros.loop.sample.Sample` into one message per
+  published topic, all with the same ``header.stamp``, in the contract's publication order (the
+  unstamped topics first, then the stamped ones a controller assembles into one state);
+  :func:`sample_from_messages` reads the sample back, bit for bit (tests/test_contract.py);
+- :class:`StateEncoder` encodes each sample once, serialized once when a bag records the run,
+  for both the graph and the bag;
+- :func:`command_message` and :func:`answer_of` are a command's way in and out
+  (``sensor_msgs/Joy``, :mod:`edt_msgs_py.convert`).
+"""
+
+from rclpy.serialization import serialize_message
+
+from edt_msgs_py import convert
+from edt_msgs_py.topics import (CLOCK, COM, CURRENT, LIBRATION, LIBRATION_ANGLE, LORENTZ_FORCE,
+                                LORENTZ_TORQUE, SIM_OPTIONAL, SIM_PUBLISHES, SWITCH_STATE,
+                                TETHER_CURRENT, TETHER_MARKER, TETHER_NODES)
+from edt_sim_ros.loop.protocol import Answer, Malformed
+from edt_sim_ros.loop.sample import Sample
+
+
+def published_topics(with_marker=False):
+    """The topics a run publishes (and records), in the contract's publication order."""
+    return SIM_PUBLISHES + (SIM_OPTIONAL if with_marker else ())
+
+
+def state_messages(sample, with_marker=False):
+    """``[(topic, message), ...]`` of one sample.
+
+    Parameters
+    ----------
+    sample : Sample
+    with_marker : bool
+        Also the tether as a LINE_STRIP marker centred on the centre of mass.
+    """
+    stamp = convert.stamp_from_ns(sample.stamp_ns)
+    built = {
+        CLOCK.name: convert.clock(stamp),
+        CURRENT.name: convert.float64(sample.current_a),
+        LIBRATION_ANGLE.name: convert.float64(sample.libration_rad),
+        SWITCH_STATE.name: convert.boolean(sample.switch_fraction > 0.0),
+        TETHER_NODES.name: convert.pose_array(sample.r_nodes_eci_m, stamp),
+        COM.name: convert.odometry(sample.r_com_eci_m, sample.v_com_eci_mps, stamp),
+        LORENTZ_FORCE.name: convert.vector3_stamped(sample.f_lorentz_closed_eci_n, stamp),
+        LORENTZ_TORQUE.name: convert.vector3_stamped(sample.tau_lorentz_closed_eci_nm, stamp),
+        TETHER_CURRENT.name: convert.tether_current(sample.current_a, stamp),
+        LIBRATION.name: convert.libration(sample.libration_in_plane_rad,
+                                          sample.libration_out_of_plane_rad,
+                                          sample.libration_rad, stamp),
+    }
+    messages = [(topic, built[topic.name]) for topic in SIM_PUBLISHES]
+    if with_marker:
+        messages.append((TETHER_MARKER, convert.tether_marker(sample.r_nodes_eci_m,
+                                                              sample.r_com_eci_m, stamp)))
+    return messages
+
+
+def _read_only(array):
+    array.setflags(write=False)
+    return array
+
+
+def sample_from_messages(messages):
+    """The :class:`~edt_sim_ros.loop.sample.Sample` of one state's ``[(topic, message), ...]``.
+
+    The switch fraction is what ``/edt/switch_state`` can say: 1.0 (current on) or 0.0.
+
+    Raises
+    ------
+    ValueError
+        A message that breaks the contract (a frame, an empty PoseArray); KeyError: a topic of
+        the state missing.
+    """
+    by_name = {topic.name: msg for topic, msg in messages}
+    nodes = by_name[TETHER_NODES.name]
+    r_com, v_com = convert.position_velocity_from_odometry(by_name[COM.name])
+    libration = convert.libration_from_vector3_stamped(by_name[LIBRATION.name])
+    return Sample(
+        stamp_ns=convert.ns_from_stamp(nodes.header.stamp),
+        r_nodes_eci_m=_read_only(convert.positions_from_pose_array(nodes)),
+        r_com_eci_m=_read_only(r_com), v_com_eci_mps=_read_only(v_com),
+        f_lorentz_closed_eci_n=_read_only(
+            convert.vector_from_vector3_stamped(by_name[LORENTZ_FORCE.name])),
+        tau_lorentz_closed_eci_nm=_read_only(
+            convert.vector_from_vector3_stamped(by_name[LORENTZ_TORQUE.name])),
+        libration_in_plane_rad=libration.in_plane_rad,
+        libration_out_of_plane_rad=libration.out_of_plane_rad, libration_rad=libration.paper_rad,
+        current_a=convert.current_from_tether_current(by_name[TETHER_CURRENT.name]),
+        switch_fraction=1.0 if by_name[SWITCH_STATE.name].data else 0.0)
+
+
+class StateEncoder:
+    """Each sample's messages, built once (and serialized once when ``serialize``) for every
+    user of that sample: the graph's publishers and the bag get the same objects and bytes.
+
+    Parameters
+    ----------
+    serialize : bool
+        Also serialize each message (CDR bytes): a bag records the run.
+    """
+
+    def __init__(self, serialize):
+        self.serialize = serialize
+        self._sample = None
+        self._encoded = None
+
+    def encode(self, sample, with_marker):
+        """``(messages, serialized)`` of ``sample``: ``[(topic, message), ...]`` and
+        ``[(topic, bytes), ...]`` (None unless ``serialize``); the same objects for the same
+        sample."""
+        if sample is not self._sample:
+            messages = state_messages(sample, with_marker)
+            serialized = ([(topic, serialize_message(msg)) for topic, msg in messages]
+                          if self.serialize else None)
+            self._sample, self._encoded = sample, (messages, serialized)
+        return self._encoded
+
+
+def command_message(item):
+    """The ``sensor_msgs/Joy`` of a received :class:`~edt_sim_ros.loop.protocol.Answer` or
+    :class:`~edt_sim_ros.loop.protocol.Malformed`: the message it came in, else (an in-process
+    answer) the one a controller node would have sent (:func:`edt_msgs_py.convert.command`)."""
+    if item.raw is not None:
+        return item.raw
+    return convert.command(item.u, convert.stamp_from_ns(item.stamp_ns))
+
+
+def answer_of(msg):
+    """A received ``sensor_msgs/Joy`` as an :class:`~edt_sim_ros.loop.protocol.Answer`, or a
+    :class:`~edt_sim_ros.loop.protocol.Malformed` saying why it is not a command."""
+    try:
+        command = convert.command_from_joy(msg)
+    except ValueError as error:
+        return Malformed(str(error), msg)
+    return Answer(command.stamp_ns, command.u, msg)
