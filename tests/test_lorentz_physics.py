@@ -134,3 +134,23 @@ def test_summary_time_means_match_the_sampled_trace_and_the_switch():
     mechanics = run(Simulation(load("reference", ["model=dumbbell", "electro.enabled=false"])), 10.0)
     assert (mechanics.current_mean_a, mechanics.current_available_mean_a,
             mechanics.force_mean_n) == (0.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("model", ["ancf", "dumbbell"])
+def test_the_closed_circuit_moment_is_that_of_the_nodal_forces_about_the_centre_of_mass(model):
+    """Oracle: the definition tau_G = sum_k (r_k - r_G) x F_k (MODEL.md "Libration energy and
+    energy-rate switching"), with numpy's cross product, the nodal forces of the closed circuit
+    as the coupling computed them for this state (``closed_force_eci`` at t = 0) and r_G from
+    the node masses; and F_l, their sum."""
+    from edt_sim_ros.core.diagnostics import node_masses
+
+    sim = sim_of(f"model={model}", "initial.in_plane_offset_rad=0.3")
+    nodal = sim.closed_force_eci.copy()
+    masses = node_masses(sim.mechanics)
+    r_g = masses @ sim.pos_eci / masses.sum()
+    lorentz = sim.closed_lorentz_now_eci()
+    expected = np.cross(sim.pos_eci - r_g, nodal).sum(axis=0)
+    assert np.linalg.norm(expected) > 0.0
+    np.testing.assert_allclose(lorentz.moment_nm, expected, rtol=1e-9,
+                               atol=1e-12 * np.linalg.norm(expected))
+    np.testing.assert_allclose(lorentz.force_n, nodal.sum(axis=0), rtol=1e-9)

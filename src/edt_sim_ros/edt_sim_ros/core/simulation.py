@@ -17,7 +17,7 @@ from edt_sim_ros.core import generalized_alpha as ga
 from edt_sim_ros.core import guards
 from edt_sim_ros.core.capture import apply_capture, debris_velocity
 from edt_sim_ros.core.diagnostics import (angular_momentum, center_of_mass, libration_angles,
-                                          linear_momentum, tensions, total_energy)
+                                          linear_momentum, moment_about, tensions, total_energy)
 from edt_sim_ros.core.electrodynamics import build_electrodynamics, closed_circuit_force
 from edt_sim_ros.core.electrodynamics import workspace as ed_workspace
 from edt_sim_ros.core.errors import SimulationError
@@ -235,8 +235,7 @@ class Simulation:
             status, *_ = closed_circuit_force(self.electrodynamics, self.pos_eci, self.vel_eci,
                                               self.time_s, self._ed_work, nodal, total)
             raise_for_status(status, f"t = {self.time_s:g} s")
-            r_com, _ = self.center_of_mass()
-            moment = np.cross(self.pos_eci - r_com, nodal).sum(axis=0)
+            moment = moment_about(self.pos_eci, self.center_of_mass()[0], nodal)
         return ClosedLorentz(total, moment)
 
     @property
