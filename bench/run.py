@@ -27,6 +27,7 @@ MODULES = (
     "oml",
     "convergence",
     "electrodynamics",
+    "loop",
     "closed_loop",
     "generalized_alpha",
     "bag_chunks",

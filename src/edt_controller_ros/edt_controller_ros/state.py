@@ -8,12 +8,13 @@ import numpy as np
 
 def _frozen_array(value, shape, what):
     arr = value  # a read-only float64 array that owns its data (a sample's) is shared as it is
-    if not (isinstance(arr, np.ndarray) and arr.dtype == np.float64
-            and not arr.flags.writeable and arr.flags.owndata):
+    if not (type(arr) is np.ndarray and arr.dtype == np.float64 and not arr.flags.writeable
+            and arr.flags.owndata):
         arr = np.array(value, dtype=np.float64)  # a copy: the state owns its data
-    if arr.ndim != len(shape) or any(s is not None and s != n for s, n in zip(shape, arr.shape)):
+        arr.setflags(write=False)
+    if arr.ndim != len(shape) or (shape[0] is not None and arr.shape[0] != shape[0]) \
+            or arr.shape[-1] != shape[-1]:
         raise ValueError(f"{what} must have shape {shape}, got {arr.shape}")
-    arr.setflags(write=False)
     return arr
 
 

@@ -9,7 +9,7 @@ the messages do:
   axis): 1.0 closed, 0.0 open.
 """
 
-from fractions import Fraction
+import math
 
 import numpy as np
 
@@ -36,8 +36,9 @@ def check_int_ns(ns, what):
 def seconds_to_ns(t_s):
     """Time in seconds (float) -> integer nanoseconds, rounded to the nearest ns.
 
-    Exact: the float's exact binary value is rounded (half to even), no ``t * 1e9`` rounding error,
-    so ``seconds_to_ns(ns_to_seconds(ns)) == ns`` for every |ns| < 2**52 (about 52 days).
+    Exact: the float's exact binary value n / d (d a power of two) is rounded (half to even) in
+    integer arithmetic, no ``t * 1e9`` rounding error, so ``seconds_to_ns(ns_to_seconds(ns)) ==
+    ns`` for every |ns| < 2**52 (about 52 days).
 
     Raises
     ------
@@ -45,9 +46,12 @@ def seconds_to_ns(t_s):
         If ``t_s`` is not finite.
     """
     t_s = float(t_s)
-    if not np.isfinite(t_s):
+    if not math.isfinite(t_s):
         raise ValueError(f"time must be finite, got {t_s}")
-    return round(Fraction(t_s) * NS_PER_S)
+    numerator, denominator = t_s.as_integer_ratio()
+    ns, remainder = divmod(numerator * NS_PER_S, denominator)
+    twice = 2 * remainder
+    return ns + (twice > denominator or (twice == denominator and ns % 2 == 1))
 
 
 def ns_to_seconds(ns):

@@ -5,12 +5,14 @@ state and v_G the velocity of the centre of mass: circuit closed when C_l <= 0 (
 orbital energy out), open when C_l > 0.
 """
 
-import numpy as np
-
-
 def control_index(state):
-    """C_l = F_l . v_G, W (the power of the closed-circuit force on the centre of mass)."""
-    return float(np.dot(state.f_lorentz_closed_eci_n, state.v_com_eci_mps))
+    """C_l = F_l . v_G, W (the power of the closed-circuit force on the centre of mass).
+
+    In plain floats: a 3-vector dot product costs less than numpy's call overhead.
+    """
+    fx, fy, fz = state.f_lorentz_closed_eci_n.tolist()
+    vx, vy, vz = state.v_com_eci_mps.tolist()
+    return fx * vx + fy * vy + fz * vz
 
 
 class OnOffLaw:

@@ -322,7 +322,8 @@ class ClosedLoop:
                             time.sleep(ahead)
                 step = min(s.control_period_s, end - self.sim.time_s)
                 u = self.command
-                self.sim.switch_fraction = u
+                if u != self.sim.switch_fraction:  # setting it refreshes the applied force
+                    self.sim.switch_fraction = u
                 start = time.perf_counter()
                 self.sim.advance(step)
                 self.wall["physics"] += time.perf_counter() - start
