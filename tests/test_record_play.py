@@ -55,7 +55,7 @@ def test_record_stores_every_message_a_publisher_sent(tmp_path, domain_id, stop_
     args = [out, "--topics", "/rp/value", "rp/poses:geometry_msgs/msg/PoseArray"] + (
         ["--use-sim-time"] if sim_time else [])
     sim_start_ns = 1000 * 10**9
-    with killed_at_exit(start_module("edt_sim_ros.nodes.record", args, domain_id, tmp_path)) as proc:
+    with killed_at_exit(start_module("edt_sim_ros.cli.record", args, domain_id, tmp_path)) as proc:
         with ros_node("rp_publisher", domain_id) as (node, _):
             value_pub = node.create_publisher(Float64, "/rp/value", QOS)
             poses_pub = node.create_publisher(PoseArray, "/rp/poses", QOS)
@@ -124,7 +124,7 @@ def test_play_republishes_every_message_with_clock(tmp_path):
             Clock, CLOCK.name,
             lambda m: clock.append(m.clock.sec * 10**9 + m.clock.nanosec), QOS)
         args = [path, "--rate", "1", "--wait-for-subscribers-s", TIMEOUT_S]
-        with killed_at_exit(start_module("edt_sim_ros.nodes.play", args, domain_id, tmp_path)) as proc:
+        with killed_at_exit(start_module("edt_sim_ros.cli.play", args, domain_id, tmp_path)) as proc:
             wait_until(lambda: len(values) == N and len(vectors) == N, "the replayed messages",
                        executor, TIMEOUT_S)
             wait_until(lambda: proc.poll() is not None, "play to exit", executor, TIMEOUT_S)
@@ -241,7 +241,7 @@ def test_commands_refuse_bad_input_before_starting_ros(tmp_path, capsys):
         _args(play_command, [str(existing), "--rate", "-1"])
     with pytest.raises(InputError, match="--rate"):
         play_node.check_rate(float("nan"))
-    assert record_node.main(["record", str(existing), "--topics", "/a"]) == 2
-    assert play_node.main(["play", str(tmp_path / "missing.mcap")]) == 2
+    assert record_command.main(["record", str(existing), "--topics", "/a"]) == 2
+    assert play_command.main(["play", str(tmp_path / "missing.mcap")]) == 2
     err = capsys.readouterr().err
     assert "record: error:" in err and "play: error:" in err

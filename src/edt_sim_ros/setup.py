@@ -25,8 +25,8 @@ setup(
         "console_scripts": [
             "edt = edt_sim_ros.cli.main:main",
             "sim = edt_sim_ros.nodes.sim:main",
-            "record = edt_sim_ros.nodes.record:main",
-            "play = edt_sim_ros.nodes.play:main",
+            "record = edt_sim_ros.cli.record:main",
+            "play = edt_sim_ros.cli.play:main",
         ],
     },
 )

@@ -35,9 +35,6 @@ parameters become the node's) or ``run_controller(MyLaw(...))`` (an object, as i
 import copy
 from functools import partial
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 
 from edt_controller_ros.assembler import Offer, Part, StateAssembler
@@ -49,6 +46,7 @@ from edt_msgs_py.convert import (command, current_from_tether_current,
                                  stamp_from_ns, vector_from_vector3_stamped)
 from edt_msgs_py.topics import (COM, CURRENT_CMD, LIBRATION, LORENTZ_FORCE, LORENTZ_TORQUE,
                                 TETHER_CURRENT, TETHER_NODES)
+from edt_msgs_py.session import RosSession
 from edt_msgs_py.waiting import SubscriptionWaiter
 
 #: part of a state -> (its topic, message -> SI value)
@@ -138,17 +136,6 @@ def run_controller(law, *, node_name="edt_controller", args=None):
     SIGINT and SIGTERM stop it quietly (rclpy's handlers wake the wait and shut the context
     down; a publish caught by that shutdown is a stop too, not an error).
     """
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = ControllerNode(law, node_name)
+    with RosSession(args) as session:
+        node = session.node = ControllerNode(law, node_name)
         SubscriptionWaiter(node, node.subscriptions).spin()  # no executor: see its doc
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except _rclpy.RCLError:
-        if node is None or node.context.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()

@@ -7,6 +7,8 @@ Each topic keeps the QoS its recorded publishers offered. /clock carries the log
 with its own /clock has that republished). --rate 1 is real time, 0 as fast as possible.
 """
 
+import sys
+
 from edt_sim_ros.cli.options import non_negative_float
 
 
@@ -35,3 +37,14 @@ def run(args):
     return play(args.bag, rate=args.rate, wait_for_subscribers_s=args.wait_for_subscribers_s,
                 ack_timeout_s=args.ack_timeout_s,
                 ros_args=getattr(args, "ros_args", None))
+
+
+def main(argv=None):
+    """Console script ``play`` (``install/edt_sim_ros/lib/edt_sim_ros/play``)."""
+    from edt_sim_ros.cli.main import console_script
+
+    return console_script("play", sys.modules[__name__], argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

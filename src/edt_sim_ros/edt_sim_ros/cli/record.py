@@ -7,6 +7,8 @@ wall time, or sim time with --use-sim-time. Ctrl-C (SIGINT) or SIGTERM stops and
 names, so ``./edt analyze`` reads the bag as it reads the sim's own.
 """
 
+import sys
+
 from edt_sim_ros.cli.options import namespace, positive_float
 
 
@@ -38,3 +40,14 @@ def run(args):
                   use_sim_time=args.use_sim_time, overwrite=args.overwrite,
                   namespace=args.namespace or "",
                   ros_args=getattr(args, "ros_args", None))
+
+
+def main(argv=None):
+    """Console script ``record`` (``install/edt_sim_ros/lib/edt_sim_ros/record``)."""
+    from edt_sim_ros.cli.main import console_script
+
+    return console_script("record", sys.modules[__name__], argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -15,20 +15,21 @@ R = 1 real time, R = 2 twice as fast, R = 0 as fast as possible. At the end it w
 exits. SIGINT and SIGTERM stop it between two messages.
 """
 
-import sys
+import contextlib
 import time
 from dataclasses import dataclass
 
-import rclpy
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
+from edt_msgs_py.session import RosSession
 from edt_msgs_py.topics import CLOCK
 from edt_sim_ros.bag import BagReader, message_class, offer_for_replay
 from edt_sim_ros.core.errors import InputError
+from edt_sim_ros.launcher import StopSignals
+from edt_sim_ros.nodes.record import STOP_SIGNALS
 from edt_sim_ros.progress import StatusLine
 
 NODE_NAME = "edt_play"
@@ -190,29 +191,26 @@ def play(bag_path, *, rate=1.0, wait_for_subscribers_s=0.0, ack_timeout_s=ACK_TI
     InputError
         If the bag cannot be read, an option is invalid or a type is not installed.
     """
-    from edt_sim_ros.nodes.record import StopOnSignals
-
     rate = check_rate(rate)
     for name, value in (("--wait-for-subscribers-s", wait_for_subscribers_s),
                         ("--ack-timeout-s", ack_timeout_s)):
         if not 0 <= value < float("inf"):
             raise InputError(f"{name} {value} must be >= 0")
-    with StopOnSignals() as stop, BagReader(bag_path) as bag:
+    with StopSignals(STOP_SIGNALS) as stop, BagReader(bag_path) as bag:
         for info in bag.topics.values():  # InputErrors before any ROS is started
             if info.message_encoding != "cdr":
                 raise InputError(f"{bag_path}: topic {info.name} is encoded as "
                                  f"{info.message_encoding!r}; play republishes cdr only")
             message_class(info.type)
             offer_for_replay(info.offered_qos_profiles)
-        rclpy.init(args=ros_args, signal_handler_options=SignalHandlerOptions.NO)
-        node = None
         stats = PlayStats()
         progress = StatusLine()  # on a terminal only
-        try:
-            node = PlayNode(bag.topics)
+        with RosSession(ros_args, signal_handler_options=SignalHandlerOptions.NO) as session, \
+                contextlib.closing(progress):
+            node = session.node = PlayNode(bag.topics)
 
             def ok():
-                return stop.requested is None and node.context.ok()
+                return stop.signum is None and node.context.ok()
 
             if wait_for_subscribers_s > 0:
                 lonely = wait_for_subscribers(node, wait_for_subscribers_s, ok=ok)
@@ -240,26 +238,7 @@ def play(bag_path, *, rate=1.0, wait_for_subscribers_s=0.0, ack_timeout_s=ACK_TI
                 if remaining > 0 and ok() and \
                         publisher.qos_profile.reliability == ReliabilityPolicy.RELIABLE:
                     publisher.wait_for_all_acked(Duration(nanoseconds=int(remaining * 1e9)))
-        except (KeyboardInterrupt, ExternalShutdownException):
-            stats.stopped = True
-        finally:
-            progress.close()
-            if node is not None:
-                node.destroy_node()
-            rclpy.try_shutdown()
-        stats.stopped = stats.stopped or stop.requested is not None
+        stats.stopped = session.stopped or stop.signum is not None
     log(f"play: {stats.messages} of {bag.message_count} messages, {stats.clock_ticks} /clock "
         f"ticks from {bag_path}" + (" (stopped)" if stats.stopped else ""))
     return 0
-
-
-def main(argv=None):
-    """Console script ``play`` (``install/edt_sim_ros/lib/edt_sim_ros/play``)."""
-    from edt_sim_ros.cli import play as command
-    from edt_sim_ros.cli.main import console_script
-
-    return console_script("play", command, argv)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

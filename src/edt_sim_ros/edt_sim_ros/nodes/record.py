@@ -24,18 +24,19 @@ import time
 from dataclasses import dataclass
 from typing import Optional
 
-import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidTopicNameException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.validate_full_topic_name import validate_full_topic_name
 
+from edt_msgs_py.session import RosSession
 from edt_msgs_py.topics import CLOCK, resolved, topic_by_name
 from edt_sim_ros.bag import BagWriter, message_class, normalize_type_name, request_for_recording
 from edt_sim_ros.core.errors import InputError
+from edt_sim_ros.launcher import StopSignals
 
 NODE_NAME = "edt_record"
 DISCOVERY_PERIOD_S = 0.1  # how often the graph is searched for the topics not subscribed yet
@@ -202,30 +203,8 @@ class RecordNode(Node):
         return on_message
 
 
-class StopOnSignals:
-    """While active, SIGINT and SIGTERM only set :attr:`requested` (no KeyboardInterrupt).
-
-    So a signal never cuts a callback in the middle of a bag write, and the loop that polls
-    :attr:`requested` can drain what is still queued before it closes the bag. rclpy is then
-    initialised with ``SignalHandlerOptions.NO``; the previous handlers come back on exit.
-    """
-
-    SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-    def __init__(self):
-        self.requested = None  # the signal number once one arrived
-
-    def _handle(self, signum, _frame):
-        self.requested = signum
-
-    def __enter__(self):
-        self._previous = {s: signal.signal(s, self._handle) for s in self.SIGNALS}
-        return self
-
-    def __exit__(self, *exc):
-        for signum, handler in self._previous.items():
-            signal.signal(signum, handler)
-        return False
+#: the signals that stop ``record`` and ``play`` (between two callbacks: a bag write is never cut)
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 def spin_until_stopped(node, executor, stop, duration_s=None, *, drain_s=DRAIN_S):
@@ -235,7 +214,7 @@ def spin_until_stopped(node, executor, stop, duration_s=None, *, drain_s=DRAIN_S
     most), so samples already received are not lost at a stop.
     """
     deadline = None if duration_s is None else time.monotonic() + duration_s
-    while node.context.ok() and stop.requested is None:
+    while node.context.ok() and stop.signum is None:
         remaining = None if deadline is None else deadline - time.monotonic()
         if remaining is not None and remaining <= 0:
             break
@@ -295,40 +274,22 @@ def record(output, topics, *, duration_s=None, use_sim_time=False, overwrite=Fal
     if namespace and use_sim_time:  # the graph's own clock
         init_args = list(ros_args if ros_args is not None else sys.argv[:1]) + [
             "--ros-args", "-r", f"{CLOCK.name}:={resolved(CLOCK, namespace)}"]
-    with StopOnSignals() as stop, BagWriter(output, overwrite=overwrite) as writer:
+    with StopSignals(STOP_SIGNALS) as stop, BagWriter(output, overwrite=overwrite) as writer:
         if namespace:
             writer.add_metadata("graph", {"namespace": namespace})
-        rclpy.init(args=init_args, signal_handler_options=SignalHandlerOptions.NO)
-        node = executor = None
-        try:
+        executor = None
+        with RosSession(init_args, signal_handler_options=SignalHandlerOptions.NO) as session:
             overrides = [Parameter("use_sim_time", Parameter.Type.BOOL, True)] \
                 if use_sim_time else []
-            node = RecordNode(writer, requests, namespace=namespace,
-                              parameter_overrides=overrides)
+            node = session.node = RecordNode(writer, requests, namespace=namespace,
+                                             parameter_overrides=overrides)
             executor = SingleThreadedExecutor(context=node.context)
             executor.add_node(node)
-            spin_until_stopped(node, executor, stop, duration_s)
-        except (KeyboardInterrupt, ExternalShutdownException):
-            pass
-        finally:
-            if executor is not None:
+            try:
+                spin_until_stopped(node, executor, stop, duration_s)
+            finally:
                 executor.shutdown(timeout_sec=0)
-            if node is not None:
-                node.destroy_node()
-            rclpy.try_shutdown()
         counts = ", ".join(f"{t} {n}" for t, n in sorted(writer.message_counts.items()))
         log(f"record: {writer.message_count} messages in {output}"
             + (f" ({counts})" if counts else " (no publisher of the topics appeared)"))
     return 0
-
-
-def main(argv=None):
-    """Console script ``record`` (``install/edt_sim_ros/lib/edt_sim_ros/record``)."""
-    from edt_sim_ros.cli import record as command
-    from edt_sim_ros.cli.main import console_script
-
-    return console_script("record", command, argv)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -28,13 +28,11 @@ import json
 import sys
 import time
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 
 from edt_msgs_py import convert
 from edt_msgs_py.topics import CONTROLLER_STATE_TOPICS, CURRENT_CMD, DIAGNOSTICS, SCENARIO
+from edt_msgs_py.session import RosSession
 from edt_msgs_py.waiting import SubscriptionWaiter
 from edt_sim_ros.loop.settings import LoopSettings
 from edt_sim_ros.nodes.messages import StateEncoder, answer_of, published_topics
@@ -193,37 +191,27 @@ def main(args=None):
     """Run the node; the exit status: 0 done, 130 stopped, 2 bad input, 1 the run failed.
 
     SIGINT and SIGTERM stop it (rclpy's handlers wake the wait and shut the context down;
-    ``run_recorded`` leaves its ``with BagWriter`` and the bag is closed, so it reads whole).
-    A SIGTERM while publishing shows as an ``RCLError`` of the shut-down context: a stop too.
+    ``run_recorded`` leaves its ``with BagWriter`` and the bag is closed, so it reads whole);
+    a publish failing on the shut-down context is a stop too (:class:`RosSession`).
     A run stopped by an error (non-finite state, lost or second controller) prints it in one
     line and exits 1, with its bag closed and its summary written.
     """
-    rclpy.init(args=args)
-    node = None
-    status = 0
     try:
-        node = SimNode()
-        error = run_node(node)["error"]
-        if error is not None:
-            print(f"sim: run stopped: {error}", file=sys.stderr)
-            status = 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        status = 130
-    except _rclpy.RCLError:
-        if node is None or node.context.ok():
-            raise
-        status = 130  # the context was shut down (SIGTERM) under a publish
+        with RosSession(args) as session:
+            session.node = SimNode()
+            error = run_node(session.node)["error"]
     except InputError as error:
         print(f"sim: error: {error}", file=sys.stderr)
-        status = 2
+        return 2
     except SimulationError as error:
         print(f"sim: run stopped: {error}", file=sys.stderr)
-        status = 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+        return 1
+    if session.stopped:
+        return 130
+    if error is not None:
+        print(f"sim: run stopped: {error}", file=sys.stderr)
+        return 1
+    return 0
 
 
 if __name__ == "__main__":
