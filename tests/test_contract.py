@@ -458,3 +458,69 @@ def test_the_switch_state_says_whether_current_flows():
     for u, read in ((0.25, 1.0), (0.0, 0.0), (1.0, 1.0)):
         assert sample_from_messages(state_messages(replace(sample, switch_fraction=u))) \
             .switch_fraction == read
+
+
+@pytest.mark.parametrize("frame_id", ["eci", "", "com", "a_longer_frame"])
+@pytest.mark.parametrize("stamp_ns", [0, 5_612_000_000_123, -1_500_000_001])
+def test_pose_array_cdr_is_what_rclpy_serializes(frame_id, stamp_ns):
+    """Oracle: rclpy's own serializer and deserializer.  The bytes written straight from the
+    array read back as pose_array's message; rclpy's bytes read back as the positions and
+    stamp, bit for bit (every frame id length, so every alignment of the poses)."""
+    from geometry_msgs.msg import PoseArray
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    positions = awkward_floats(np.random.default_rng(11), (21, 3))
+    stamp = convert.stamp_from_ns(stamp_ns)
+    built = convert.pose_array(positions, stamp, frame_id)
+    assert deserialize_message(convert.pose_array_cdr(positions, stamp_ns, frame_id),
+                               PoseArray) == built
+    read_ns, read = convert.stamped_positions_from_pose_array_cdr(serialize_message(built),
+                                                                  frame_id)
+    assert read_ns == stamp_ns and read.dtype == np.float64
+    assert read.tobytes() == positions.tobytes()
+
+
+def test_pose_array_cdr_refuses_what_is_not_the_contracts():
+    data = convert.pose_array_cdr(np.zeros((2, 3)), 0)
+    with pytest.raises(ValueError, match="frame_id 'eci', the contract says 'lvlh'"):
+        convert.stamped_positions_from_pose_array_cdr(data, "lvlh")
+    with pytest.raises(ValueError, match="end before its 2 poses"):
+        convert.stamped_positions_from_pose_array_cdr(data[:-8])
+    with pytest.raises(ValueError, match="not little-endian CDR"):
+        convert.stamped_positions_from_pose_array_cdr(b"\x00\x00\x00\x00" + data[4:])
+    from rclpy.serialization import serialize_message
+
+    empty = serialize_message(convert.pose_array(np.zeros((2, 3)), convert.stamp_from_ns(0)))
+    empty = empty[:20] + b"\x00\x00\x00\x00"  # the pose count set to 0
+    with pytest.raises(ValueError, match="no poses"):
+        convert.stamped_positions_from_pose_array_cdr(empty)
+
+
+@pytest.mark.parametrize("stamp_ns", [0, 5_612_000_000_123, -1_500_000_001])
+def test_the_state_topics_read_from_their_cdr_bytes_as_from_their_messages(stamp_ns):
+    """Oracle: rclpy's serializer.  Each reader of CDR bytes gives the stamp and the values the
+    message readers give, bit for bit; a wrong frame is refused as by the message readers."""
+    from rclpy.serialization import serialize_message
+
+    rng = np.random.default_rng(12)
+    stamp = convert.stamp_from_ns(stamp_ns)
+    force, r, v = (awkward_floats(rng, (3,)) for _ in range(3))
+    data = serialize_message(convert.vector3_stamped(force, stamp))
+    read_ns, read = convert.stamped_vector_from_vector3_stamped_cdr(data)
+    assert read_ns == stamp_ns and read.tobytes() == force.tobytes()
+    with pytest.raises(ValueError, match="frame_id 'eci', the contract says 'lvlh'"):
+        convert.stamped_libration_from_vector3_stamped_cdr(data)
+    read_ns, (r2, v2) = convert.stamped_position_velocity_from_odometry_cdr(
+        serialize_message(convert.odometry(r, v, stamp)))
+    assert read_ns == stamp_ns and r2.tobytes() == r.tobytes() and v2.tobytes() == v.tobytes()
+    angles = (0.125, -3e-7, np.pi)
+    assert convert.stamped_libration_from_vector3_stamped_cdr(
+        serialize_message(convert.libration(*angles, stamp))) == (stamp_ns, angles)
+    assert convert.stamped_current_from_tether_current_cdr(
+        serialize_message(convert.tether_current(-1.5e-3, stamp))) == (stamp_ns, -1.5e-3)
+    assert convert.float64_from_cdr(serialize_message(convert.float64(-0.0))).hex() == "-0x0.0p+0"
+    assert convert.boolean_from_cdr(serialize_message(convert.boolean(True))) is True
+    assert convert.boolean_from_cdr(serialize_message(convert.boolean(False))) is False
+    with pytest.raises(ValueError, match="end before its 85 values"):
+        convert.stamped_position_velocity_from_odometry_cdr(
+            serialize_message(convert.odometry(r, v, stamp))[:-8])

@@ -42,7 +42,7 @@ from edt_sim_ros.bag import BagReader
 from edt_sim_ros.closed_loop import run_in_process
 from edt_sim_ros.loop.protocol import DROP_WARNING_PERIOD_S, ClosedLoop
 from edt_sim_ros.loop.settings import LoopSettings
-from edt_sim_ros.nodes.messages import StateEncoder, answer_of
+from edt_sim_ros.nodes.messages import answer_of, state_messages
 from edt_sim_ros.nodes.recording import run_recorded
 from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.simulation import Simulation
@@ -99,7 +99,6 @@ class ScriptedTransport:
         self.script, self.publishers = script, publishers
         self.lose_at, self.comes_back = lose_at, comes_back
         self.sent, self.queue, self.warnings, self.waits = [], [], [], []
-        self.encoder = StateEncoder(serialize=False)
 
     def wait_for_controller(self, timeout_s):
         self.waits.append(timeout_s)
@@ -114,7 +113,7 @@ class ScriptedTransport:
         return [f"/controller_{i}" for i in range(self.publishers)]
 
     def send(self, sample, with_marker):
-        messages, _ = self.encoder.encode(sample, with_marker)  # as the graph transport does
+        messages = state_messages(sample, with_marker)  # what the graph transport publishes
         stamp_ns = next(stamp_of(m) for topic, m in messages if topic is TETHER_NODES)
         self.sent.append((stamp_ns, dict((topic.name, m) for topic, m in messages)))
         k = len(self.sent) - 1

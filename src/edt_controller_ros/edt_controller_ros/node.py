@@ -40,23 +40,25 @@ from rclpy.node import Node
 from edt_controller_ros.assembler import Offer, Part, StateAssembler
 from edt_controller_ros.decide import decide
 from edt_controller_ros.ros_parameters import law_for_node
-from edt_msgs_py.convert import (command, current_from_tether_current,
-                                 libration_from_vector3_stamped, ns_from_stamp,
-                                 position_velocity_from_odometry, positions_from_pose_array,
-                                 stamp_from_ns, vector_from_vector3_stamped)
+from edt_msgs_py.convert import (command, stamp_from_ns, stamped_current_from_tether_current_cdr,
+                                 stamped_libration_from_vector3_stamped_cdr,
+                                 stamped_position_velocity_from_odometry_cdr,
+                                 stamped_positions_from_pose_array_cdr,
+                                 stamped_vector_from_vector3_stamped_cdr)
+from edt_msgs_py.session import RosSession
 from edt_msgs_py.topics import (COM, CURRENT_CMD, LIBRATION, LORENTZ_FORCE, LORENTZ_TORQUE,
                                 TETHER_CURRENT, TETHER_NODES)
-from edt_msgs_py.session import RosSession
 from edt_msgs_py.waiting import SubscriptionWaiter
 
-#: part of a state -> (its topic, message -> SI value)
+#: part of a state -> (its topic, its CDR bytes -> (stamp ns, SI value)): the node takes the
+#: messages raw and reads the values straight from the bytes (no Python message objects)
 PART_SOURCES = {
-    Part.NODES: (TETHER_NODES, positions_from_pose_array),
-    Part.COM: (COM, position_velocity_from_odometry),
-    Part.LORENTZ_FORCE: (LORENTZ_FORCE, vector_from_vector3_stamped),
-    Part.LORENTZ_TORQUE: (LORENTZ_TORQUE, vector_from_vector3_stamped),
-    Part.CURRENT: (TETHER_CURRENT, current_from_tether_current),
-    Part.LIBRATION: (LIBRATION, libration_from_vector3_stamped),
+    Part.NODES: (TETHER_NODES, stamped_positions_from_pose_array_cdr),
+    Part.COM: (COM, stamped_position_velocity_from_odometry_cdr),
+    Part.LORENTZ_FORCE: (LORENTZ_FORCE, stamped_vector_from_vector3_stamped_cdr),
+    Part.LORENTZ_TORQUE: (LORENTZ_TORQUE, stamped_vector_from_vector3_stamped_cdr),
+    Part.CURRENT: (TETHER_CURRENT, stamped_current_from_tether_current_cdr),
+    Part.LIBRATION: (LIBRATION, stamped_libration_from_vector3_stamped_cdr),
 }
 
 
@@ -91,27 +93,28 @@ class ControllerNode(Node):
         self.commands = 0
         self._cmd_pub = self.create_publisher(CURRENT_CMD.msg_type, CURRENT_CMD.ros_name,
                                               CURRENT_CMD.qos)  # relative: namespaces work
-        for part, (topic, convert) in PART_SOURCES.items():
+        for part, (topic, read) in PART_SOURCES.items():
             self.create_subscription(topic.msg_type, topic.ros_name,
-                                     partial(self._on_part, part, topic, convert), topic.qos)
+                                     partial(self._on_part, part, topic, read), topic.qos,
+                                     raw=True)
         names = (self.resolve_topic_name(t.ros_name) for t, _ in PART_SOURCES.values())
         self.get_logger().info(f"controller {type(law).__name__} waiting for states on "
                                f"{', '.join(names)}")
 
-    def _on_part(self, part, topic, convert, msg):
+    def _on_part(self, part, topic, read, msg):
         try:
-            value = convert(msg)
+            stamp_ns, value = read(msg)
         except ValueError as exc:
             self.get_logger().error(f"{topic.name}: {exc}; message ignored",
                                     throttle_duration_sec=5.0)
             return
-        outcome, state = self.assembler.offer(part, ns_from_stamp(msg.header.stamp), value)
+        outcome, state = self.assembler.offer(part, stamp_ns, value)
         if state is None:
             if outcome in (Offer.STALE, Offer.DUPLICATE):
+                sec, nanosec = divmod(stamp_ns, 10**9)
                 self.get_logger().warning(
-                    f"{topic.name}: {outcome.value} stamp {msg.header.stamp.sec}."
-                    f"{msg.header.stamp.nanosec:09d} ignored (each state is answered once, in "
-                    "stamp order)", throttle_duration_sec=5.0)
+                    f"{topic.name}: {outcome.value} stamp {sec}.{nanosec:09d} ignored (each "
+                    "state is answered once, in stamp order)", throttle_duration_sec=5.0)
             return
         if self.assembler.runs != self._run:  # the stamps jumped back: a new sim
             self._run = self.assembler.runs

@@ -8,6 +8,7 @@ Float values go into float64 message fields unchanged, so every ``x -> message -
 is exact. Simulated time is best held as integer nanoseconds (:func:`seconds_to_ns`).
 """
 
+import struct
 from typing import NamedTuple
 
 import numpy as np
@@ -268,6 +269,171 @@ def pose_array(positions_eci_m, stamp, frame_id=ECI_FRAME):
                       orientation=Quaternion(x=qx, y=qy, z=qz, w=qw))
                  for (x, y, z), (qx, qy, qz, qw) in zip(rows.tolist(), quats)]
     return msg
+
+
+#: CDR encapsulation of little-endian plain CDR (what rclpy's serializer writes here)
+_CDR_LE = b"\x00\x01\x00\x00"
+_POSE_DOUBLES = 7  # position x, y, z and orientation x, y, z, w
+
+
+def _align(offset, size):
+    return (offset + size - 1) // size * size
+
+
+def _pose_array_layout(frame_id_bytes):
+    """Offsets, from the start of the CDR data (after the encapsulation), of a PoseArray's
+    pose count and first pose (std_msgs/Header: int32 sec, uint32 nanosec, the frame id as a
+    uint32 length with its NUL then the bytes; the poses' sequence length aligned to 4, its
+    float64 values to 8)."""
+    count_at = _align(12 + len(frame_id_bytes) + 1, 4)
+    return count_at, _align(count_at + 4, 8)
+
+
+def _stamped_doubles_cdr(data, count, what, expected_frame, strings=0):
+    """``(stamp ns, frame id, float64 (count,))`` of the CDR bytes of a message that is a
+    std_msgs/Header, ``strings`` more strings, then ``count`` float64 values (Vector3Stamped:
+    0 and 3; Odometry: its child frame id, then 7 + 36 + 6 + 36)."""
+    data = bytes(data)
+    if data[:4] != _CDR_LE or len(data) < 16:
+        raise ValueError(f"{what} bytes are not little-endian CDR")
+    sec, nanosec, length = struct.unpack_from("<iII", data, 4)
+    frame = data[16:16 + length - 1].decode()
+    _check_frame(frame, expected_frame, what)
+    offset = 12 + length
+    for _ in range(strings):
+        offset = _align(offset, 4)
+        offset += 4 + struct.unpack_from("<I", data, 4 + offset)[0]
+    offset = _align(offset, 8)
+    if len(data) < 4 + offset + 8 * count:
+        raise ValueError(f"{what} bytes end before its {count} values")
+    values = np.frombuffer(data, dtype="<f8", count=count, offset=4 + offset)
+    return sec * NS_PER_S + nanosec, frame, values.astype(np.float64)
+
+
+def stamped_vector_from_vector3_stamped_cdr(data, expected_frame=ECI_FRAME):
+    """``(stamp ns, vector (3,))`` of a ``Vector3Stamped``'s CDR bytes, read with numpy (as
+    :func:`vector_from_vector3_stamped` reads the message).
+
+    Raises
+    ------
+    ValueError
+        Bytes that are not a little-endian CDR Vector3Stamped, or another frame than
+        ``expected_frame`` (None: any).
+    """
+    stamp_ns, _, values = _stamped_doubles_cdr(data, 3, "Vector3Stamped", expected_frame)
+    return stamp_ns, values
+
+
+_ODOMETRY_DOUBLES = 7 + 36 + 6 + 36  # pose, its covariance, twist, its covariance
+_TWIST_LINEAR = 7 + 36
+
+
+def stamped_position_velocity_from_odometry_cdr(data, expected_frame=ECI_FRAME):
+    """``(stamp ns, (position (3,), velocity (3,)))`` of an ``Odometry``'s CDR bytes, read with
+    numpy (as :func:`position_velocity_from_odometry` reads the message).
+
+    Raises
+    ------
+    ValueError
+        As :func:`stamped_vector_from_vector3_stamped_cdr`, for an Odometry.
+    """
+    stamp_ns, _, values = _stamped_doubles_cdr(data, _ODOMETRY_DOUBLES, "Odometry",
+                                               expected_frame, strings=1)
+    return stamp_ns, (values[:3].copy(), values[_TWIST_LINEAR:_TWIST_LINEAR + 3].copy())
+
+
+def stamped_current_from_tether_current_cdr(data):
+    """``(stamp ns, current A)`` of ``/edt/tether/current``'s CDR bytes (as
+    :func:`current_from_tether_current`).
+
+    Raises
+    ------
+    ValueError
+        As :func:`stamped_vector_from_vector3_stamped_cdr` (its frame must be '').
+    """
+    stamp_ns, _, values = _stamped_doubles_cdr(data, 3, "tether current Vector3Stamped", "")
+    return stamp_ns, float(values[0])
+
+
+def stamped_libration_from_vector3_stamped_cdr(data):
+    """``(stamp ns, LibrationAngles)`` of ``/edt/libration``'s CDR bytes (as
+    :func:`libration_from_vector3_stamped`).
+
+    Raises
+    ------
+    ValueError
+        As :func:`stamped_vector_from_vector3_stamped_cdr` (its frame must be "lvlh").
+    """
+    stamp_ns, _, values = _stamped_doubles_cdr(data, 3, "libration Vector3Stamped", LVLH_FRAME)
+    return stamp_ns, LibrationAngles(*values.tolist())
+
+
+def float64_from_cdr(data):
+    """The value of a ``std_msgs/Float64``'s CDR bytes.
+
+    Raises
+    ------
+    ValueError
+        Bytes that are not a little-endian CDR Float64.
+    """
+    data = bytes(data)
+    if data[:4] != _CDR_LE or len(data) < 12:
+        raise ValueError("Float64 bytes are not little-endian CDR")
+    return struct.unpack_from("<d", data, 4)[0]
+
+
+def boolean_from_cdr(data):
+    """The value of a ``std_msgs/Bool``'s CDR bytes.
+
+    Raises
+    ------
+    ValueError
+        Bytes that are not a little-endian CDR Bool.
+    """
+    data = bytes(data)
+    if data[:4] != _CDR_LE or len(data) < 5:
+        raise ValueError("Bool bytes are not little-endian CDR")
+    return data[4] != 0
+
+
+def pose_array_cdr(positions_eci_m, stamp_ns, frame_id=ECI_FRAME):
+    """The CDR bytes of :func:`pose_array`'s message, built straight from the array.
+
+    ``rclpy.serialization.deserialize_message`` reads them back as :func:`pose_array` builds
+    the message (tests/test_contract.py), without creating a Python object per pose: the
+    sim's tether is n Pose, Point and Quaternion objects per state otherwise.
+    """
+    rows = _points(positions_eci_m, "positions_eci_m")
+    sec, nanosec = divmod(check_int_ns(stamp_ns, "stamp_ns"), NS_PER_S)
+    frame = frame_id.encode()
+    count_at, poses_at = _pose_array_layout(frame)
+    head = bytearray(poses_at)
+    struct.pack_into("<iII", head, 0, sec, nanosec, len(frame) + 1)
+    head[12:12 + len(frame)] = frame
+    struct.pack_into("<I", head, count_at, len(rows))
+    poses = np.hstack((rows, along_tether_quaternions(rows))).astype("<f8", copy=False)
+    return _CDR_LE + bytes(head) + poses.tobytes()
+
+
+def stamped_positions_from_pose_array_cdr(data, expected_frame=ECI_FRAME):
+    """``(stamp ns, positions (n, 3) m)`` of a PoseArray's CDR bytes (a raw subscription's or a
+    bag's), read with numpy; the inverse of :func:`pose_array_cdr`.
+
+    Raises
+    ------
+    ValueError
+        Bytes that are not a little-endian CDR PoseArray, an empty one, or its frame is not
+        ``expected_frame`` (None: any frame).
+    """
+    stamp_ns, frame, _ = _stamped_doubles_cdr(data, 0, "PoseArray", expected_frame)
+    count_at, poses_at = _pose_array_layout(frame.encode())
+    count, = struct.unpack_from("<I", data, 4 + count_at)
+    if not count:
+        raise ValueError("PoseArray has no poses; the contract needs at least the two end nodes")
+    if len(data) < 4 + poses_at + count * _POSE_DOUBLES * 8:
+        raise ValueError(f"PoseArray bytes end before its {count} poses")
+    poses = np.frombuffer(data, dtype="<f8", count=count * _POSE_DOUBLES, offset=4 + poses_at)
+    return stamp_ns, poses.reshape(count, _POSE_DOUBLES)[:, :3].astype(np.float64)
 
 
 def positions_from_pose_array(msg, expected_frame=ECI_FRAME):

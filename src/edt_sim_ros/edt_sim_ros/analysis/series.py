@@ -104,17 +104,26 @@ def _check_topics(bag, optional_topics):
                  if t.name in bag.topics and bag.topics[t.name].message_count > 0)
 
 
-def _convert(topic, message):
-    """One contract message -> its SI value (ValueError on a frame the contract does not use)."""
-    if topic is LIBRATION:
-        return np.array(convert.libration_from_vector3_stamped(message), dtype=np.float64)
-    if topic is COM:
-        return np.concatenate(convert.position_velocity_from_odometry(message))
-    if topic is LORENTZ_FORCE:
-        return convert.vector_from_vector3_stamped(message)
-    if topic is TETHER_NODES:
-        return convert.positions_from_pose_array(message)
-    return message.data  # CURRENT (float, A) and SWITCH_STATE (bool)
+#: contract topic -> its CDR bytes -> (stamp ns or None for an unstamped topic, SI value)
+_READERS = {
+    LIBRATION.name: lambda data: _as_array(convert.stamped_libration_from_vector3_stamped_cdr(
+        data)),
+    COM.name: lambda data: _joined(convert.stamped_position_velocity_from_odometry_cdr(data)),
+    LORENTZ_FORCE.name: convert.stamped_vector_from_vector3_stamped_cdr,
+    TETHER_NODES.name: convert.stamped_positions_from_pose_array_cdr,
+    CURRENT.name: lambda data: (None, convert.float64_from_cdr(data)),
+    SWITCH_STATE.name: lambda data: (None, convert.boolean_from_cdr(data)),
+}
+
+
+def _as_array(stamped):
+    stamp_ns, angles = stamped
+    return stamp_ns, np.array(angles, dtype=np.float64)
+
+
+def _joined(stamped):
+    stamp_ns, (position, velocity) = stamped
+    return stamp_ns, np.concatenate((position, velocity))
 
 
 def _summary_values(bag):
@@ -140,17 +149,16 @@ def _read_states(bag, topics):
     by_name = {t.name: t for t in topics}
     values = {t.name: {} for t in topics}
     pending = {}  # unstamped topic name -> value, waiting for the next stamped message
-    for record in bag.messages(topics=list(by_name), deserialize=True):
+    for record in bag.messages(topics=list(by_name)):  # values read from the CDR bytes
         topic = by_name[record.topic]
         try:
-            value = _convert(topic, record.message)
+            stamp_ns, value = _READERS[topic.name](record.data)
         except ValueError as error:
             raise InputError(f"{bag.path}: a {topic.name} message does not follow the contract "
                              f"({error})") from None
         if not topic.stamped:
             pending[topic.name] = value
             continue
-        stamp_ns = convert.ns_from_stamp(record.message.header.stamp)
         values[topic.name][stamp_ns] = value
         for name, held in pending.items():
             values[name][stamp_ns] = held

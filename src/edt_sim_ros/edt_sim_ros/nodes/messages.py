@@ -4,8 +4,7 @@
   published topic, all with the same ``header.stamp``, in the contract's publication order (the
   unstamped topics first, then the stamped ones a controller assembles into one state);
   :func:`sample_from_messages` reads the sample back, bit for bit (tests/test_contract.py);
-- :class:`StateEncoder` encodes each sample once, serialized once when a bag records the run,
-  for both the graph and the bag;
+- :class:`StateEncoder` encodes each sample once, as CDR bytes, for both the graph and the bag;
 - :func:`command_message` and :func:`answer_of` are a command's way in and out
   (``sensor_msgs/Joy``, :mod:`edt_msgs_py.convert`).
 """
@@ -25,6 +24,23 @@ def published_topics(with_marker=False):
     return SIM_PUBLISHES + (SIM_OPTIONAL if with_marker else ())
 
 
+def _messages_but_the_nodes(sample, stamp):
+    """``{topic name: message}`` of every published topic of ``sample`` but the tether's nodes."""
+    return {
+        CLOCK.name: convert.clock(stamp),
+        CURRENT.name: convert.float64(sample.current_a),
+        LIBRATION_ANGLE.name: convert.float64(sample.libration_rad),
+        SWITCH_STATE.name: convert.boolean(sample.switch_fraction > 0.0),
+        COM.name: convert.odometry(sample.r_com_eci_m, sample.v_com_eci_mps, stamp),
+        LORENTZ_FORCE.name: convert.vector3_stamped(sample.f_lorentz_closed_eci_n, stamp),
+        LORENTZ_TORQUE.name: convert.vector3_stamped(sample.tau_lorentz_closed_eci_nm, stamp),
+        TETHER_CURRENT.name: convert.tether_current(sample.current_a, stamp),
+        LIBRATION.name: convert.libration(sample.libration_in_plane_rad,
+                                          sample.libration_out_of_plane_rad,
+                                          sample.libration_rad, stamp),
+    }
+
+
 def state_messages(sample, with_marker=False):
     """``[(topic, message), ...]`` of one sample.
 
@@ -35,20 +51,8 @@ def state_messages(sample, with_marker=False):
         Also the tether as a LINE_STRIP marker centred on the centre of mass.
     """
     stamp = convert.stamp_from_ns(sample.stamp_ns)
-    built = {
-        CLOCK.name: convert.clock(stamp),
-        CURRENT.name: convert.float64(sample.current_a),
-        LIBRATION_ANGLE.name: convert.float64(sample.libration_rad),
-        SWITCH_STATE.name: convert.boolean(sample.switch_fraction > 0.0),
-        TETHER_NODES.name: convert.pose_array(sample.r_nodes_eci_m, stamp),
-        COM.name: convert.odometry(sample.r_com_eci_m, sample.v_com_eci_mps, stamp),
-        LORENTZ_FORCE.name: convert.vector3_stamped(sample.f_lorentz_closed_eci_n, stamp),
-        LORENTZ_TORQUE.name: convert.vector3_stamped(sample.tau_lorentz_closed_eci_nm, stamp),
-        TETHER_CURRENT.name: convert.tether_current(sample.current_a, stamp),
-        LIBRATION.name: convert.libration(sample.libration_in_plane_rad,
-                                          sample.libration_out_of_plane_rad,
-                                          sample.libration_rad, stamp),
-    }
+    built = _messages_but_the_nodes(sample, stamp)
+    built[TETHER_NODES.name] = convert.pose_array(sample.r_nodes_eci_m, stamp)
     messages = [(topic, built[topic.name]) for topic in SIM_PUBLISHES]
     if with_marker:
         messages.append((TETHER_MARKER, convert.tether_marker(sample.r_nodes_eci_m,
@@ -91,29 +95,31 @@ def sample_from_messages(messages):
 
 
 class StateEncoder:
-    """Each sample's messages, built once (and serialized once when ``serialize``) for every
-    user of that sample: the graph's publishers and the bag get the same objects and bytes.
+    """Each sample's messages as CDR bytes, encoded once for every user of that sample: the
+    graph's publishers and the bag get the same bytes.
 
-    Parameters
-    ----------
-    serialize : bool
-        Also serialize each message (CDR bytes): a bag records the run.
+    The tether's nodes are written straight to CDR (:func:`edt_msgs_py.convert.pose_array_cdr`,
+    no Python object per pose); the other messages are built and serialized by rclpy.
     """
 
-    def __init__(self, serialize):
-        self.serialize = serialize
+    def __init__(self):
         self._sample = None
         self._encoded = None
 
     def encode(self, sample, with_marker):
-        """``(messages, serialized)`` of ``sample``: ``[(topic, message), ...]`` and
-        ``[(topic, bytes), ...]`` (None unless ``serialize``); the same objects for the same
-        sample."""
+        """``[(topic, bytes), ...]`` of ``sample`` in the contract's publication order; the same
+        list for the same sample."""
         if sample is not self._sample:
-            messages = state_messages(sample, with_marker)
-            serialized = ([(topic, serialize_message(msg)) for topic, msg in messages]
-                          if self.serialize else None)
-            self._sample, self._encoded = sample, (messages, serialized)
+            stamp = convert.stamp_from_ns(sample.stamp_ns)
+            built = {name: serialize_message(msg)
+                     for name, msg in _messages_but_the_nodes(sample, stamp).items()}
+            built[TETHER_NODES.name] = convert.pose_array_cdr(sample.r_nodes_eci_m,
+                                                              sample.stamp_ns)
+            encoded = [(topic, built[topic.name]) for topic in SIM_PUBLISHES]
+            if with_marker:
+                encoded.append((TETHER_MARKER, serialize_message(convert.tether_marker(
+                    sample.r_nodes_eci_m, sample.r_com_eci_m, stamp))))
+            self._sample, self._encoded = sample, encoded
         return self._encoded
 
 

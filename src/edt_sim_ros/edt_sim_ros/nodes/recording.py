@@ -36,7 +36,7 @@ class BagRecorder:
     ----------
     bag : BagWriter
     encoder : StateEncoder
-        Serializing (``serialize=True``); shared with the graph transport, if any.
+        Shared with the graph transport, if any.
     with_marker : bool
         The run publishes the tether marker (its topic is added).
     """
@@ -48,8 +48,7 @@ class BagRecorder:
 
     def state(self, sample, with_marker):
         """Write the state's serialized messages at its stamp."""
-        _, serialized = self.encoder.encode(sample, with_marker)
-        for topic, data in serialized:
+        for topic, data in self.encoder.encode(sample, with_marker):
             self.bag.write(topic.name, data, log_time_ns=sample.stamp_ns)
 
     def command(self, item, stamp_ns):
@@ -88,7 +87,7 @@ def run_recorded(sim, transport, settings, bag_path=None, source="", *, namespac
     report : callable, optional
         The loop's status reports.
     encoder : StateEncoder, optional
-        The graph transport's (serializing when there is a bag); default a new one.
+        The graph transport's; default a new one.
 
     Raises
     ------
@@ -105,7 +104,7 @@ def run_recorded(sim, transport, settings, bag_path=None, source="", *, namespac
         bag.add_metadata("graph", {"namespace": namespace})
         bag.add_topic(SCENARIO.name, SCENARIO.type_string, [SCENARIO.qos])
         bag.write(SCENARIO.name, text(scenario), log_time_ns=seconds_to_ns(sim.time_s))
-        recorder = BagRecorder(bag, encoder or StateEncoder(serialize=True),
+        recorder = BagRecorder(bag, encoder or StateEncoder(),
                                settings.marker_period_s > 0)
         summary = ClosedLoop(sim, transport, settings, recorder, report).run()
         bag.add_metadata("summary", {k: json.dumps(v) for k, v in summary.items()})

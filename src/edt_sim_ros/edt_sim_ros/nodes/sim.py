@@ -31,8 +31,8 @@ import time
 from rclpy.node import Node
 
 from edt_msgs_py import convert
-from edt_msgs_py.topics import CONTROLLER_STATE_TOPICS, CURRENT_CMD, DIAGNOSTICS, SCENARIO
 from edt_msgs_py.session import RosSession
+from edt_msgs_py.topics import CONTROLLER_STATE_TOPICS, CURRENT_CMD, DIAGNOSTICS, SCENARIO
 from edt_msgs_py.waiting import SubscriptionWaiter
 from edt_sim_ros.loop.settings import LoopSettings
 from edt_sim_ros.nodes.messages import StateEncoder, answer_of, published_topics
@@ -77,8 +77,7 @@ class GraphTransport:
     ----------
     node : SimNode
     encoder : StateEncoder
-        Builds each sample's messages once (serializing when a bag records the run: the bag
-        shares the bytes).
+        Encodes each sample once (a bag records the same bytes).
     """
 
     def __init__(self, node, encoder):
@@ -120,11 +119,9 @@ class GraphTransport:
             time.sleep(self.POLL_S)
 
     def send(self, sample, with_marker):
-        """Publish the sample's messages (the serialized bytes when there are some: no second
-        encoding)."""
-        messages, serialized = self.encoder.encode(sample, with_marker)
-        for topic, msg in serialized if serialized is not None else messages:
-            self.node.pubs[topic.name].publish(msg)
+        """Publish the sample's messages as the encoder's bytes (a bag records the same)."""
+        for topic, data in self.encoder.encode(sample, with_marker):
+            self.node.pubs[topic.name].publish(data)
 
     def receive(self, wait_s):
         """The commands received within ``wait_s`` s of wall clock, decoded
@@ -175,7 +172,7 @@ def run_node(node):
     s = node.settings
     sim = Simulation(load(s.scenario, s.overrides))
     node.pubs[SCENARIO.name].publish(convert.text(scenario_yaml(sim.scenario)))
-    encoder = StateEncoder(serialize=bool(s.bag))
+    encoder = StateEncoder()
     transport = GraphTransport(node, encoder)
     summary = run_recorded(sim, transport, loop_settings(s, sim.orbital_period_s), s.bag,
                            s.scenario, namespace=node.get_namespace(), report=transport.report,
