@@ -192,3 +192,20 @@ def test_a_bad_sweep_file_is_one_line_naming_file_and_key_and_exit_2(tmp_path, c
 def test_shipped_sweep_files_load_and_expand(path):
     runs = expand(load_sweep(path))
     assert runs and len({r.bag for r in runs}) == len(runs)
+
+
+def test_an_in_process_sweep_takes_a_law_from_a_file_like_run_and_simulate(tmp_path):
+    """One way to get a law (the plug-in loader): a controller given as path/to/file.py:Class
+    runs in an in-process sweep, as it does in ./edt simulate and ./edt run.  Oracle: the law's
+    own rule (open, closed, open, ...) in the table's switch_on_fraction."""
+    law = tmp_path / "flip.py"
+    law.write_text("class Flip:\n    def __init__(self):\n        self.u = True\n"
+                   "    def command(self, state):\n        self.u = not self.u\n"
+                   "        return self.u\n")
+    sweep = write(tmp_path / "file_law.yaml", {
+        "name": "file_law", "scenario": "reference", "duration_s": 4, "set": DUMBBELL,
+        "controllers": [f"{law}:Flip"]})
+    status = main(["sweep", str(sweep), "--workers", "0", "--out", str(tmp_path / "out")])
+    assert status == 0
+    row, = read_table(tmp_path / "out" / "table.csv")
+    assert row["status"] == "ok" and row["switch_on_fraction"] == 0.5  # 0, 1, 0, 1
