@@ -30,8 +30,7 @@ def _state_bytes():
     from edt_sim_ros.scenarios import load
 
     sim = Simulation(load("case1"))
-    _, serialized = StateEncoder(serialize=True).encode(sample_of(sim, 1.0), False)
-    return serialized
+    return StateEncoder().encode(sample_of(sim, 1.0), False)
 
 
 def answer():
