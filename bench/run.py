@@ -29,6 +29,7 @@ MODULES = (
     "environment",
     "convergence",
     "electrodynamics",
+    "loop",
     "closed_loop",
     "generalized_alpha",
     "bag_chunks",

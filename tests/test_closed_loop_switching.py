@@ -21,7 +21,8 @@ import pytest
 from conftest import EDT, SWITCHING_LAW_FILE, switching_law
 from test_closed_loop import commands_of, decoded, states_by_topic
 from edt_msgs_py.topics import CURRENT, SWITCH_STATE
-from edt_sim_ros.closed_loop import published_topics, run_in_process
+from edt_sim_ros.closed_loop import run_in_process
+from edt_sim_ros.nodes.messages import published_topics
 from edt_sim_ros.scenarios import load, resolve
 
 SCENARIO = "case1"

@@ -44,8 +44,11 @@ from edt_msgs_py.topics import (CURRENT, CURRENT_CMD, ROSOUT, SWITCH_STATE, TETH
                                 TETHER_NODES)
 from edt_sim_ros import launcher
 from edt_sim_ros.bag import BagReader
-from edt_sim_ros.closed_loop import (DROP_WARNING_PERIOD_S, ClosedLoop, LoopSettings,
-                                     run_in_process, run_recorded)
+from edt_sim_ros.closed_loop import run_in_process
+from edt_sim_ros.loop.protocol import DROP_WARNING_PERIOD_S, ClosedLoop
+from edt_sim_ros.loop.settings import LoopSettings
+from edt_sim_ros.nodes.messages import answer_of, state_messages
+from edt_sim_ros.nodes.recording import run_recorded
 from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
@@ -120,7 +123,8 @@ class ScriptedTransport:
     def command_publisher_names(self):
         return [f"/controller_{i}" for i in range(self.publishers)]
 
-    def send(self, messages, serialized=None):
+    def send(self, sample, with_marker):
+        messages = state_messages(sample, with_marker)  # what the graph transport publishes
         stamp_ns = next(stamp_of(m) for topic, m in messages if topic is TETHER_NODES)
         self.sent.append((stamp_ns, dict((topic.name, m) for topic, m in messages)))
         k = len(self.sent) - 1
@@ -132,7 +136,7 @@ class ScriptedTransport:
 
     def receive(self, wait_s):
         out, self.queue = self.queue, []
-        return out
+        return [answer_of(msg) for msg in out]
 
     def warn(self, text):
         self.warnings.append(text)

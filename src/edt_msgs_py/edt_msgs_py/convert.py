@@ -8,7 +8,7 @@ Float values go into float64 message fields unchanged, so every ``x -> message -
 is exact. Simulated time is best held as integer nanoseconds (:func:`seconds_to_ns`).
 """
 
-from fractions import Fraction
+import struct
 from typing import NamedTuple
 
 import numpy as np
@@ -23,19 +23,13 @@ from std_msgs.msg import Bool, Float64, String
 from visualization_msgs.msg import Marker
 
 from edt_msgs_py.frames import COM_FRAME, ECI_FRAME, LVLH_FRAME
+from edt_msgs_py.values import (NS_PER_S, check_int_ns, command_fraction, ns_to_seconds,
+                                seconds_to_ns)
 
-NS_PER_S = 1_000_000_000
 _INT32_MIN, _INT32_MAX = -(2**31), 2**31 - 1
 
 
 # --- validators -----------------------------------------------------------------------------
-
-def _check_int_ns(ns, what):
-    if isinstance(ns, bool) or not isinstance(ns, (int, np.integer)):
-        raise TypeError(f"{what} must be an integer number of nanoseconds, got {type(ns).__name__}"
-                        " (use seconds_to_ns for seconds)")
-    return int(ns)
-
 
 def _vector3(value, what):
     arr = np.asarray(value, dtype=np.float64)
@@ -77,28 +71,6 @@ def _header(msg, stamp, frame_id):
 
 # --- time -------------------------------------------------------------------------------------
 
-def seconds_to_ns(t_s):
-    """Time in seconds (float) -> integer nanoseconds, rounded to the nearest ns.
-
-    Exact: the float's exact binary value is rounded (half to even), no ``t * 1e9`` rounding error,
-    so ``seconds_to_ns(ns_to_seconds(ns)) == ns`` for every |ns| < 2**52 (about 52 days).
-
-    Raises
-    ------
-    ValueError
-        If ``t_s`` is not finite.
-    """
-    t_s = float(t_s)
-    if not np.isfinite(t_s):
-        raise ValueError(f"time must be finite, got {t_s}")
-    return round(Fraction(t_s) * NS_PER_S)
-
-
-def ns_to_seconds(ns):
-    """Integer nanoseconds -> seconds, the float nearest to ns / 1e9 (correctly rounded)."""
-    return _check_int_ns(ns, "ns") / NS_PER_S
-
-
 def stamp_from_ns(ns):
     """Integer nanoseconds -> ``builtin_interfaces/msg/Time`` (sec, nanosec in [0, 1e9)), exact.
 
@@ -109,7 +81,7 @@ def stamp_from_ns(ns):
     ValueError
         If the seconds do not fit the message's int32 ``sec``.
     """
-    sec, nanosec = divmod(_check_int_ns(ns, "ns"), NS_PER_S)
+    sec, nanosec = divmod(check_int_ns(ns, "ns"), NS_PER_S)
     if not _INT32_MIN <= sec <= _INT32_MAX:
         raise ValueError(f"time {ns} ns is outside the int32 seconds of builtin_interfaces/Time")
     return Time(sec=sec, nanosec=nanosec)
@@ -157,7 +129,7 @@ def boolean(value):
     return Bool(data=bool(value))
 
 
-#: ``/edt/current_cmd``'s one button: pressed = circuit closed
+#: ``/edt/current_cmd``'s one button: pressed = current flows (u > 0)
 _BUTTON_CLOSED, _BUTTON_OPEN = 1, 0
 
 
@@ -165,35 +137,51 @@ class Command(NamedTuple):
     """A controller's command as SI values."""
 
     stamp_ns: int  #: the stamp of the state it answers, integer ns of sim time
-    closed: bool  #: True = circuit closed
+    u: float  #: the switch fraction in [0, 1]: 1.0 circuit closed, 0.0 open
 
 
-def command(closed, stamp):
-    """A command -> ``sensor_msgs/msg/Joy``: header.stamp = the answered state's, buttons [1|0].
+def command(u, stamp):
+    """A command -> ``sensor_msgs/msg/Joy``: header.stamp = the answered state's,
+    buttons = [1] if u > 0 else [0], axes = [u].
+
+    ``u`` is a bool or a switch fraction in [0, 1] (:func:`command_fraction`); an on-off law's
+    commands keep the buttons they always had.
 
     Raises
     ------
-    TypeError
-        If ``closed`` is not a bool (a numpy bool is accepted) or ``stamp`` not a ``Time``.
+    TypeError, ValueError
+        As :func:`command_fraction`; TypeError if ``stamp`` is not a ``Time``.
     """
+    u = command_fraction(u)
     msg = _header(Joy(), stamp, "")
-    msg.buttons = [_BUTTON_CLOSED if boolean(closed).data else _BUTTON_OPEN]
+    msg.buttons = [_BUTTON_CLOSED if u > 0.0 else _BUTTON_OPEN]
+    msg.axes = [u]
     return msg
 
 
 def command_from_joy(msg):
     """``sensor_msgs/msg/Joy`` of ``/edt/current_cmd`` -> :class:`Command`.
 
+    The fraction is ``axes[0]`` when there is one axis, else the button (1 -> 1.0, 0 -> 0.0).
+
     Raises
     ------
     ValueError
-        Unless it has exactly one button, 1 or 0, and no axes.
+        Unless it has exactly one button, 1 or 0, and no axis or one in [0, 1] that agrees
+        with the button (button 1 exactly when u > 0).
     """
-    buttons = list(msg.buttons)
-    if len(msg.axes) or buttons not in ([_BUTTON_CLOSED], [_BUTTON_OPEN]):
-        raise ValueError(f"a command has buttons [1] (closed) or [0] (open) and no axes, got "
-                         f"buttons {buttons} and {len(msg.axes)} axes")
-    return Command(ns_from_stamp(msg.header.stamp), buttons == [_BUTTON_CLOSED])
+    buttons, axes = list(msg.buttons), [float(a) for a in msg.axes]
+    if buttons not in ([_BUTTON_CLOSED], [_BUTTON_OPEN]) or len(axes) > 1:
+        raise ValueError(f"a command has buttons [1] (current on) or [0] (open) and at most one "
+                         f"axis, got buttons {buttons} and {len(axes)} axes")
+    closed = buttons == [_BUTTON_CLOSED]
+    if not axes:
+        return Command(ns_from_stamp(msg.header.stamp), 1.0 if closed else 0.0)
+    u = axes[0]
+    if not 0.0 <= u <= 1.0 or (u > 0.0) != closed:
+        raise ValueError(f"a command's axis is the switch fraction in [0, 1], button 1 exactly "
+                         f"when it is > 0; got axes {axes} with buttons {buttons}")
+    return Command(ns_from_stamp(msg.header.stamp), u)
 
 
 # --- the tether's current, stamped -------------------------------------------------------------
@@ -281,6 +269,171 @@ def pose_array(positions_eci_m, stamp, frame_id=ECI_FRAME):
                       orientation=Quaternion(x=qx, y=qy, z=qz, w=qw))
                  for (x, y, z), (qx, qy, qz, qw) in zip(rows.tolist(), quats)]
     return msg
+
+
+#: CDR encapsulation of little-endian plain CDR (what rclpy's serializer writes here)
+_CDR_LE = b"\x00\x01\x00\x00"
+_POSE_DOUBLES = 7  # position x, y, z and orientation x, y, z, w
+
+
+def _align(offset, size):
+    return (offset + size - 1) // size * size
+
+
+def _pose_array_layout(frame_id_bytes):
+    """Offsets, from the start of the CDR data (after the encapsulation), of a PoseArray's
+    pose count and first pose (std_msgs/Header: int32 sec, uint32 nanosec, the frame id as a
+    uint32 length with its NUL then the bytes; the poses' sequence length aligned to 4, its
+    float64 values to 8)."""
+    count_at = _align(12 + len(frame_id_bytes) + 1, 4)
+    return count_at, _align(count_at + 4, 8)
+
+
+def _stamped_doubles_cdr(data, count, what, expected_frame, strings=0):
+    """``(stamp ns, frame id, float64 (count,))`` of the CDR bytes of a message that is a
+    std_msgs/Header, ``strings`` more strings, then ``count`` float64 values (Vector3Stamped:
+    0 and 3; Odometry: its child frame id, then 7 + 36 + 6 + 36)."""
+    data = bytes(data)
+    if data[:4] != _CDR_LE or len(data) < 16:
+        raise ValueError(f"{what} bytes are not little-endian CDR")
+    sec, nanosec, length = struct.unpack_from("<iII", data, 4)
+    frame = data[16:16 + length - 1].decode()
+    _check_frame(frame, expected_frame, what)
+    offset = 12 + length
+    for _ in range(strings):
+        offset = _align(offset, 4)
+        offset += 4 + struct.unpack_from("<I", data, 4 + offset)[0]
+    offset = _align(offset, 8)
+    if len(data) < 4 + offset + 8 * count:
+        raise ValueError(f"{what} bytes end before its {count} values")
+    values = np.frombuffer(data, dtype="<f8", count=count, offset=4 + offset)
+    return sec * NS_PER_S + nanosec, frame, values.astype(np.float64)
+
+
+def stamped_vector_from_vector3_stamped_cdr(data, expected_frame=ECI_FRAME):
+    """``(stamp ns, vector (3,))`` of a ``Vector3Stamped``'s CDR bytes, read with numpy (as
+    :func:`vector_from_vector3_stamped` reads the message).
+
+    Raises
+    ------
+    ValueError
+        Bytes that are not a little-endian CDR Vector3Stamped, or another frame than
+        ``expected_frame`` (None: any).
+    """
+    stamp_ns, _, values = _stamped_doubles_cdr(data, 3, "Vector3Stamped", expected_frame)
+    return stamp_ns, values
+
+
+_ODOMETRY_DOUBLES = 7 + 36 + 6 + 36  # pose, its covariance, twist, its covariance
+_TWIST_LINEAR = 7 + 36
+
+
+def stamped_position_velocity_from_odometry_cdr(data, expected_frame=ECI_FRAME):
+    """``(stamp ns, (position (3,), velocity (3,)))`` of an ``Odometry``'s CDR bytes, read with
+    numpy (as :func:`position_velocity_from_odometry` reads the message).
+
+    Raises
+    ------
+    ValueError
+        As :func:`stamped_vector_from_vector3_stamped_cdr`, for an Odometry.
+    """
+    stamp_ns, _, values = _stamped_doubles_cdr(data, _ODOMETRY_DOUBLES, "Odometry",
+                                               expected_frame, strings=1)
+    return stamp_ns, (values[:3].copy(), values[_TWIST_LINEAR:_TWIST_LINEAR + 3].copy())
+
+
+def stamped_current_from_tether_current_cdr(data):
+    """``(stamp ns, current A)`` of ``/edt/tether/current``'s CDR bytes (as
+    :func:`current_from_tether_current`).
+
+    Raises
+    ------
+    ValueError
+        As :func:`stamped_vector_from_vector3_stamped_cdr` (its frame must be '').
+    """
+    stamp_ns, _, values = _stamped_doubles_cdr(data, 3, "tether current Vector3Stamped", "")
+    return stamp_ns, float(values[0])
+
+
+def stamped_libration_from_vector3_stamped_cdr(data):
+    """``(stamp ns, LibrationAngles)`` of ``/edt/libration``'s CDR bytes (as
+    :func:`libration_from_vector3_stamped`).
+
+    Raises
+    ------
+    ValueError
+        As :func:`stamped_vector_from_vector3_stamped_cdr` (its frame must be "lvlh").
+    """
+    stamp_ns, _, values = _stamped_doubles_cdr(data, 3, "libration Vector3Stamped", LVLH_FRAME)
+    return stamp_ns, LibrationAngles(*values.tolist())
+
+
+def float64_from_cdr(data):
+    """The value of a ``std_msgs/Float64``'s CDR bytes.
+
+    Raises
+    ------
+    ValueError
+        Bytes that are not a little-endian CDR Float64.
+    """
+    data = bytes(data)
+    if data[:4] != _CDR_LE or len(data) < 12:
+        raise ValueError("Float64 bytes are not little-endian CDR")
+    return struct.unpack_from("<d", data, 4)[0]
+
+
+def boolean_from_cdr(data):
+    """The value of a ``std_msgs/Bool``'s CDR bytes.
+
+    Raises
+    ------
+    ValueError
+        Bytes that are not a little-endian CDR Bool.
+    """
+    data = bytes(data)
+    if data[:4] != _CDR_LE or len(data) < 5:
+        raise ValueError("Bool bytes are not little-endian CDR")
+    return data[4] != 0
+
+
+def pose_array_cdr(positions_eci_m, stamp_ns, frame_id=ECI_FRAME):
+    """The CDR bytes of :func:`pose_array`'s message, built straight from the array.
+
+    ``rclpy.serialization.deserialize_message`` reads them back as :func:`pose_array` builds
+    the message (tests/test_contract.py), without creating a Python object per pose: the
+    sim's tether is n Pose, Point and Quaternion objects per state otherwise.
+    """
+    rows = _points(positions_eci_m, "positions_eci_m")
+    sec, nanosec = divmod(check_int_ns(stamp_ns, "stamp_ns"), NS_PER_S)
+    frame = frame_id.encode()
+    count_at, poses_at = _pose_array_layout(frame)
+    head = bytearray(poses_at)
+    struct.pack_into("<iII", head, 0, sec, nanosec, len(frame) + 1)
+    head[12:12 + len(frame)] = frame
+    struct.pack_into("<I", head, count_at, len(rows))
+    poses = np.hstack((rows, along_tether_quaternions(rows))).astype("<f8", copy=False)
+    return _CDR_LE + bytes(head) + poses.tobytes()
+
+
+def stamped_positions_from_pose_array_cdr(data, expected_frame=ECI_FRAME):
+    """``(stamp ns, positions (n, 3) m)`` of a PoseArray's CDR bytes (a raw subscription's or a
+    bag's), read with numpy; the inverse of :func:`pose_array_cdr`.
+
+    Raises
+    ------
+    ValueError
+        Bytes that are not a little-endian CDR PoseArray, an empty one, or its frame is not
+        ``expected_frame`` (None: any frame).
+    """
+    stamp_ns, frame, _ = _stamped_doubles_cdr(data, 0, "PoseArray", expected_frame)
+    count_at, poses_at = _pose_array_layout(frame.encode())
+    count, = struct.unpack_from("<I", data, 4 + count_at)
+    if not count:
+        raise ValueError("PoseArray has no poses; the contract needs at least the two end nodes")
+    if len(data) < 4 + poses_at + count * _POSE_DOUBLES * 8:
+        raise ValueError(f"PoseArray bytes end before its {count} poses")
+    poses = np.frombuffer(data, dtype="<f8", count=count * _POSE_DOUBLES, offset=4 + poses_at)
+    return stamp_ns, poses.reshape(count, _POSE_DOUBLES)[:, :3].astype(np.float64)
 
 
 def positions_from_pose_array(msg, expected_frame=ECI_FRAME):

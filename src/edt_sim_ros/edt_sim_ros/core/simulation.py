@@ -18,7 +18,7 @@ from edt_sim_ros.core import generalized_alpha as ga
 from edt_sim_ros.core import guards
 from edt_sim_ros.core.capture import apply_capture, debris_velocity
 from edt_sim_ros.core.diagnostics import (angular_momentum, center_of_mass, libration_angles,
-                                          linear_momentum, tensions, total_energy)
+                                          linear_momentum, moment_about, tensions, total_energy)
 from edt_sim_ros.core.electrodynamics import build_electrodynamics, closed_circuit_force
 from edt_sim_ros.core.electrodynamics import workspace as ed_workspace
 from edt_sim_ros.core.errors import SimulationError
@@ -202,6 +202,26 @@ class Simulation:
         cp.refresh_applied(self._coupling, self._switch_closed)
 
     @property
+    def switch_fraction(self):
+        """The switch as a fraction of the closed-circuit current: 1.0 closed, 0.0 open.
+
+        Settable between steps to exactly 0 or 1 (sets :attr:`switch_closed`).
+
+        Raises
+        ------
+        SimulationError
+            On setting any other value: a fractional current is not realised.
+        """
+        return 1.0 if self._switch_closed else 0.0
+
+    @switch_fraction.setter
+    def switch_fraction(self, u):
+        if u != 0 and u != 1:
+            raise SimulationError(f"a fractional current is not realised (switch_fraction = "
+                                  f"{u!r}): the switch is closed (1) or open (0)")
+        self.switch_closed = u == 1
+
+    @property
     def current_available_a(self):
         """I_av = (1/L) Int I ds of the closed circuit, A, as last computed (0: no electro)."""
         return float(self._coupling.scalars[cp.CURRENT_AVAILABLE_A])
@@ -259,8 +279,7 @@ class Simulation:
             status, *_ = closed_circuit_force(self.electrodynamics, self.pos_eci, self.vel_eci,
                                               self.time_s, self._ed_work, nodal, total)
             raise_for_status(status, f"t = {self.time_s:g} s")
-            r_com, _ = self.center_of_mass()
-            moment = np.cross(self.pos_eci - r_com, nodal).sum(axis=0)
+            moment = moment_about(self.pos_eci, self.center_of_mass()[0], nodal)
         return ClosedLorentz(total, moment)
 
     @property
