@@ -28,7 +28,7 @@ from edt_sim_ros.cli.foxglove_option import foxglove_endpoint, split_endpoint
 from edt_sim_ros.cli.main import build_parser, main
 from edt_sim_ros.closed_loop import run_in_process
 from edt_sim_ros.core.errors import InputError
-from edt_sim_ros.nodes.foxglove_view import FoxgloveView
+from edt_sim_ros.nodes.foxglove_view import STOP_TIMEOUT_S, FoxgloveView
 from edt_sim_ros.scenarios import load
 
 websockets = pytest.importorskip("websockets")
@@ -191,9 +191,13 @@ def test_a_client_that_never_reads_does_not_slow_or_stop_the_run(bag):
         # the run goes on: a second client still gets what is sent after the flood
         ws2, _, channels2 = await handshake(view.url)
         ids = await subscribe(ws2, channels2, [LIBRATION.name])
-        await until(lambda: view.has_subscribers(LIBRATION.name))
-        view.send(LIBRATION.name, b"\x00\x01\x00\x00", 42)
-        (after,) = await receive(ws2, ids, 1)
+        # the stuck client's subscription already makes has_subscribers true, so the second
+        # client's is not seen from here: send until it arrives (at most TIMEOUT_S)
+        arrived = asyncio.ensure_future(receive(ws2, ids, 1))
+        while not arrived.done():
+            view.send(LIBRATION.name, b"\x00\x01\x00\x00", 42)
+            await asyncio.sleep(0.05)
+        (after,) = arrived.result()
         await ws2.close()
         ws.transport.abort()  # a client that vanishes
         return seconds, rss_growth, after
@@ -209,6 +213,26 @@ def test_a_client_that_never_reads_does_not_slow_or_stop_the_run(bag):
     assert seconds < 5.0 + 10 * alone_s, (seconds, alone_s)
     # bounded memory: one client's queue (1024 messages), not the flood's 60 MB
     assert rss_growth < 30, rss_growth
+
+
+def test_a_client_still_connected_and_not_reading_does_not_keep_the_run_from_ending():
+    """The SDK's server stop waits about 50 s on a client that is still connected with unread
+    data (measured on this machine's loopback); the view gives it STOP_TIMEOUT_S, so a run ends
+    when it is done whatever its viewers do."""
+    async def stuck_at_the_end():
+        view = FoxgloveView("127.0.0.1", 0)
+        ws, _, channels = await handshake(view.url, max_queue=1)
+        await subscribe(ws, channels, [TETHER_NODES.name])
+        await until(lambda: view.has_subscribers(TETHER_NODES.name))
+        await asyncio.to_thread(feed, view, [(TETHER_NODES.name, 10**12 + k, bytes(1204))
+                                             for k in range(50_000)])
+        start = time.perf_counter()
+        await asyncio.to_thread(view.close)  # the client is still there, its socket full
+        seconds = time.perf_counter() - start
+        ws.transport.abort()
+        return seconds
+
+    assert asyncio.run(stuck_at_the_end()) < STOP_TIMEOUT_S + 1.0
 
 
 def test_send_all_takes_the_loops_serialized_state_of_topics_and_bytes():

@@ -57,6 +57,8 @@ DEFAULT_PORT = 8765
 MESSAGE_BACKLOG = 1024
 #: The message encoding of every channel: the CDR bytes rclpy serializes (and the bag holds).
 MESSAGE_ENCODING = "cdr"
+#: How long :meth:`FoxgloveView.close` waits for the SDK's server to stop, s (wall clock)
+STOP_TIMEOUT_S = 2.0
 SERVER_NAME = "edt_sim"
 
 
@@ -214,15 +216,25 @@ class FoxgloveView:
                 self.errors += 1
 
     def close(self):
-        """Stop the server (clients are disconnected) and close the channels; idempotent."""
+        """Stop the server (clients are disconnected) and close the channels; idempotent.
+
+        The SDK's ``stop`` can wait on a client that stopped reading while its socket buffers
+        are full (seen on the host's loopback, not in a fresh network namespace, whose buffers
+        are smaller): it is given :data:`STOP_TIMEOUT_S` on a thread of its own, then the run
+        goes on (counted in :attr:`errors`; the process's exit ends the SDK's threads), so a
+        viewer can never keep a finished run from exiting.
+        """
         if self._closed:
             return
         self._closed = True
-        try:
-            self._server.stop()
-        finally:
-            for channel in self._channels.values():
-                channel.close()
+        stopper = threading.Thread(target=self._server.stop, name="foxglove-stop", daemon=True)
+        stopper.start()
+        stopper.join(STOP_TIMEOUT_S)
+        if stopper.is_alive():
+            self.errors += 1
+            return  # the channels belong to the server that is still stopping
+        for channel in self._channels.values():
+            channel.close()
 
 
 class _Listener:
