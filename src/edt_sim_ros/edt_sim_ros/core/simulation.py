@@ -4,7 +4,27 @@
 is the hook for external generalised nodal forces: an (n_nodes, 3) array in N, ECI, held
 constant through each RK4 step.  With ``electro.enabled`` the closed-circuit Lorentz force is
 recomputed inside the numba loop (:mod:`edt_sim_ros.core.coupling`) and applied on top of the
-hook while ``switch_closed`` is true.
+hook while the switch is closed.
+
+A modulated current: :attr:`Simulation.switch_fraction` u in [0, 1] is realised as pulse-width
+modulation of the switch within each :meth:`Simulation.advance` call (one control period of the
+loop): closed for the first u of the interval, open for the rest.  Why PWM and not a series
+resistance (the other realisation; the emitter impedance Z_T of Phi(L) = -(V_CC + Z_T I(L)),
+MODEL.md "EMF, current and Lorentz force", is one):
+
+* the mean current and force over the period are exactly u times the closed circuit's (to the
+  variation of the held force within the period), so the libration power a law plans with is
+  u sigma (MODEL.md "Libration energy"): linear in u, with the closed circuit's moment, whose
+  direction and lever arm it keeps;
+* a resistance R gives a current profile I(s; R) of another shape (the bare segment collects
+  less near the cathode), so the mean current is a nonlinear, state-dependent function of R: a
+  fraction would need a root find on R per period on top of the OML solve, and the resistance
+  dissipates the power that PWM does not draw;
+* the hardware is the switch the paper already has.  PWM at the 1 s control period is ~450
+  times faster than the ANCF's first string mode (~450 s) and ~3000 times faster than the pitch
+  libration (2 pi / (sqrt(3) n) ~ 3240 s), so the structure sees the mean load (README /
+  reproduction report, "The price of a quiet tether", checks it against a continuously scaled
+  load).
 """
 
 import math
@@ -128,7 +148,8 @@ class Simulation:
         self.electro_enabled = scenario.electro.enabled
         self._force_at_end = integrator.generalized_alpha_lorentz_force_at == "predicted_end"
         self._coupling = cp.coupling(n_nodes)
-        self._switch_closed = bool(scenario.electro.switch)
+        self._switch_fraction = 1.0 if scenario.electro.switch else 0.0
+        self._closed_now = self._switch_fraction > 0.0  # the switch of the steps to come
         self.electrodynamics = None
         if self.electro_enabled:
             self.electrodynamics = build_electro(scenario, self.mechanics)
@@ -136,7 +157,7 @@ class Simulation:
             status = cp.update_force(self.electrodynamics, self.pos_eci, self.vel_eci, 0.0,
                                      self._ed_work, self._coupling)
             raise_for_status(status, "t = 0 s")
-            cp.refresh_applied(self._coupling, self._switch_closed)
+            cp.refresh_applied(self._coupling, self.switch_closed)
 
     # --- electrodynamics ------------------------------------------------------------------
     @property
@@ -149,13 +170,44 @@ class Simulation:
 
     @property
     def switch_closed(self):
-        """Switch state: True lets the current flow.  Settable between steps."""
-        return self._switch_closed
+        """True when current flows during the next :meth:`advance` (``switch_fraction`` > 0).
+
+        Settable between steps: True sets ``switch_fraction`` to 1, False to 0.
+        """
+        return self._switch_fraction > 0.0
 
     @switch_closed.setter
     def switch_closed(self, closed):
-        self._switch_closed = bool(closed)
-        cp.refresh_applied(self._coupling, self._switch_closed)
+        self.switch_fraction = 1.0 if closed else 0.0
+
+    @property
+    def switch_fraction(self):
+        """Fraction u of each :meth:`advance` interval the switch is closed, in [0, 1].
+
+        0 open, 1 closed; in between, pulse-width modulation: closed for the first
+        u * duration of each :meth:`advance` call, open for the rest (module docstring: why
+        PWM).  The mean current and Lorentz force over the interval are u times the closed
+        circuit's.  Settable between steps.
+
+        Raises
+        ------
+        ValueError
+            On setting a value that is not a number in [0, 1].
+        """
+        return self._switch_fraction
+
+    @switch_fraction.setter
+    def switch_fraction(self, fraction):
+        fraction = float(fraction)
+        if not 0.0 <= fraction <= 1.0:  # NaN fails too
+            raise ValueError(f"switch_fraction must be in [0, 1], got {fraction}")
+        self._switch_fraction = fraction
+        self._set_switch(fraction > 0.0)
+
+    def _set_switch(self, closed):
+        """The switch of the steps to come (the pieces of a PWM period); the applied force."""
+        self._closed_now = closed
+        cp.refresh_applied(self._coupling, closed)
 
     @property
     def current_available_a(self):
@@ -164,8 +216,9 @@ class Simulation:
 
     @property
     def current_a(self):
-        """I_av actually flowing, A: the closed-circuit value while the switch is closed."""
-        return self.current_available_a if self._switch_closed else 0.0
+        """I_av flowing, A, as a mean over the next :meth:`advance`: u times the closed circuit's
+        (u = ``switch_fraction``)."""
+        return self._switch_fraction * self.current_available_a
 
     @property
     def closed_total_force_eci(self):
@@ -252,6 +305,9 @@ class Simulation:
     def advance(self, duration_s):
         """Step the simulation ``duration_s`` seconds on, applying a due capture on the way.
 
+        With 0 < ``switch_fraction`` = u < 1 the switch is closed for the first u * duration_s
+        and open for the rest (pulse-width modulation; module docstring).
+
         Raises
         ------
         SimulationError
@@ -259,6 +315,21 @@ class Simulation:
             ``integrator.max_strain``, or did not converge (generalized-alpha), or the OML solve
             failed; the state is left at the last good step.
         """
+        u = self._switch_fraction
+        if 0.0 < u < 1.0:
+            end = self.time_s + duration_s
+            try:
+                self._set_switch(True)
+                self._advance_held(u * duration_s)
+                self._set_switch(False)
+                self._advance_held(end - self.time_s)
+            finally:
+                self._set_switch(True)  # u > 0: the next advance starts closed
+            return
+        self._advance_held(duration_s)
+
+    def _advance_held(self, duration_s):
+        """:meth:`advance` with the switch held as ``_closed_now`` says."""
         end = self.time_s + duration_s
         while True:
             if self.capture_pending and self.scenario.capture.time_s <= self.time_s + _TIME_TOLERANCE_S:
@@ -296,7 +367,7 @@ class Simulation:
             done, status = cp.propagate_electrodynamic(
                 self._stepper, self.mechanics, self.electrodynamics, self.pos_eci, self.vel_eci,
                 self.nodal_force_eci, self.time_s, dt, steps,
-                self.scenario.electro.update_period_s, self._switch_closed, self._ed_work,
+                self.scenario.electro.update_period_s, self._closed_now, self._ed_work,
                 self._coupling, self._force_at_end)
         else:
             done, status = propagate(self._stepper, self.mechanics, self.pos_eci, self.vel_eci,
