@@ -4,17 +4,20 @@ Oracles: bags written here hold a libration A0 exp(-t/tau) sin(w t), a circular 
 orbit r = R(t) (cos n t, sin n t, 0) of known period with a radius shrinking at a known rate, and a
 known switch, current and force pattern. The per-orbit extremes and the settle time come from the
 critical points of that libration in closed form (tan(w t) = w tau), not from sampling it; the
-means, fractions and altitude change are written out by hand. A short in-process run of the core is
+means, fractions and altitude change are written out by hand; the libration energy H and the
+osculating semi-major axis per orbit are the closed forms averaged by quadrature. A short in-process run of the core is
 compared with the simulator's own exact integrals of current and force.
 """
 
 import json
 import math
 import subprocess
+from dataclasses import replace
 
 import matplotlib.image
 import numpy as np
 import pytest
+from scipy import integrate
 
 from conftest import EDT
 from edt_msgs_py import convert
@@ -42,6 +45,8 @@ A0_DEG, TAU_S, W_RAD_S = 5.0, 400.0, 2.0 * math.pi / 100.0
 OFFSET_DEG = 0.65  # a static pitch tilt the oscillation is centred on
 I0_A, F_BIG_N, F_SMALL_N = 0.8, 3.0, 0.5
 L_M = 10_000.0
+SERIES_ARRAYS = ("t_s", "in_plane_rad", "out_of_plane_rad", "paper_rad", "current_a",
+                 "force_closed_eci_n", "switch_closed", "r_com_eci_m", "v_com_eci_mps")
 
 
 def pitch_deg(tr):
@@ -182,6 +187,55 @@ def test_means_fraction_and_altitude(synthetic):
     assert result["altitude_change_m"] == pytest.approx(-SINK_MPS * STEPS, rel=1e-6)
     assert result["real_time_factor"] is None and result["missed_commands"] is None
     assert list(result) == list(METRIC_KEYS)
+
+
+def test_libration_energy_angle_and_semi_major_axis_per_orbit(synthetic):
+    """Oracles: closed forms of the synthetic run, averaged over each orbit by quadrature.
+
+    H of a pure pitch theta(t) (phi = 0) with the analytic rate, n = N_RAD_S (r x v is r^2 n
+    exactly: the sink is radial); a = 1 / (2/r - v^2/mu) with r = R0 - c t, v^2 = c^2 + r^2 n^2.
+    """
+    mu = N_RAD_S ** 2 * R0_M ** 3  # the synthetic orbit's own mu (the metric's default is G M)
+    series = synthetic[0]
+    result = metrics(series, mu_m3_s2=mu)
+
+    def theta(tr):
+        return math.radians(OFFSET_DEG + pitch_deg(tr))
+
+    def theta_dot(tr):
+        envelope = math.radians(A0_DEG) * math.exp(-tr / TAU_S)
+        return envelope * (W_RAD_S * math.cos(W_RAD_S * tr) - math.sin(W_RAD_S * tr) / TAU_S)
+
+    def energy(tr):
+        return 0.5 * theta_dot(tr) ** 2 + 1.5 * N_RAD_S ** 2 * math.sin(theta(tr)) ** 2
+
+    def sma(tr):
+        r = R0_M - SINK_MPS * tr
+        return 1.0 / (2.0 / r - (SINK_MPS ** 2 + (r * N_RAD_S) ** 2) / mu)
+
+    def orbit_mean(f, m):
+        a, b = m * ORBIT_S, (m + 1) * ORBIT_S
+        return integrate.quad(f, a, b, limit=400)[0] / (b - a)
+
+    expected_h = [orbit_mean(energy, m) for m in range(3)]
+    # central differences of a 100 s oscillation at 1 s: (w dt)^2 / 6 ~ 7e-4 in the rate
+    assert result["libration_energy_per_orbit"] == pytest.approx(expected_h, rel=3e-3)
+    assert result["angle_from_vertical_max_deg_per_orbit"] == result[
+        "libration_amplitude_deg_per_orbit"]
+    change = orbit_mean(sma, 2) - orbit_mean(sma, 0)
+    # v = r n at a fixed n is faster than circular below R0: da/dr = 4 to first order
+    assert change == pytest.approx(-4 * SINK_MPS * 2 * ORBIT_S, rel=1e-3)
+    # a sample mean over a window whose ends fall between samples is off its integral mean by
+    # at most da/dt dt / 2 = 4 c (1 s) / 2 = 0.02 m, per window
+    assert result["semi_major_axis_change_m"] == pytest.approx(change, abs=0.04)
+    assert result["deorbit_rate_m_per_orbit"] == pytest.approx(-change / 2, abs=0.02)
+
+
+def test_the_semi_major_axis_needs_two_orbits(synthetic):
+    series = synthetic[0]
+    short = metrics(replace(series, **{f: getattr(series, f)[:700] for f in SERIES_ARRAYS}))
+    assert short["orbits"] == 1
+    assert short["semi_major_axis_change_m"] is None and short["deorbit_rate_m_per_orbit"] is None
 
 
 def test_time_means_weight_unequal_steps():

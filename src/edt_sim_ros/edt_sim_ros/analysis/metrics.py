@@ -22,6 +22,27 @@ Angles: the paper's libration angle is ``/edt/libration`` z (the value the sim a
 unstamped, on ``/edt/libration_angle``); the oscillation is read from its x (in-plane, pitch).
 
 Orbits and the end of the record: :mod:`edt_sim_ros.analysis.orbits`.
+
+Metrics that parking cannot game (issue 16)
+-------------------------------------------
+* ``libration_energy_per_orbit``: the libration Hamiltonian per unit inertia about the local
+  vertical (MODEL.md "Libration energy and energy-rate switching"),
+  H = 1/2 (theta_dot^2 cos^2 phi + phi_dot^2) + 1/2 n^2 sin^2 phi
+  + 3/2 n^2 (1 - cos^2 theta cos^2 phi), 1/s^2, with theta, phi the recorded pitch and roll
+  (``/edt/libration`` x, y), their rates by central differences of the record
+  (``numpy.gradient``: second order) and n = |r x v| / |r|^2 of ``/edt/com``; the mean over each
+  complete orbit. A tether held at a tilt keeps its H; only removing libration lowers it.
+* ``angle_from_vertical_max_deg_per_orbit``: the largest paper angle in each complete orbit
+  (``libration_amplitude_deg_per_orbit`` is the same list under its older name).
+* ``semi_major_axis_change_m``: the osculating semi-major axis a = 1 / (2/r - v^2/mu) of
+  ``/edt/com`` (vis-viva; mu the paper's G M unless given), its mean over the last complete
+  orbit minus its mean over the first (None with fewer than two). Unlike the change of |r_com|
+  (``altitude_change_m``, kept), it is not moved by the eccentricity a capture leaves.
+* ``deorbit_rate_m_per_orbit``: the semi-major axis lost per orbit, m (> 0 when it falls),
+  -``semi_major_axis_change_m`` / (orbits - 1).
+* ``libration_oscillation_deg_per_orbit`` is half the pitch's peak-to-peak in each orbit: the
+  swing about wherever the tether sits. Holding the tether still at a tilt makes it small, so
+  it does not measure libration removed.
 """
 
 import math
@@ -29,6 +50,10 @@ import math
 import numpy as np
 
 from edt_sim_ros.analysis.orbits import orbit_windows
+from edt_sim_ros.core.scenario import Earth
+
+#: mu of the paper's G and M, m^3/s^2 (MODEL.md "Constants")
+MU_M3_S2 = Earth().mu_m3_s2
 
 #: The libration angle below which a run counts as settled, deg (the paper's Section 4.3).
 SETTLE_THRESHOLD_DEG = 1.0
@@ -39,7 +64,43 @@ METRIC_KEYS = (
     "libration_amplitude_max_deg", "settle_time_s", "current_mean_a", "force_mean_n",
     "switch_on_fraction", "altitude_change_m", "sim_time_s", "real_time_factor",
     "missed_commands", "orbital_period_s", "orbits", "partial_orbit_fraction",
+    "libration_energy_per_orbit", "angle_from_vertical_max_deg_per_orbit",
+    "semi_major_axis_change_m", "deorbit_rate_m_per_orbit",
 )
+
+
+def libration_energy_s2(theta_rad, phi_rad, theta_dot_rad_s, phi_dot_rad_s, n_rad_s):
+    """H per unit inertia about the local vertical, 1/s^2 (MODEL.md "Libration energy").
+
+    H = 1/2 (theta_dot^2 cos^2 phi + phi_dot^2) + 1/2 n^2 sin^2 phi
+        + 3/2 n^2 (1 - cos^2 theta cos^2 phi); arrays or floats, element-wise.
+
+    Parameters
+    ----------
+    theta_rad, phi_rad : array_like
+        Pitch and roll, rad.
+    theta_dot_rad_s, phi_dot_rad_s : array_like
+        Their rates relative to LVLH, rad/s.
+    n_rad_s : array_like
+        Orbital rate, rad/s.
+    """
+    cp2 = np.cos(phi_rad) ** 2
+    n2 = np.square(n_rad_s)
+    return (0.5 * (np.square(theta_dot_rad_s) * cp2 + np.square(phi_dot_rad_s))
+            + 0.5 * n2 * np.sin(phi_rad) ** 2 + 1.5 * n2 * (1.0 - np.cos(theta_rad) ** 2 * cp2))
+
+
+def semi_major_axis_m(r_eci_m, v_eci_mps, mu_m3_s2=MU_M3_S2):
+    """Osculating semi-major axis, m: a = 1 / (2/|r| - |v|^2/mu) (vis-viva), row by row."""
+    r = np.linalg.norm(r_eci_m, axis=-1)
+    v2 = np.sum(np.square(v_eci_mps), axis=-1)
+    return 1.0 / (2.0 / r - v2 / mu_m3_s2)
+
+
+def orbital_rate_rad_s(r_eci_m, v_eci_mps):
+    """n = |r x v| / |r|^2, rad/s, row by row."""
+    return (np.linalg.norm(np.cross(r_eci_m, v_eci_mps), axis=-1)
+            / np.sum(np.square(r_eci_m), axis=-1))
 
 
 def _local_maxima(values):
@@ -95,7 +156,7 @@ def _step_mean(values_per_step, dt_s):
     return float(np.dot(values_per_step, dt_s) / dt_s.sum())
 
 
-def metrics(series, settle_threshold_deg=SETTLE_THRESHOLD_DEG):
+def metrics(series, settle_threshold_deg=SETTLE_THRESHOLD_DEG, mu_m3_s2=MU_M3_S2):
     """The metrics of one run (keys :data:`METRIC_KEYS`; timing in the module docstring).
 
     Parameters
@@ -104,6 +165,8 @@ def metrics(series, settle_threshold_deg=SETTLE_THRESHOLD_DEG):
         A run from :func:`edt_sim_ros.analysis.load_run` (or built directly, K >= 2 states).
     settle_threshold_deg : float
         Threshold of ``settle_time_s``, deg (default 1, the paper's).
+    mu_m3_s2 : float
+        Gravitational parameter of the semi-major axis, m^3/s^2 (default: the paper's G M).
 
     Returns
     -------
@@ -118,7 +181,10 @@ def metrics(series, settle_threshold_deg=SETTLE_THRESHOLD_DEG):
         length, s), ``real_time_factor`` and ``missed_commands`` (from the sim's summary
         metadata, None when the bag has none), ``orbital_period_s`` (from ``/edt/com``, s),
         ``orbits`` (number of complete orbits, the length of the per-orbit lists) and
-        ``partial_orbit_fraction`` (the orbit in progress at the end, left out of the lists).
+        ``partial_orbit_fraction`` (the orbit in progress at the end, left out of the lists);
+        ``libration_energy_per_orbit`` (1/s^2), ``angle_from_vertical_max_deg_per_orbit``
+        (deg), ``semi_major_axis_change_m`` (m, None with fewer than two complete orbits) and
+        ``deorbit_rate_m_per_orbit`` (m per orbit, None likewise): the module docstring.
 
     Raises
     ------
@@ -152,6 +218,19 @@ def metrics(series, settle_threshold_deg=SETTLE_THRESHOLD_DEG):
         "orbits": windows.count,
         "partial_orbit_fraction": windows.partial_fraction,
     }
+    energy = libration_energy_s2(series.in_plane_rad, series.out_of_plane_rad,
+                                 np.gradient(series.in_plane_rad, t),
+                                 np.gradient(series.out_of_plane_rad, t),
+                                 orbital_rate_rad_s(series.r_com_eci_m, series.v_com_eci_mps))
+    sma = semi_major_axis_m(series.r_com_eci_m, series.v_com_eci_mps, mu_m3_s2)
+    sma_per_orbit = [float(sma[m].mean()) for m in masks]
+    change = sma_per_orbit[-1] - sma_per_orbit[0] if len(masks) >= 2 else None
+    result.update({
+        "libration_energy_per_orbit": [float(energy[m].mean()) for m in masks],
+        "angle_from_vertical_max_deg_per_orbit": list(result["libration_amplitude_deg_per_orbit"]),
+        "semi_major_axis_change_m": change,
+        "deorbit_rate_m_per_orbit": None if change is None else -change / (len(masks) - 1),
+    })
     for key, value in result.items():  # JSON has no NaN: a non-finite number is "unknown"
         if isinstance(value, float) and not math.isfinite(value):
             result[key] = None
