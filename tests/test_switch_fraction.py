@@ -1,9 +1,10 @@
 """A modulated current: ``Simulation.switch_fraction`` u in [0, 1] as PWM of the switch.
 
-Oracles: the closed form of pulse-width modulation (the mean current over an interval of length
-T closed for u T is u times the closed circuit's current, held through the interval); the
-impulse of the Lorentz force (linear momentum: the change under u is u times the change under
-a closed switch, relative to an open one, to the variation of gravity between the runs).
+Oracles: the closed form of the PWM on the step grid (after K intervals of m steps of dt at a
+constant u, the switch was closed floor(K u m) steps: the charge is floor(K u m) dt I_closed
+with the closed circuit's current held); the impulse of the Lorentz force (linear momentum: the
+change under u is u times the change under a closed switch, relative to an open one, to the
+variation of gravity between the runs).
 """
 
 import math
@@ -14,30 +15,34 @@ import pytest
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
 
-PERIOD_S = 10.0  # one interval; the force is recomputed once per interval (held through it)
+PERIOD_S = 10.0  # one interval (a control period)
+HELD = "electro.update_period_s=1e9"  # the closed-circuit force of t = 0, held through the run
 
 
 def sim_of(model="dumbbell"):
-    return Simulation(load("reference", [f"model={model}", f"electro.update_period_s={PERIOD_S}"]))
+    return Simulation(load("reference", [f"model={model}", HELD]))
 
 
 @pytest.mark.parametrize("model", ["dumbbell", "ancf"])
 @pytest.mark.parametrize("u", [0.0, 0.05, 0.3, 0.999, 1.0])
-def test_mean_current_of_an_interval_is_u_times_the_closed_current(model, u):
-    """Oracle: PWM's closed form, Int I dt = u T I_closed (the current is held over T)."""
+def test_closed_time_and_charge_are_the_step_grid_pwm_closed_form(model, u):
+    """Oracle: K intervals of m steps at a constant u close floor(K u m) steps."""
     sim = sim_of(model)
-    sim.advance(PERIOD_S)  # past the start
-    before = sim.electro_integrals()
+    intervals = 7
+    steps = math.ceil(PERIOD_S / sim.max_step_s - 1e-9)
+    dt = PERIOD_S / steps
     sim.switch_fraction = u
     assert sim.current_a == pytest.approx(u * sim.current_available_a, rel=1e-15)
-    sim.advance(PERIOD_S)
-    after = sim.electro_integrals()
-    assert after["time_s"] - before["time_s"] == pytest.approx(PERIOD_S, rel=1e-12)
-    charge = after["current_as"] - before["current_as"]
-    available = after["current_available_as"] - before["current_available_as"]
-    assert available == pytest.approx(PERIOD_S * sim.current_available_a, rel=1e-12)
-    assert charge == pytest.approx(u * available, rel=1e-12, abs=1e-15)
-    assert sim.time_s == pytest.approx(2 * PERIOD_S, abs=1e-9)
+    for _ in range(intervals):
+        sim.advance(PERIOD_S)
+    integrals = sim.electro_integrals()
+    closed_steps = math.floor(intervals * u * steps)
+    assert integrals["time_s"] == pytest.approx(intervals * PERIOD_S, rel=1e-12)
+    assert integrals["current_as"] == pytest.approx(
+        closed_steps * dt * sim.current_available_a, rel=1e-9, abs=1e-15)
+    # the constructor's solve and the first step's, both at t = 0: the current was held
+    assert integrals["updates"] == 2
+    assert sim.time_s == pytest.approx(intervals * PERIOD_S, abs=1e-9)
 
 
 def test_the_impulse_on_the_centre_of_mass_is_u_times_the_closed_one():

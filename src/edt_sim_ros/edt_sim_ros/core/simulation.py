@@ -8,11 +8,11 @@ hook while the switch is closed.
 
 A modulated current: :attr:`Simulation.switch_fraction` u in [0, 1] is realised as pulse-width
 modulation of the switch within each :meth:`Simulation.advance` call (one control period of the
-loop): closed for the first u of the interval, open for the rest.  Why PWM and not a series
+loop): closed for the first part of the interval, open for the rest.  Why PWM and not a series
 resistance (the other realisation; the emitter impedance Z_T of Phi(L) = -(V_CC + Z_T I(L)),
 MODEL.md "EMF, current and Lorentz force", is one):
 
-* the mean current and force over the period are exactly u times the closed circuit's (to the
+* the mean current and force are u times the closed circuit's (to one step's pulse and to the
   variation of the held force within the period), so the libration power a law plans with is
   u sigma (MODEL.md "Libration energy"): linear in u, with the closed circuit's moment, whose
   direction and lever arm it keeps;
@@ -20,11 +20,19 @@ MODEL.md "EMF, current and Lorentz force", is one):
   less near the cathode), so the mean current is a nonlinear, state-dependent function of R: a
   fraction would need a root find on R per period on top of the OML solve, and the resistance
   dissipates the power that PWM does not draw;
-* the hardware is the switch the paper already has.  PWM at the 1 s control period is ~450
-  times faster than the ANCF's first string mode (~450 s) and ~3000 times faster than the pitch
-  libration (2 pi / (sqrt(3) n) ~ 3240 s), so the structure sees the mean load (README /
-  reproduction report, "The price of a quiet tether", checks it against a continuously scaled
-  load).
+* the hardware is the switch the paper already has.
+
+The pulses fall on the integrator's step grid (an interval of m equal steps is closed for its
+first floor(u m + c) steps; c, the rounding owed, carries to the next interval: first-order
+sigma-delta modulation). Cutting a step instead would change the step length, and
+generalized-alpha's algorithmic acceleration belongs to the step length it was made with
+(measured: pieces of u and 1 - u of a 1 s step made the ANCF of Case 1 blow up, an element
+strained beyond 5 %, within 730 s). With RK4 on the ANCF (steps of milliseconds) this is PWM
+within the control period; with 1 s steps (generalized-alpha, the dumbbell) and a 1 s control
+period the pulses are whole periods, at a mean rate u per period. Pulses of 1 s are ~450 times
+shorter than the ANCF's first string mode (~450 s) and ~3000 times shorter than the pitch
+libration (2 pi / (sqrt(3) n) ~ 3240 s); the pattern of a constant u repeats every 1/u periods
+(u = 0.05: 20 s), far from both.
 """
 
 import math
@@ -150,6 +158,7 @@ class Simulation:
         self._coupling = cp.coupling(n_nodes)
         self._switch_fraction = 1.0 if scenario.electro.switch else 0.0
         self._closed_now = self._switch_fraction > 0.0  # the switch of the steps to come
+        self._pwm_residue_steps = 0.0  # closed steps owed by the PWM's rounding, in [0, 1)
         self.electrodynamics = None
         if self.electro_enabled:
             self.electrodynamics = build_electro(scenario, self.mechanics)
@@ -184,10 +193,11 @@ class Simulation:
     def switch_fraction(self):
         """Fraction u of each :meth:`advance` interval the switch is closed, in [0, 1].
 
-        0 open, 1 closed; in between, pulse-width modulation: closed for the first
-        u * duration of each :meth:`advance` call, open for the rest (module docstring: why
-        PWM).  The mean current and Lorentz force over the interval are u times the closed
-        circuit's.  Settable between steps.
+        0 open, 1 closed; in between, pulse-width modulation on the integrator's step grid:
+        each :meth:`advance` call of m steps is closed for its first floor(u m + c) steps and
+        open for the rest, c the rounding left over from the previous calls (module
+        docstring).  Over any run the closed time is the integral of u to within one step.
+        Settable between steps.
 
         Raises
         ------
@@ -305,8 +315,9 @@ class Simulation:
     def advance(self, duration_s):
         """Step the simulation ``duration_s`` seconds on, applying a due capture on the way.
 
-        With 0 < ``switch_fraction`` = u < 1 the switch is closed for the first u * duration_s
-        and open for the rest (pulse-width modulation; module docstring).
+        With 0 < ``switch_fraction`` = u < 1 the switch is closed for the first of the interval's
+        integrator steps and open for the rest (pulse-width modulation on the step grid;
+        module docstring).
 
         Raises
         ------
@@ -318,9 +329,13 @@ class Simulation:
         u = self._switch_fraction
         if 0.0 < u < 1.0:
             end = self.time_s + duration_s
+            steps = max(1, math.ceil(duration_s / self.max_step_s - 1e-9))  # as _integrate
+            wanted = u * steps + self._pwm_residue_steps
+            closed_steps = min(steps, math.floor(wanted))
+            self._pwm_residue_steps = wanted - closed_steps
             try:
                 self._set_switch(True)
-                self._advance_held(u * duration_s)
+                self._advance_held(duration_s * closed_steps / steps)
                 self._set_switch(False)
                 self._advance_held(end - self.time_s)
             finally:
