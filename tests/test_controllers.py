@@ -93,7 +93,8 @@ def test_passive_and_always_on_ignore_the_state():
 
 
 def test_registry_and_console_scripts_agree():
-    assert set(LAWS) == {"on_off", "passive", "always_on", "libration_damper", "energy_rate"}
+    assert set(LAWS) == {"on_off", "passive", "always_on", "libration_damper", "energy_rate",
+                         "libration_modulator"}
     assert isinstance(make_law("on_off"), OnOffLaw)
     assert all(isinstance(make_law(n), laws_pkg.ControlLaw) for n in LAWS)
     with pytest.raises(KeyError, match="known: on_off"):

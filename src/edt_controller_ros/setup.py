@@ -23,6 +23,7 @@ setup(
             "always_on = edt_controller_ros.cli:always_on",
             "libration_damper = edt_controller_ros.cli:libration_damper",
             "energy_rate = edt_controller_ros.cli:energy_rate",
+            "libration_modulator = edt_controller_ros.cli:libration_modulator",
             "controller = edt_controller_ros.cli:controller",
         ],
         # the laws ./edt and the `controller` executable find by name (edt_controller_ros.plugins);
@@ -33,6 +34,7 @@ setup(
             "always_on = edt_controller_ros.laws.always_on:AlwaysOnLaw",
             "libration_damper = edt_controller_ros.laws.libration_damper:LibrationDamperLaw",
             "energy_rate = edt_controller_ros.laws.energy_rate:EnergyRateLaw",
+            "libration_modulator = edt_controller_ros.laws.libration_modulator:LibrationModulatorLaw",
         ],
     },
 )

@@ -1,7 +1,8 @@
 """Entry points: one console script per built-in law, the generic ``controller``, and
 ``python -m edt_controller_ros.cli``.
 
-``on_off``, ``passive``, ``always_on``, ``libration_damper`` and ``energy_rate`` are installed by
+``on_off``, ``passive``, ``always_on``, ``libration_damper``, ``energy_rate`` and
+``libration_modulator`` are installed by
 colcon at ``install/edt_controller_ros/lib/edt_controller_ros/<name>``; each runs its law in the
 shared wrapper. ``python -m edt_controller_ros.cli NAME [--ros-args ...]`` does the same by name.
 
@@ -74,6 +75,11 @@ def libration_damper():
 def energy_rate():
     """Console script ``energy_rate``: closed while the moment takes energy out of the libration."""
     run_named("energy_rate")
+
+
+def libration_modulator():
+    """Console script ``libration_modulator``: a fraction of the current that damps the libration."""
+    run_named("libration_modulator")
 
 
 def controller():

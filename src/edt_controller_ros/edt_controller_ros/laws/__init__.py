@@ -1,4 +1,5 @@
-"""The control laws: pure classes with ``command(state) -> bool`` (no ROS), and their registry.
+"""The control laws: pure classes with ``command(state) -> bool or float`` (no ROS), and their
+registry (a float is the fraction of the current, in [0, 1]).
 
 ``LAWS`` maps the console-script name to the law class; ``make_law(name)`` builds one with its
 defaults.  ``setup.py`` registers the same names in the entry-point group
@@ -14,6 +15,7 @@ from edt_controller_ros.laws.always_on import AlwaysOnLaw
 from edt_controller_ros.laws.base import ControlLaw
 from edt_controller_ros.laws.energy_rate import EnergyRateLaw
 from edt_controller_ros.laws.libration_damper import LibrationDamperLaw
+from edt_controller_ros.laws.libration_modulator import LibrationModulatorLaw
 from edt_controller_ros.laws.on_off import OnOffLaw
 from edt_controller_ros.laws.passive import PassiveLaw
 
@@ -24,6 +26,7 @@ LAWS = {
     "always_on": AlwaysOnLaw,
     "libration_damper": LibrationDamperLaw,
     "energy_rate": EnergyRateLaw,
+    "libration_modulator": LibrationModulatorLaw,
 }
 
 
@@ -41,5 +44,5 @@ def make_law(name):
         raise KeyError(f"unknown controller {name!r}; known: {', '.join(LAWS)}") from None
 
 
-__all__ = ["LAWS", "AlwaysOnLaw", "ControlLaw", "EnergyRateLaw", "LibrationDamperLaw", "OnOffLaw",
-           "PassiveLaw", "make_law"]
+__all__ = ["LAWS", "AlwaysOnLaw", "ControlLaw", "EnergyRateLaw", "LibrationDamperLaw",
+           "LibrationModulatorLaw", "OnOffLaw", "PassiveLaw", "make_law"]
