@@ -206,3 +206,66 @@ def test_a_constant_current_centres_the_oscillation_on_theta_eq(runs):
     expected = math.degrees(theta_eq.mean())
     assert abs(expected) > 3.0  # far from the switch-open centre (0): the test can tell
     assert abs(centre - expected) < 0.6, (centre, expected)
+
+
+# --- the paper's law is always-on ------------------------------------------------------------
+class CheckedAlwaysOn:
+    """Always closed; at every state records on_off's decision, F_l . v_G and F_l . v_rel,G."""
+
+    def __init__(self, omega_e_rad_s):
+        self.omega_e = np.array([0.0, 0.0, omega_e_rad_s])
+        self.rows = []  # (on_off's command, F . v_G, F . v_rel, |F|, sin(omega_E x r_G, v_G))
+
+    def command(self, state):
+        from edt_controller_ros.laws import OnOffLaw
+        force, r, v = state.f_lorentz_closed_eci_n, state.r_com_eci_m, state.v_com_eci_mps
+        rotation = np.cross(self.omega_e, r)  # the co-rotating plasma's velocity at G
+        sine = np.linalg.norm(np.cross(rotation, v)) / (np.linalg.norm(rotation)
+                                                        * np.linalg.norm(v))
+        self.rows.append((OnOffLaw().command(state), float(force @ v),
+                          float(force @ (v - rotation)), float(np.linalg.norm(force)), sine))
+        return True
+
+
+def one_orbit_of(scenario):
+    from edt_sim_ros.reproduce.driver import run_law
+    law = CheckedAlwaysOn(scenario.earth.rotation_rate_rad_s)
+    run = run_law(scenario, law, 2 * math.pi / 1.1195e-3)
+    assert run.error == ""
+    return run, np.array(law.rows)
+
+
+GA = "integrator.method=generalized_alpha"
+
+
+@pytest.mark.parametrize("name, overrides", [
+    ("reference", ["model=dumbbell"]), ("reference", ["model=ancf", GA]),
+    *[(case, [f"model={model}", "capture.node=main", *([GA] if model == "ancf" else [])])
+      for case in ("case1", "case2", "case3") for model in ("dumbbell", "ancf")]])
+def test_the_papers_law_is_always_on_and_why(name, overrides):
+    """Oracle: the sign of the Lorentz power. For a straight tether F = I_av L e_t x B, so
+    F . v_rel = -I_av L (v_rel x B) . e_t = -I_av L E_m < 0 whenever current flows (E_m > 0);
+    and in an equatorial orbit omega_E x r_G lies along v_G (to the eccentricity), so
+    F . v_G = F . v_rel / (1 - omega_E / n) has the same sign: on_off never opens. The
+    reference system and each Case captured at the main satellite (the reading that does not
+    tumble), one orbit, every 1 s state."""
+    _, rows = one_orbit_of(load(name, ["electro.update_period_s=1", *overrides]))
+    assert rows[:, 0].all()  # on_off closed at every state: its run is always-on's
+    flowing = rows[:, 3] > 1e-6  # N: current flows (with E_m <= 0 the force is zero)
+    assert flowing.all()
+    assert (rows[:, 2] < 0.0).all() and (rows[:, 1] < 0.0).all()
+    assert rows[:, 4].max() < 1e-2  # omega_E x r_G parallel to v_G
+
+
+@pytest.mark.parametrize("name", ["case1", "case2", "case3"])
+def test_the_papers_law_opens_only_on_a_tumbling_tether(name):
+    """The Cases as shipped (captured at the sub-satellite) tumble; then the identity above
+    fails: a spinning tether's own rotation adds to v_rel along it, E_m varies along s and
+    is not that of G, and F . v_G turns positive at a few states (measured, dumbbell, one
+    orbit: 8, 12, 16 of 5613), where on_off opens; with the current off (E_m <= 0) half the
+    time the force is zero and on_off stays closed."""
+    run, rows = one_orbit_of(load(name, ["model=dumbbell", "electro.update_period_s=1"]))
+    assert np.degrees(run.angle_rad).max() > 90.0  # it tumbles
+    opened = ~rows[:, 0].astype(bool)
+    assert 0 < opened.sum() < 0.01 * rows.shape[0]
+    assert (rows[opened, 1] > 0.0).all() and (rows[opened, 2] > 0.0).all()
