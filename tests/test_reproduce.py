@@ -5,9 +5,16 @@ Oracles: the verdict each hand-built table must get by the claim's own definitio
 the test), and the files a report must have.
 """
 
+import numpy as np
+import pytest
+
 from edt_sim_ros.reproduce import claims as c
 from edt_sim_ros.reproduce.claims import Results, Verdict
 from edt_sim_ros.reproduce.report import reproduce
+
+
+#: the claims, in order (claim 2 is two lines: the ordering of Fig. 7 and its stated cause)
+NUMBERS = ["1", "2a", "2b", "3", "4", "5", "6"]
 
 
 def rows(*items):
@@ -35,15 +42,85 @@ def test_mean_current_claim_uses_its_five_percent_definition():
     assert c.claim_1(results(1.10)).verdict is Verdict.DOES_NOT_HOLD
 
 
-def test_figure_7_claim_separates_the_exact_and_the_uniform_dumbbell():
+def test_figure_7_claim_is_two_lines_the_ordering_and_its_cause():
     def results(ancf, exact, uniform):
         return Results({"s41_models": (rows(
             {"label": "ancf", "libration_amplitude_max_deg": ancf},
             {"label": "dumbbell", "libration_amplitude_max_deg": exact},
             {"label": "dumbbell_uniform_load", "libration_amplitude_max_deg": uniform}), ".")})
-    assert c.claim_2(results(3.9, 3.8, 3.0)).verdict is Verdict.HOLDS
-    assert c.claim_2(results(3.77, 3.85, 3.03)).verdict is Verdict.INTERPRETATION
-    assert c.claim_2(results(3.0, 3.85, 3.5)).verdict is Verdict.DOES_NOT_HOLD
+    # the flexible tether librates more than both dumbbells: both lines hold
+    assert c.claim_2a(results(3.9, 3.8, 3.0)).verdict is Verdict.HOLDS
+    assert c.claim_2b(results(3.9, 3.8, 3.0)).verdict is Verdict.HOLDS
+    # what the reproduction found: larger than the uniform-load dumbbell, not the exact one
+    assert c.claim_2a(results(6.09, 6.23, 4.87)).verdict is Verdict.HOLDS
+    claim = c.claim_2b(results(6.09, 6.23, 4.87))
+    assert claim.verdict is Verdict.DOES_NOT_HOLD and "uniform" in claim.why
+    # below both: neither line holds
+    assert c.claim_2a(results(3.0, 3.85, 3.5)).verdict is Verdict.DOES_NOT_HOLD
+    assert c.claim_2b(results(3.0, 3.85, 3.5)).verdict is Verdict.DOES_NOT_HOLD
+
+
+class CurrentSeries:
+    """What reduced_current reads of a RunSeries: its length and current_a."""
+
+    def __init__(self, current_a):
+        self.current_a = current_a
+
+    def __len__(self):
+        return len(self.current_a)
+
+
+class SeriesResults(Results):
+    """Results whose bags are made-up current series: {(model, diameter): current array}."""
+
+    def __init__(self, sweeps, currents):
+        super().__init__(sweeps)
+        self.currents = currents
+
+    def series(self, name, row):
+        return CurrentSeries(self.currents[(row["model"], row["tether.diameter_m"])])
+
+
+def diameter_results(ancf_currents, rod_currents, means=(0.5, 1.3, 2.1)):
+    diameters = (0.0005, 0.001, 0.0015)
+    table = rows(*[{"model": m, "tether.diameter_m": d, "current_mean_a": i}
+                   for m in ("ancf", "dumbbell") for d, i in zip(diameters, means)])
+    currents = {}
+    for d, a, b in zip(diameters, ancf_currents, rod_currents):
+        currents[("ancf", d)], currents[("dumbbell", d)] = np.array(a), np.array(b)
+    return SeriesResults({"s42_diameter": (table, ".")}, currents)
+
+
+def test_reduced_current_and_claim_4_on_made_up_currents():
+    """Oracle: the definitions. A shortfall is 1 - I_ancf / I_rod at the same sample (the first
+    sample left out), counted when > 1 %."""
+    same = [[0.0, 1.0, 1.0, 1.0, 1.0]] * 3
+    dip = [[0.0, 1.0, 0.95, 0.97, 1.0]]  # 5 % and 3 % short at two of four samples
+    results = diameter_results(same[:2] + dip, same)
+    assert c.reduced_current(results, 0.0005) == (0.0, 0.0)
+    largest, fraction = c.reduced_current(results, 0.0015)
+    assert largest == pytest.approx(0.05) and fraction == pytest.approx(0.5)
+    assert c.claim_4(results).verdict is Verdict.HOLDS
+    assert c.claim_4(diameter_results(same, same)).verdict is Verdict.DOES_NOT_HOLD
+    # short by 0.5 % at most: no interval of reduced current (the threshold is 1 %)
+    slight = [[0.0, 1.0, 0.995, 1.0, 1.0]]
+    assert c.reduced_current(diameter_results(same[:2] + slight, same), 0.0015)[1] == 0.0
+    assert c.claim_4(diameter_results(same[:2] + slight, same)).verdict is Verdict.DOES_NOT_HOLD
+    # the current does not grow with the diameter
+    assert c.claim_4(diameter_results(same[:2] + dip, same, means=(0.5, 1.3, 1.2))).verdict \
+        is Verdict.DOES_NOT_HOLD
+
+
+def test_readings_summary_keeps_ok_rows_per_case():
+    table = rows({"capture.node": "main", "capture.speed_frame": "inertial",
+                  "libration_amplitude_max_deg": 2.3},
+                 {"capture.node": "sub", "capture.speed_frame": "inertial",
+                  "libration_amplitude_max_deg": 180.0})
+    table.append({"status": "error", "capture.node": "sub", "capture.speed_frame": "relative",
+                  "libration_amplitude_max_deg": None})
+    summary = c.readings_summary(Results({"s43_case1_readings": (table, ".")}))
+    assert summary == {"case1": {("main", "inertial"): 2.3, ("sub", "inertial"): 180.0}}
+    assert c.bounded_readings(summary) == [("main", "inertial")]
 
 
 def law_rows(passive, on_off_settle, on_off_oscillation, best_oscillation):
@@ -77,24 +154,28 @@ def test_capture_claims_follow_their_definitions():
     # the uncontrolled amplitude drifts by more than 10 %: does not hold
     assert c.claim_5(every_case([2.0, 2.5, 3.0], 9000.0, damped, best)).verdict \
         is Verdict.DOES_NOT_HOLD
-    # claim 6: case 3 larger uncontrolled, cases 2 and 3 damp later than case 1 (orbit 3 vs 2)
-    ordered = Results({
-        "s43_case1_laws": (law_rows([2.3, 2.3, 2.3], None, growing, [1.2, 0.4, 0.4]), "."),
-        "s43_case2_laws": (law_rows([4.6, 4.6, 4.6], None, growing, [2.4, 1.2, 0.8]), "."),
-        "s43_case3_laws": (law_rows([3.8, 3.8, 3.8], None, growing, [2.0, 1.1, 0.7]), ".")})
-    assert c.claim_6(ordered).verdict is Verdict.INTERPRETATION
-    # all damp in the same orbit, but more is left after one orbit in cases 2 and 3
-    finer = Results({
-        "s43_case1_laws": (law_rows([2.3, 2.3, 2.3], None, growing, [1.2, 0.4, 0.4]), "."),
-        "s43_case2_laws": (law_rows([4.6, 4.6, 4.6], None, growing, [2.4, 0.7, 0.5]), "."),
-        "s43_case3_laws": (law_rows([3.8, 3.8, 3.8], None, growing, [2.0, 0.6, 0.5]), ".")})
-    claim = c.claim_6(finer)
-    assert claim.verdict is Verdict.INTERPRETATION and "left after one orbit" in claim.why
-    reversed_order = Results({
-        "s43_case1_laws": (law_rows([2.3, 2.3, 2.3], None, growing, [2.4, 1.2, 0.8]), "."),
-        "s43_case2_laws": (law_rows([4.6, 4.6, 4.6], None, growing, [1.2, 0.4, 0.4]), "."),
-        "s43_case3_laws": (law_rows([3.8, 3.8, 3.8], None, growing, [1.2, 0.4, 0.4]), ".")})
-    assert c.claim_6(reversed_order).verdict is Verdict.DOES_NOT_HOLD
+
+
+def six_rows(amplitudes, settle):
+    """Section 4.3's law tables with passive amplitudes and on_off settle times per case."""
+    return Results({f"s43_{case}_laws": (rows(
+        {"controller": "passive", "libration_amplitude_max_deg": a},
+        {"controller": "on_off", "settle_time_s": t}), ".")
+        for case, a, t in zip(c.CASES, amplitudes, settle)})
+
+
+def test_claim_6_needs_case_3_above_cases_1_and_2_and_the_papers_law_to_settle():
+    # what the reproduction found: Case 3 below Case 2; the paper's law never settles
+    claim = c.claim_6(six_rows([2.38, 4.75, 3.92], [None, None, None]))
+    assert claim.verdict is Verdict.DOES_NOT_HOLD and "2.00 times" in claim.why
+    # the amplitudes ordered, the paper's law never settling: the settling cannot be judged
+    assert c.claim_6(six_rows([2.4, 2.5, 3.9], [None, 9000.0, None])).verdict \
+        is Verdict.UNJUDGED
+    # ordered amplitudes, Cases 2 and 3 settle later: holds; Case 2 earlier: does not
+    assert c.claim_6(six_rows([2.4, 2.5, 3.9], [5000.0, 9000.0, 8000.0])).verdict \
+        is Verdict.HOLDS
+    assert c.claim_6(six_rows([2.4, 2.5, 3.9], [5000.0, 4000.0, 8000.0])).verdict \
+        is Verdict.DOES_NOT_HOLD
 
 
 def test_oscillation_damping_orbit_and_bounded_readings():
@@ -107,26 +188,48 @@ def test_oscillation_damping_orbit_and_bounded_readings():
 
 def test_a_section_not_run_is_reported_as_such():
     claims = c.judge(Results({}))
-    assert [claim.number for claim in claims] == list(range(1, 8))
+    assert [claim.number for claim in claims] == NUMBERS
     assert all(claim.verdict is Verdict.NOT_RUN and "--section" in claim.why for claim in claims)
 
 
 def test_quick_reproduction_writes_the_report_with_every_claim_and_figure(tmp_path):
     """The whole pipeline in miniature (sweeps through the in-process loop, analysis, claims,
     figures, tables); every section's claims get a verdict other than 'not run'."""
-    path, claims = reproduce(("4.1", "4.2", "4.3"), tmp_path / "runs", tmp_path / "report",
+    path, claims = reproduce(("4.1", "4.2", "4.3", "price"), tmp_path / "runs",
+                             tmp_path / "report",
                              workers=0, quick=True, command="pytest")
     text = path.read_text()
     assert "quick smoke run" in text
-    assert [claim.number for claim in claims] == list(range(1, 8))
+    assert [claim.number for claim in claims] == NUMBERS
     assert all(claim.verdict is not Verdict.NOT_RUN for claim in claims), claims
     for claim in claims:
         assert f"| {claim.number} | {claim.claim} |" in text
     figures = sorted(p.name for p in (tmp_path / "report" / "figures").glob("*.png"))
     for name in ("fig4_shape_ancf.png", "fig5_current.png", "fig7_libration_in_plane.png",
-                 "fig9_current_mean_a.png", "fig11_current.png", "fig12_case1.png"):
+                 "fig9_current_mean_a.png", "fig11_current.png", "fig12_case1.png",
+                 "price_of_a_quiet_tether.png"):
         assert name in figures
     for figure in figures:
         assert f"figures/{figure}" in text
     tables = sorted(p.name for p in (tmp_path / "report" / "tables").glob("*.csv"))
     assert len(tables) == 9  # 1 + 2 + 6 sweeps
+
+
+def price_rows(law, setting, rates, angles):
+    from edt_sim_ros.reproduce.price import PriceRow
+    return [PriceRow(case, "ancf", law, setting, rate, angle, [2.0, 1.0], True, 0.1, "")
+            for case, rate, angle in zip(c.CASES, rates, angles)]
+
+
+def test_fastest_deorbit_under_an_angle_takes_the_slowest_case_of_laws_that_hold_it_in_all():
+    from edt_sim_ros.reproduce.price import fastest_under
+    table = (price_rows("always_on", "", [335.0, 332.0, 334.0], [13.8, 16.1, 15.3])
+             + price_rows("modulator", "base_fraction=0.1", [28.0, 27.9, 28.5], [0.8, 0.9, 0.95])
+             + price_rows("modulator", "base_fraction=0.2", [57.0, 56.0, 58.0], [1.6, 0.9, 1.2]))
+    assert fastest_under(table, 1.0) == (27.9, ("modulator", "base_fraction=0.1"))
+    assert fastest_under(table, 2.0) == (56.0, ("modulator", "base_fraction=0.2"))
+    assert fastest_under(table, 20.0) == (332.0, ("always_on", ""))
+    assert fastest_under(table, 0.5) is None
+    # a run that stopped on an error does not count
+    broken = table[:3] + [table[3]._replace(error="strain")] + table[4:6]
+    assert fastest_under(broken, 1.0) is None

@@ -34,7 +34,8 @@ setup(
             "always_on = edt_controller_ros.laws.always_on:AlwaysOnLaw",
             "libration_damper = edt_controller_ros.laws.libration_damper:LibrationDamperLaw",
             "energy_rate = edt_controller_ros.laws.energy_rate:EnergyRateLaw",
-            "libration_modulator = edt_controller_ros.laws.libration_modulator:LibrationModulatorLaw",
+            "libration_modulator = "
+            "edt_controller_ros.laws.libration_modulator:LibrationModulatorLaw",
         ],
     },
 )

@@ -78,7 +78,7 @@ def energy_rate():
 
 
 def libration_modulator():
-    """Console script ``libration_modulator``: a fraction of the current that damps the libration."""
+    """Console script ``libration_modulator``: a fraction of the current that damps libration."""
     run_named("libration_modulator")
 
 

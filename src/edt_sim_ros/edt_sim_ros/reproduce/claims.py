@@ -37,6 +37,7 @@ class Verdict(enum.Enum):
     HOLDS = "holds"
     DOES_NOT_HOLD = "does not hold"
     INTERPRETATION = "holds only under an interpretation"
+    UNJUDGED = "cannot be judged from these runs"
     NOT_RUN = "not run"
 
 
@@ -44,7 +45,7 @@ class Verdict(enum.Enum):
 class Claim:
     """One row of the claims table."""
 
-    number: int
+    number: str  # "1", "2a", ...
     claim: str  # what the paper says
     figure: str  # where
     ours: str  # our numbers
@@ -104,46 +105,69 @@ def _fmt_list(values, digits=2):
 def claim_1(results):
     text, fig = "ANCF and dumbbell mean currents over one orbit are similar", "Fig. 5"
     if not results.has("s41_models"):
-        return _not_selected(1, text, fig, "4.1")
+        return _not_selected("1", text, fig, "4.1")
     ancf = results.row("s41_models", label="ancf")
     rod = results.row("s41_models", label="dumbbell")
     if ancf is None or rod is None:
-        return _not_run(1, text, fig, "an ANCF or dumbbell run of Section 4.1")
+        return _not_run("1", text, fig, "an ANCF or dumbbell run of Section 4.1")
     rel = ancf["current_mean_a"] / rod["current_mean_a"] - 1
     verdict = Verdict.HOLDS if abs(rel) < SIMILAR_REL else Verdict.DOES_NOT_HOLD
-    return Claim(1, text, fig, f"ANCF {ancf['current_mean_a']:.4f} A, dumbbell "
+    return Claim("1", text, fig, f"ANCF {ancf['current_mean_a']:.4f} A, dumbbell "
                  f"{rod['current_mean_a']:.4f} A ({100 * rel:+.3f} %)", verdict,
                  f"'similar' taken as within {100 * SIMILAR_REL:g} %; both solve the same OML "
                  "problem on almost the same geometry, the ANCF with E_m per element")
 
 
-def claim_2(results):
-    text = "the ANCF model shows a larger libration amplitude than the dumbbell"
+def _claim_2_rows(results):
+    """(ancf, exact dumbbell, uniform-load dumbbell) largest angles of Section 4.1, deg; None
+    for a missing run."""
+    rows = [results.row("s41_models", label=label)
+            for label in ("ancf", "dumbbell", "dumbbell_uniform_load")]
+    return [None if r is None else r["libration_amplitude_max_deg"] for r in rows]
+
+
+def claim_2a(results):
+    """The ordering of Fig. 7, against the paper's dumbbell (a uniform load: half the resultant
+    on each end)."""
+    text = ("the ANCF model shows a larger libration amplitude than the dumbbell (the paper's: "
+            "a uniform load)")
     fig = "Fig. 7"
     if not results.has("s41_models"):
-        return _not_selected(2, text, fig, "4.1")
-    rows = {label: results.row("s41_models", label=label)
-            for label in ("ancf", "dumbbell", "dumbbell_uniform_load")}
-    if rows["ancf"] is None or rows["dumbbell"] is None:
-        return _not_run(2, text, fig, "an ANCF or dumbbell run of Section 4.1")
-    ancf = rows["ancf"]["libration_amplitude_max_deg"]
-    rod = rows["dumbbell"]["libration_amplitude_max_deg"]
-    ours = f"ANCF {ancf:.3f} deg, dumbbell (exact load) {rod:.3f} deg ({100 * (ancf / rod - 1):+.1f} %)"
-    uniform = rows["dumbbell_uniform_load"]
-    if uniform is not None:
-        u = uniform["libration_amplitude_max_deg"]
-        ours += f"; dumbbell with a uniform load (half the resultant per end) {u:.3f} deg"
-    if ancf > rod:
-        return Claim(2, text, fig, ours, Verdict.HOLDS, "the flexible tether librates more")
-    why = ("with the exact generalised Lorentz forces on its ends the dumbbell librates as much as "
-           "the stiff ANCF tether, slightly more since it leaves out the tether's own inertia")
-    if uniform is not None and ancf > uniform["libration_amplitude_max_deg"]:
-        return Claim(2, text, fig, ours, Verdict.INTERPRETATION,
-                     why + "; the paper's difference appears when the dumbbell's load is taken "
-                     "uniform (its moment about the centre of mass is then ~22 % too small: the "
-                     "current rises from zero at the anode), which is then the likely cause of "
-                     "Fig. 7, not the tether's flexibility")
-    return Claim(2, text, fig, ours, Verdict.DOES_NOT_HOLD, why)
+        return _not_selected("2a", text, fig, "4.1")
+    ancf, _, uniform = _claim_2_rows(results)
+    if ancf is None or uniform is None:
+        return _not_run("2a", text, fig, "the ANCF or uniform-load dumbbell run of Section 4.1")
+    ours = f"ANCF {ancf:.3f} deg, dumbbell with a uniform load {uniform:.3f} deg"
+    if ancf > uniform:
+        return Claim("2a", text, fig, ours, Verdict.HOLDS, "the ordering of Fig. 7 is reproduced "
+                     "against a dumbbell loaded as the paper's (half the resultant on each end)")
+    return Claim("2a", text, fig, ours, Verdict.DOES_NOT_HOLD, "the uniform-load dumbbell "
+                 "librates as much as the ANCF or more")
+
+
+def claim_2b(results):
+    """The paper's cause of Fig. 7: the tether's flexibility. Tested against the dumbbell with
+    the exact generalised forces of the same current profile (MODEL.md "Dumbbell model")."""
+    text = "the larger amplitude comes from the tether's flexibility"
+    fig = "Fig. 7"
+    if not results.has("s41_models"):
+        return _not_selected("2b", text, fig, "4.1")
+    ancf, exact, uniform = _claim_2_rows(results)
+    if ancf is None or exact is None:
+        return _not_run("2b", text, fig, "an ANCF or dumbbell run of Section 4.1")
+    ours = (f"ANCF {ancf:.3f} deg, rigid dumbbell with the exact load {exact:.3f} deg "
+            f"({100 * (ancf / exact - 1):+.1f} %)")
+    if ancf > exact:
+        return Claim("2b", text, fig, ours, Verdict.HOLDS, "with the same load the flexible "
+                     "tether librates more than the rigid one")
+    why = ("with the same load the rigid dumbbell librates as much as the flexible tether "
+           "(slightly more: it leaves out the tether's own inertia), so flexibility is not the "
+           "cause")
+    if uniform is not None and ancf > uniform:
+        why += ("; the paper's difference appears when the dumbbell's load is taken uniform (its "
+                "moment about the centre of mass is then ~22 % too small: the current rises "
+                "from zero at the anode), the likely cause of Fig. 7")
+    return Claim("2b", text, fig, ours, Verdict.DOES_NOT_HOLD, why)
 
 
 # --- Section 4.2 ------------------------------------------------------------------------------
@@ -157,10 +181,10 @@ def claim_3(results):
     fig = "Fig. 9"
     lengths = (5000.0, 10000.0, 20000.0)
     if not results.has("s42_length"):
-        return _not_selected(3, text, fig, "4.2")
+        return _not_selected("3", text, fig, "4.2")
     rows = _by_value(results, "s42_length", "tether.length_m", lengths)
     if any(r is None for r in rows):
-        return _not_run(3, text, fig, "a run of the length sweep")
+        return _not_run("3", text, fig, "a run of the length sweep")
     current = [r["current_mean_a"] for r in rows]
     force = [r["force_mean_n"] for r in rows]
     grows = all(b > a for a, b in zip(current, current[1:])) and all(
@@ -169,7 +193,7 @@ def claim_3(results):
     ours = (f"I_av {_fmt_list(current, 3)} A, |F| {_fmt_list(force, 3)} N; 10 -> 20 km: current "
             f"x{current[2] / current[1]:.2f}, force x{force[2] / force[1]:.2f}")
     verdict = Verdict.HOLDS if grows and more else Verdict.DOES_NOT_HOLD
-    return Claim(3, text, fig, ours, verdict,
+    return Claim("3", text, fig, ours, verdict,
                  "the force is the current times the length (F ~ I_av L B), so it grows faster "
                  "than the current" if verdict is Verdict.HOLDS else
                  "see the numbers: the trend is not monotonic or the force does not outgrow the "
@@ -199,10 +223,10 @@ def claim_4(results):
     fig = "Fig. 11"
     diameters = (0.0005, 0.001, 0.0015)
     if not results.has("s42_diameter"):
-        return _not_selected(4, text, fig, "4.2")
+        return _not_selected("4", text, fig, "4.2")
     rows = _by_value(results, "s42_diameter", "tether.diameter_m", diameters, model="ancf")
     if any(r is None for r in rows):
-        return _not_run(4, text, fig, "an ANCF run of the diameter sweep")
+        return _not_run("4", text, fig, "an ANCF run of the diameter sweep")
     current = [r["current_mean_a"] for r in rows]
     grows = all(b > a for a, b in zip(current, current[1:]))
     reduced = [reduced_current(results, d) for d in diameters]
@@ -214,16 +238,16 @@ def claim_4(results):
                          f"short {100 * r[1]:.1f} % of the time")
     ours = "; ".join(parts)
     if not grows:
-        return Claim(4, text, fig, ours, Verdict.DOES_NOT_HOLD, "the current does not grow with "
+        return Claim("4", text, fig, ours, Verdict.DOES_NOT_HOLD, "the current does not grow with "
                      "the diameter")
     if reduced[2] is None or reduced[0] is None:
-        return Claim(4, text, fig, ours, Verdict.NOT_RUN, "the dumbbell reference runs are "
+        return Claim("4", text, fig, ours, Verdict.NOT_RUN, "the dumbbell reference runs are "
                      "missing, so the reduced-current intervals were not measured")
     if reduced[2][1] > 0 and reduced[2][1] > reduced[0][1]:
-        return Claim(4, text, fig, ours, Verdict.HOLDS, "a thicker tether collects more (OML: "
+        return Claim("4", text, fig, ours, Verdict.HOLDS, "a thicker tether collects more (OML: "
                      "I ~ d) and carries a larger Lorentz load, which bends it: its elements "
                      "tilt away from the rigid line and their E_m falls")
-    return Claim(4, text, fig, ours, Verdict.DOES_NOT_HOLD,
+    return Claim("4", text, fig, ours, Verdict.DOES_NOT_HOLD,
                  "the growth with diameter holds; intervals where the flexible tether carries "
                  f"less than the rigid one by more than {100 * REDUCED_REL:g} % do not appear at "
                  "1.5 mm: the tether bows under the Lorentz load (Figure 4), but tilting its "
@@ -354,14 +378,14 @@ def claim_5(results, best_law="energy_rate"):
     fig = "Fig. 12"
     names = [f"s43_{case}_laws" for case in CASES]
     if not results.has(*names):
-        return _not_selected(5, text, fig, "4.3")
+        return _not_selected("5", text, fig, "4.3")
     parts, constant = [], True
     settles = {"on_off": True, best_law: True}
     damps = {"on_off": True, best_law: True}
     for case, name in zip(CASES, names):
         passive = results.row(name, controller="passive")
         if passive is None or results.row(name, controller="on_off") is None:
-            return _not_run(5, text, fig, f"a passive or on_off run of {case}")
+            return _not_run("5", text, fig, f"a passive or on_off run of {case}")
         constant &= _is_constant(passive)
         part = [f"{case}: passive {_fmt_list(_amplitudes(passive))} deg"]
         for law in settles:
@@ -386,8 +410,10 @@ def claim_5(results, best_law="energy_rate"):
     why = ["without current the amplitude is constant" if constant else
            "without current the amplitude is not constant", answer("on_off"), answer(best_law)]
     if not settles["on_off"]:
-        why.append("the paper's law C_l = F_l . v_G <= 0 keeps the switch closed almost always (a "
-                   "passive tether's Lorentz force is drag), so it acts as always-on: the "
+        why.append("the paper's law C_l = F_l . v_G <= 0 keeps the switch closed always: for a "
+                   "straight tether F . v_rel = -I_av L E_m < 0 whenever current flows, and in "
+                   "an equatorial orbit omega_E x r_G is parallel to v_G (tests/"
+                   "test_energy_rate.py), so it is always-on: the "
                    "one-signed moment moves the pitch equilibrium to theta_eq and the switch-on "
                    "excites an oscillation about it (below)")
     if damps.get(best_law) and not settles.get(best_law):
@@ -403,88 +429,46 @@ def claim_5(results, best_law="energy_rate"):
         verdict = Verdict.INTERPRETATION
     else:
         verdict = Verdict.DOES_NOT_HOLD
-    return Claim(5, text, fig, "; ".join(parts), verdict, "; ".join(why))
+    return Claim("5", text, fig, "; ".join(parts), verdict, "; ".join(why))
 
 
-def claim_6(results, best_law="energy_rate"):
+def claim_6(results):
+    """The paper: Case 2 settles more slowly than Case 1; Case 3's uncontrolled amplitude
+    exceeds Cases 1 and 2, and it settles more slowly. The amplitudes are judged from the
+    passive runs; the settling with the paper's law (the angle from the vertical below 1 deg,
+    ``settle_time_s``) cannot be judged when that law never settles in some case."""
     text = ("Case 2 (100 kg) settles more slowly than Case 1; Case 3 (7900 m/s) has a larger "
-            "uncontrolled amplitude and settles more slowly")
+            "uncontrolled amplitude than Cases 1 and 2 and settles more slowly")
     fig = "Fig. 12"
     names = [f"s43_{case}_laws" for case in CASES]
     if not results.has(*names):
-        return _not_selected(6, text, fig, "4.3")
+        return _not_selected("6", text, fig, "4.3")
     passive = [results.row(n, controller="passive") for n in names]
-    laws = {law: [results.row(n, controller=law) for n in names] for law in ("on_off", best_law)}
-    if any(r is None for r in passive):
-        return _not_run(6, text, fig, "a passive run of Section 4.3")
+    paper = [results.row(n, controller="on_off") for n in names]
+    if any(r is None for r in passive + paper):
+        return _not_run("6", text, fig, "a passive or on_off run of Section 4.3")
     amplitude = [r["libration_amplitude_max_deg"] for r in passive]
-    parts = [f"uncontrolled amplitude {_fmt_list(amplitude)} deg (cases 1-3)"]
-    settle = {}
-    for law, rows in laws.items():
-        if any(r is None for r in rows):
-            continue
-        settle[law] = [r["settle_time_s"] for r in rows]
-        times = ", ".join("never" if s is None else f"{s:.0f} s" for s in settle[law])
-        parts.append(f"{law} settle time [{times}]")
-        last = [(r["libration_oscillation_deg_per_orbit"] or [None])[-1] for r in rows]
-        parts.append(f"{law} last-orbit oscillation {_fmt_list(last)} deg")
-    case3_larger = amplitude[2] > amplitude[0]
-    case2_similar = abs(amplitude[1] / amplitude[0] - 1) < SIMILAR_REL
-    why = [f"Case 3's uncontrolled amplitude is {'larger' if case3_larger else 'not larger'} "
-           "than Case 1's",
-           f"Case 2's is {amplitude[1] / amplitude[0]:.2f} times Case 1's (the paper: 'nearly "
-           "identical'; captured at the 10 t main satellite, the impulse and so the amplitude "
-           "scale with the debris mass)"]
-    damp = {law: [orbits_to_damp(r) for r in rows] for law, rows in laws.items()
-            if all(r is not None for r in rows)}
-    for law, orbits in damp.items():
-        parts.append(f"{law}: oscillation below {SETTLE_DEG:g} deg from orbit "
-                     f"[{', '.join('never' if k is None else str(k) for k in orbits)}]")
-
-    def slower(values, i, j):  # case i settles later than case j (never = latest)
-        a, b = (math.inf if v is None else v for v in (values[i], values[j]))
-        return a > b
-
-    settled_any = any(s is not None for values in settle.values() for s in values)
-    if settled_any:
-        ordering = {law: slower(v, 1, 0) and slower(v, 2, 0) for law, v in settle.items()}
-        reading = "the angle from the vertical"
-    else:
-        why.append("no law brings the angle from the vertical below 1 deg in any case, so the "
-                   "settling is read as that of the oscillation about the mean")
-        ordering = {law: slower(v, 1, 0) and slower(v, 2, 0) for law, v in damp.items()
-                    if any(k is not None for k in v)}
-        reading = "the oscillation about the mean"
-    holds_for = [law for law, ok in ordering.items() if ok]
-    why.append(f"settling ({reading}): Cases 2 and 3 later than Case 1 for "
-               f"{', '.join(holds_for) or 'no law'}")
-    if not holds_for and best_law in laws and all(r is not None for r in laws[best_law]):
-        # a finer reading than whole orbits: what is left of the oscillation after the first
-        # orbit under the law (more left = slower)
-        left = [(r["libration_oscillation_deg_per_orbit"] + [None, None])[1]
-                for r in laws[best_law]]
-        if all(v is not None for v in left):
-            parts.append(f"{best_law}: oscillation left in orbit 2 {_fmt_list(left)} deg")
-            if left[1] > left[0] and left[2] > left[0]:
-                holds_for = [f"{best_law} (read as the oscillation left after one orbit)"]
-                why.append(f"read as the oscillation left after one orbit of {best_law}, Cases 2 "
-                           "and 3 are slower than Case 1")
-    if case3_larger and holds_for:
-        verdict = Verdict.HOLDS if settled_any and case2_similar else Verdict.INTERPRETATION
-    else:
-        verdict = Verdict.DOES_NOT_HOLD
-    return Claim(6, text, fig, "; ".join(parts), verdict, "; ".join(why))
-
-
-def claim_7(results):
-    text = "the laws side by side on each case"
-    fig = "Sec. 4.3"
-    names = [f"s43_{case}_laws" for case in CASES]
-    if not results.has(*names):
-        return _not_selected(7, text, fig, "4.3")
-    return Claim(7, text, fig, "table 'Laws side by side' below", Verdict.HOLDS,
-                 "reported, not a claim of the paper: amplitude per orbit, settle time, "
-                 "switch-on fraction and altitude change of every law on every case")
+    settle = [r["settle_time_s"] for r in paper]
+    times = ", ".join("never" if t is None else f"{t:.0f} s" for t in settle)
+    ours = (f"uncontrolled amplitude {_fmt_list(amplitude)} deg (cases 1-3); on_off settle time "
+            f"[{times}]")
+    largest = amplitude[2] > amplitude[0] and amplitude[2] > amplitude[1]
+    why = [f"Case 3's uncontrolled amplitude is {'' if largest else 'not '}larger than those of "
+           f"Cases 1 and 2 ({amplitude[2]:.2f} against {amplitude[0]:.2f} and "
+           f"{amplitude[1]:.2f} deg)",
+           f"Case 2's is {amplitude[1] / amplitude[0]:.2f} times Case 1's (captured at the 10 t "
+           "main satellite, the impulse and so the amplitude scale with the debris mass)"]
+    if not largest:
+        return Claim("6", text, fig, ours, Verdict.DOES_NOT_HOLD, "; ".join(why))
+    if any(t is None for t in settle):
+        why.append("the settling cannot be judged: the paper's law never brings the angle "
+                   "from the vertical below 1 deg in some case")
+        return Claim("6", text, fig, ours, Verdict.UNJUDGED, "; ".join(why))
+    ordered = settle[1] > settle[0] and settle[2] > settle[0]
+    why.append(f"with the paper's law Cases 2 and 3 settle {'' if ordered else 'not '}later "
+               "than Case 1")
+    return Claim("6", text, fig, ours, Verdict.HOLDS if ordered else Verdict.DOES_NOT_HOLD,
+                 "; ".join(why))
 
 
 def judge(results):
@@ -498,8 +482,8 @@ def judge(results):
     -------
     list of Claim
     """
-    return [claim_1(results), claim_2(results), claim_3(results), claim_4(results),
-            claim_5(results), claim_6(results), claim_7(results)]
+    return [claim_1(results), claim_2a(results), claim_2b(results), claim_3(results),
+            claim_4(results), claim_5(results), claim_6(results)]
 
 
 __all__ = ["Claim", "LAW_ORDER", "Results", "Tilt", "Verdict", "equilibrium_tilt", "judge",

@@ -17,6 +17,7 @@ from pathlib import Path
 from edt_sim_ros.analysis import plot_current, plot_libration, plot_shape, plot_sweep_bars
 from edt_sim_ros.reproduce.claims import (TUMBLE_DEG, Results, bounded_readings,
                                           equilibrium_tilt, judge, readings_summary)
+from edt_sim_ros.reproduce.price import plot_price, price_markdown, read_price, run_price
 from edt_sim_ros.reproduce.studies import (CAPTURE_READING, CASES, READINGS, SECTIONS, laws,
                                            sweeps)
 from edt_sim_ros.scenarios import load
@@ -130,12 +131,14 @@ def _figures(results, figure_dir):
 
 # --- markdown ---------------------------------------------------------------------------------
 def _cell(value, digits=3):
+    """A table cell: ``digits`` decimals from 1 to 1e4, ``digits`` significant figures below 1
+    (0.0015 stays 0.0015, not 0.002) and from 1e4; whole numbers without decimals."""
     if value is None:
         return "-"
     if isinstance(value, float):
         if value.is_integer() and abs(value) < 1e9:
             return str(int(value))
-        return f"{value:.{digits}g}" if abs(value) >= 1e4 or abs(value) < 1e-3 else \
+        return f"{value:.{digits}g}" if abs(value) >= 1e4 or abs(value) < 1 else \
             f"{value:.{digits}f}"
     if isinstance(value, list):
         return "[" + ", ".join(_cell(v, 2) for v in value) + "]"
@@ -164,9 +167,10 @@ def _laws_section(results):
             continue
         out.append(f"\n**{case}** (capture at the main satellite, inertial speed):\n")
         out.append(_sweep_table(results, name, [
-            "controller", "libration_amplitude_deg_per_orbit",
+            "controller", "angle_from_vertical_max_deg_per_orbit", "libration_energy_per_orbit",
             "libration_oscillation_deg_per_orbit", "settle_time_s", "switch_on_fraction",
-            "altitude_change_m", "current_mean_a", "status"]))
+            "semi_major_axis_change_m", "deorbit_rate_m_per_orbit", "current_mean_a",
+            "status"]))
     return "\n".join(out)
 
 
@@ -229,8 +233,12 @@ def _machine():
             f"{os.cpu_count()} CPUs, Python {platform.python_version()}")
 
 
-def write_report(results, claims, report_dir, command, wall_s, sections, quick):
-    """Write REPORT.md, figures/ and tables/ into ``report_dir``; returns the report's path."""
+def write_report(results, claims, report_dir, command, wall_s, sections, quick, price=None):
+    """Write REPORT.md, figures/ and tables/ into ``report_dir``; returns the report's path.
+
+    ``price``: the rows of the price section (:func:`~edt_sim_ros.reproduce.price.run_price`),
+    or None when it was not run.
+    """
     report_dir = Path(report_dir)
     for stale in ("figures", "tables"):  # the report shows this reproduction's sections only
         shutil.rmtree(report_dir / stale, ignore_errors=True)
@@ -269,7 +277,7 @@ def write_report(results, claims, report_dir, command, wall_s, sections, quick):
         text += ["", "## 4.1 ANCF against the dumbbell (reference system, one orbit, current on)",
                  "", _sweep_table(results, "s41_models", [
                      "label", "current_mean_a", "force_mean_n", "libration_amplitude_max_deg",
-                     "altitude_change_m", "status"]),
+                     "semi_major_axis_change_m", "status"]),
                  figure("fig4", "Figure 4: the tether's shape over the orbit"),
                  figure("fig5", "Figure 5: current"),
                  figure("fig7", "Figure 7: in-plane libration")]
@@ -292,10 +300,21 @@ def write_report(results, claims, report_dir, command, wall_s, sections, quick):
                  _readings_section(results), "", _readings_verdict(results),
                  "", "### Laws side by side (ANCF, six orbits of the initial period)", "",
                  "Per-orbit lists hold complete orbits of the centre of mass after the capture "
-                 "(the capture lengthens the orbit, so the sixth is partial); the oscillation is "
-                 "half the in-plane angle's peak-to-peak in each orbit.",
-                 f"Laws: {', '.join(laws())}.", _laws_section(results), _tilt_section(results)]
+                 "(the capture lengthens the orbit, so the sixth is partial). Judge a law by the "
+                 "angle from the vertical and the libration energy H about the vertical "
+                 "(1/s^2, MODEL.md); the oscillation (half the in-plane angle's peak-to-peak "
+                 "in each orbit) also falls when a law only parks the tether at a tilt. The "
+                 "semi-major axis change is osculating, from the first to the last complete "
+                 "orbit.",
+                 f"Laws: {', '.join(laws())}. libration_damper is energy_rate with its default "
+                 "options: the two decide the same at every state (tests/test_energy_rate.py), "
+                 "so it is not repeated; the price section below runs both.",
+                 _laws_section(results), _tilt_section(results)]
         text += [figure(f"fig12_{c}", f"Figure 12: {c}") for c in CASES]
+    if price is not None:
+        (report_dir / "figures").mkdir(parents=True, exist_ok=True)
+        plot_price(price, report_dir / "figures" / "price_of_a_quiet_tether.png")
+        text += [price_markdown(price, "figures/price_of_a_quiet_tether.png")]
     path = report_dir / "REPORT.md"
     path.write_text("\n".join(text) + "\n")
     return path
@@ -329,20 +348,24 @@ def reproduce(sections=SECTIONS, run_root=DEFAULT_RUN_ROOT, report_dir=DEFAULT_R
     """
     start = time.perf_counter()
     run_file = Path(run_root) / _RUN_FILE
+    price = None
     if report_only:
         results = Results(read_studies(sections, run_root, quick))
+        price = read_price(run_root) if "price" in sections else None
         run = json.loads(run_file.read_text()) if run_file.is_file() else {}
         run_command = run.get("command", "unknown")
         shown = f"`{run_command}` (this report rewritten from its runs by `{command}`)"
         wall_s = run.get("wall_time_s", math.nan)
     else:
         results = Results(run_studies(sections, run_root, workers, scheduler, quick, progress))
+        if "price" in sections:
+            price = run_price(run_root, quick)
     claims = judge(results)
     if not report_only:
         wall_s = time.perf_counter() - start  # the runs, the claims and the figures
         run_file.write_text(json.dumps({"command": command, "wall_time_s": wall_s}))
         shown = f"`{command}`"
-    path = write_report(results, claims, report_dir, shown, wall_s, sections, quick)
+    path = write_report(results, claims, report_dir, shown, wall_s, sections, quick, price)
     return path, claims
 
 

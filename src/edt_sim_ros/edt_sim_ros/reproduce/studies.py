@@ -15,15 +15,20 @@ cost.
 * 4.3: the three capture cases (Table 2) under the four readings of the capture (node main or
   sub, speed inertial or relative to the node), uncontrolled, in the dumbbell; then each case
   under the reading that keeps the tether from tumbling (main, inertial; the readings study
-  shows it is the only one) with every law, six orbits, ANCF (Figure 12).
+  shows it is the only one) with every law, six orbits, ANCF (Figure 12);
+* price: no sweep (:mod:`edt_sim_ros.reproduce.price` runs its laws through one driver).
 """
 
 from edt_controller_ros.laws import LAWS
 
-#: The sections, in report order.
-SECTIONS = ("4.1", "4.2", "4.3")
-#: The laws compared in Section 4.3, in the order of the report's tables.
-LAW_ORDER = ("passive", "on_off", "always_on", "libration_damper", "energy_rate")
+#: The sections, in report order ("price": the price of a quiet tether, beyond the paper,
+#: :mod:`edt_sim_ros.reproduce.price`; it runs through its own driver, not a sweep).
+SECTIONS = ("4.1", "4.2", "4.3", "price")
+#: The laws compared in Section 4.3, in the order of the report's tables. ``libration_damper``
+#: is ``energy_rate`` with its default options (tests/test_energy_rate.py: they decide the same
+#: at every state), so it is left out here; the price section runs both, energy_rate with a
+#: dwell, where they differ.
+LAW_ORDER = ("passive", "on_off", "always_on", "energy_rate")
 #: The capture readings of Section 4.3 (MODEL.md "Debris capture").
 READINGS = {"capture.node": ["main", "sub"], "capture.speed_frame": ["inertial", "relative"]}
 #: The reading the law comparison runs under (justified by the readings study).
@@ -87,4 +92,6 @@ def sweeps(section, quick=False):
                 "set": base + CAPTURE_READING, "controllers": laws(),
                 "plots": ["libration_amplitude_max_deg", "switch_on_fraction"]}))
         return trees
+    if section == "price":
+        return []
     raise ValueError(f"unknown section {section!r}; known: {', '.join(SECTIONS)}")
