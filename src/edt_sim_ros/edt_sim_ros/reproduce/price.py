@@ -242,11 +242,11 @@ def price_markdown(rows, figure=None):
     """The report's section: the table, the fastest deorbit under each angle, the inclined
     orbit and the done-when of issue 16, from the rows."""
     flat = [r for r in rows if not r.get("inclination_deg")]
-    always = {(r["case"], r["model"]): r["deorbit_rate_m_per_orbit"] for r in flat
-              if r["law"] == "always_on"}
+    always = {(r["case"], r["model"], r.get("inclination_deg", 0.0)):
+              r["deorbit_rate_m_per_orbit"] for r in rows if r["law"] == "always_on"}
     body = []
     for r in rows:
-        ref = always.get((r["case"], r["model"]))
+        ref = always.get((r["case"], r["model"], r.get("inclination_deg", 0.0)))
         share = (100 * r["deorbit_rate_m_per_orbit"] / ref
                  if ref and r["deorbit_rate_m_per_orbit"] is not None else None)
         energy = r["energy_per_orbit"]
@@ -284,8 +284,15 @@ def price_markdown(rows, figure=None):
                 out.append(f"- {model}, below {limit:g} deg: no law")
                 continue
             rate, (law, setting) = best
-            ref = min(v for (c, m), v in always.items() if m == model)
+            share = min(r["deorbit_rate_m_per_orbit"] / always[(r["case"], model, 0.0)]
+                        for r in flat if r["model"] == model and r["law"] == law
+                        and r["setting"] == setting)
             out.append(f"- {model}, below {limit:g} deg: {law} {setting or '(defaults)'}, "
-                       f"{rate:.1f} m/orbit ({100 * rate / ref:.1f} % of always-on's slowest "
-                       f"Case, {ref:.1f} m/orbit)")
+                       f"{rate:.1f} m/orbit in its slowest Case; at least {100 * share:.1f} % "
+                       "of always-on's rate in each Case")
+            if model == "ancf" and limit == 1.0:
+                done = share >= 0.05
+                out.append(f"  - issue 16's done-when (below 1 deg from orbit 3 in Cases 1-3 "
+                           f"on the ANCF at >= 5 % of always-on's rate): "
+                           f"{'met' if done else 'not met'} by this law")
     return "\n".join(out)
