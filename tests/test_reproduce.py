@@ -233,3 +233,30 @@ def test_fastest_deorbit_under_an_angle_takes_the_slowest_case_of_laws_that_hold
     # a run that stopped on an error does not count
     broken = table[:3] + [table[3]._replace(error="strain")] + table[4:6]
     assert fastest_under(broken, 1.0) is None
+
+
+def test_price_summary_of_a_made_up_run():
+    """Oracle: a circular orbit shrinking at c (v = sqrt(mu / r): the osculating a is r), a
+    sine angle three times larger in the first two orbits, an energy falling by e per orbit,
+    sampled every 5 s for 3.5 orbits."""
+    from edt_sim_ros.analysis.metrics import MU_M3_S2
+    from edt_sim_ros.reproduce.driver import LawRun
+    from edt_sim_ros.reproduce.price import summarise
+    r0, sink, period = 6.828e6, 0.02, 5612.0
+    t = np.arange(0.0, 3.5 * period, 5.0)
+    r = r0 - sink * t
+    phase = 2 * np.pi * t / period  # the angle the orbits are counted by
+    r_eci = np.column_stack((r * np.cos(phase), r * np.sin(phase), 0 * t))
+    speed = np.sqrt(MU_M3_S2 / r)
+    v_eci = np.column_stack((-speed * np.sin(phase), speed * np.cos(phase), 0 * t))
+    angle = np.radians(0.5 + 0.3 * np.sin(2 * np.pi * t / 3000.0)) * (1 + 2 * (t < 2 * period))
+    ends = np.zeros((t.size, 2, 3))
+    run = LawRun(t, r_eci, v_eci, angle, 0 * t, 0 * t, 1e-9 * np.exp(-t / period),
+                 np.full(t.size, 0.25), ends, ends, "")
+    s = summarise(run)
+    assert len(s["energy_per_orbit"]) == 3
+    ratios = np.array(s["energy_per_orbit"][1:]) / np.array(s["energy_per_orbit"][:-1])
+    np.testing.assert_allclose(ratios, np.exp(-1.0), rtol=1e-3)
+    assert s["angle_max_from_orbit_3_deg"] == pytest.approx(0.8, rel=1e-3)  # 2.4 before
+    assert s["deorbit_rate_m_per_orbit"] == pytest.approx(sink * period, rel=2e-3)
+    assert s["duty"] == pytest.approx(0.25)
