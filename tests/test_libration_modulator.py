@@ -54,7 +54,7 @@ def test_fraction_is_the_clipped_linear_law(gain, base, rate_in_n, expected):
     """Oracle: the formula. For phi = 0, e = -cos(theta) r_hat + sin(theta) a_hat and
     b_theta = e x de/dtheta = -h_hat, so the moment tau = -|tau| h_hat has Q_theta = +|tau|
     and s = Q_theta theta_dot / (n |tau|) = theta_dot / n."""
-    law = LibrationModulatorLaw(gain=gain, base_fraction=base)
+    law = LibrationModulatorLaw(gain=gain, base_fraction=base, sigma_delta=False)
     u = command_at(law, rate_in_n * N_RAD_S, -2000.0)
     # the rate is a 1 s difference of a rotation: exact to (da)^2 / 12
     assert u == pytest.approx(expected, rel=1e-6, abs=1e-9)
@@ -62,9 +62,21 @@ def test_fraction_is_the_clipped_linear_law(gain, base, rate_in_n, expected):
 
 def test_first_state_and_no_moment_give_no_current():
     law = LibrationModulatorLaw(gain=5.0)
-    assert law.command(tether_state(0.0, 0.01, -2000.0)) == 0.0
+    assert law.command(tether_state(0.0, 0.01, -2000.0)) is False
     assert law.last_power is None
-    assert command_at(LibrationModulatorLaw(gain=5.0), 0.05 * N_RAD_S, 0.0) == 0.0
+    assert command_at(LibrationModulatorLaw(gain=5.0, sigma_delta=False), 0.05 * N_RAD_S,
+                      0.0) == 0.0
+
+
+def test_sigma_delta_closes_the_fraction_of_periods_it_owes():
+    """Oracle: first-order sigma-delta; at a constant u = 0.25 (k |s| = 5 x 0.05) it closes
+    every fourth period, the fourth first (0.25, 0.5, 0.75, 1.0 owed)."""
+    law = LibrationModulatorLaw(gain=5.0)
+    answers = [law.command(tether_state(100.0 + k, 0.01 - 0.05 * N_RAD_S * k, -2000.0))
+               for k in range(13)]
+    assert answers[0] is False  # the first state: no rate
+    assert answers[1:] == [False, False, False, True] * 3
+    assert law.last_fraction == pytest.approx(0.25, rel=1e-6)
 
 
 @pytest.mark.parametrize("kwargs", [{"gain": -1.0}, {"base_fraction": 1.5},
@@ -78,8 +90,23 @@ def test_registered_with_typed_parameters():
     from edt_controller_ros.parameters import law_parameters
     assert LAWS["libration_modulator"] is LibrationModulatorLaw
     params = {p.name: p for p in law_parameters(LibrationModulatorLaw)}
-    assert set(params) == {"gain", "base_fraction", "roll_weight"}
-    assert all(p.type is float and p.bound == (">=", 0.0) for p in params.values())
+    assert set(params) == {"gain", "base_fraction", "roll_weight", "sigma_delta"}
+    assert all(params[name].type is float and params[name].bound == (">=", 0.0)
+               for name in ("gain", "base_fraction", "roll_weight"))
+    assert params["sigma_delta"].type is bool and params["sigma_delta"].default is True
+
+
+def test_sigma_delta_law_and_switch_fraction_give_the_same_run():
+    """Oracle: the definitions coincide on a grid of one step per control period (the
+    dumbbell's 1 s): the run with the law's bools equals the run with its floats bit for bit."""
+    scenario = load("case1", ["model=dumbbell", "capture.node=main", "electro.update_period_s=1"])
+    settings = {"gain": 5.0, "base_fraction": 0.1, "roll_weight": 10.0}
+    runs = [run_law(scenario, LibrationModulatorLaw(**settings, sigma_delta=flag), 1500.0)
+            for flag in (True, False)]
+    assert 0.05 < runs[0].duty[1:].mean() < 0.5  # it modulates
+    np.testing.assert_array_equal(runs[0].r_ends_eci_m, runs[1].r_ends_eci_m)
+    # the commanded mean (floats) and the closed time (bools) differ by the owed rounding only
+    assert runs[0].duty[1:].mean() == pytest.approx(runs[1].duty[1:].mean(), abs=1 / 1500)
 
 
 def chord_energy(run):

@@ -50,6 +50,14 @@ State estimate: as ``energy_rate`` (:func:`~edt_controller_ros.laws.energy_rate.
 estimate_libration`): the mean rotation of all nodes about G over the last control period (not
 the end-to-end chord, which follows the ANCF's string modes), pitch and roll of the mean line.
 
+Output: with ``sigma_delta`` (the default) the law answers the switch, a bool per control
+period, by first-order sigma-delta modulation of u: it closes when the closed time owed,
+c + u, reaches one period, and carries the rest (c <- c + u - 1 when closed, c + u when open).
+This is what ``Simulation.switch_fraction = u`` does on an integrator grid of one step per
+control period (generalized-alpha and the dumbbell at 1 s), so the two give the same run (a
+test checks it); it works with any loop that carries a switch. Without it the law answers u
+itself (a float), for a loop that sets ``Simulation.switch_fraction``.
+
 First state, and a state whose time does not advance past the previous one: 0 (no rate known),
 and the law restarts from that state.
 """
@@ -121,11 +129,16 @@ class LibrationModulatorLaw:
         u0 of always-on's rate, at a tilt of about u0 times always-on's.
     roll_weight : float
         w, the weight of the roll's power in sigma (>= 0); 1 keeps dH/dt <= 0 guaranteed.
+    sigma_delta : bool
+        True: answer a bool, the sigma-delta modulation of u over the control periods; False:
+        answer u (a float in [0, 1]).
 
     Attributes
     ----------
     last_power : float or None
         s of the latest state (None for a first state).
+    last_fraction : float
+        u of the latest state.
 
     Raises
     ------
@@ -135,22 +148,35 @@ class LibrationModulatorLaw:
 
     name = "libration_modulator"
 
-    def __init__(self, gain=1.0, base_fraction=0.0, roll_weight=1.0):
+    def __init__(self, gain=1.0, base_fraction=0.0, roll_weight=1.0, sigma_delta=True):
         self.gain = check_non_negative_finite(gain, "gain")
         self.base_fraction = check_fraction(base_fraction, "base_fraction")
         self.roll_weight = check_non_negative_finite(roll_weight, "roll_weight")
+        self.sigma_delta = bool(sigma_delta)
         self._rate = LibrationRate()
-        self.last_power = None
+        self.reset()
 
     def reset(self):
         """Forget the previous state: the next state is treated as the first."""
         self._rate.reset()
         self.last_power = None
+        self.last_fraction = 0.0  # u of the latest state
+        self._owed = 0.0  # closed time owed by the sigma-delta modulation, periods, in [0, 1)
 
-    def command(self, state):
+    def fraction(self, state):
+        """u of ``state`` (0 for a first state); updates the rate memory and ``last_power``."""
         omega_rel = self._rate.update(state)
         if omega_rel is None:
             self.last_power = None
             return 0.0
         self.last_power = normalised_power(state, omega_rel, self.roll_weight)
         return min(1.0, max(0.0, self.base_fraction - self.gain * self.last_power))
+
+    def command(self, state):
+        u = self.last_fraction = self.fraction(state)
+        if not self.sigma_delta:
+            return u
+        wanted = self._owed + u
+        closed = wanted >= 1.0
+        self._owed = wanted - 1.0 if closed else wanted
+        return closed

@@ -266,8 +266,9 @@ def price_markdown(rows, figure=None):
            "Every law with a few settings of its knob, on each Case captured at the main "
            "satellite (inertial speed), six orbits of the initial period from the capture, "
            "ANCF (N = 20, generalized-alpha, 1 s) and dumbbell, 1 s control period, run by "
-           "`edt_sim_ros.reproduce.driver.run_law` (the law sets `Simulation.switch_fraction`: "
-           "PWM of the switch on the step grid). Deorbit rate: the orbit-mean osculating "
+           "`edt_sim_ros.reproduce.driver.run_law` (`Simulation.switch_fraction` set to the "
+           "law's answer; libration_modulator answers the sigma-delta switch of its fraction, "
+           "which on this 1 s grid is the same run as the fraction itself, tested). Deorbit rate: the orbit-mean osculating "
            "semi-major axis lost per orbit from the first to the last complete orbit. H: the "
            "chord's libration energy about the local vertical (from node positions and "
            "velocities), mean per complete orbit.", "", "\n".join(lines)]
