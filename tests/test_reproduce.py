@@ -260,3 +260,63 @@ def test_price_summary_of_a_made_up_run():
     assert s["angle_max_from_orbit_3_deg"] == pytest.approx(0.8, rel=1e-3)  # 2.4 before
     assert s["deorbit_rate_m_per_orbit"] == pytest.approx(sink * period, rel=2e-3)
     assert s["duty"] == pytest.approx(0.25)
+
+
+class MadeUpSeries:
+    """What equilibrium_tilt reads of a RunSeries (its arrays and length)."""
+
+    def __init__(self, **arrays):
+        self.__dict__.update(arrays)
+
+    def __len__(self):
+        return len(self.t_s)
+
+
+class TiltResults(Results):
+    """Results with one made-up run: its series given, its bag holding /edt/lorentz_torque."""
+
+    def __init__(self, series, bag):
+        super().__init__({"s43_case1_laws": ([], str(bag.parent))})
+        self._made_up = series
+
+    def series(self, name, row):
+        return self._made_up
+
+
+def test_equilibrium_tilt_of_a_made_up_dumbbell_run(tmp_path):
+    """Oracle: sin 2 theta_eq = 2 Q / (3 I n^2) (MODEL.md) for a dumbbell held along the
+    vertical, I = sum m |r - r_G|^2, Q = tau . h_hat = Q0 (1 + 0.3 sin(2 pi t / 3000 s)):
+    the mean Q, the spectrum's strongest period 3000 s, std Q / mean Q = 0.3 / sqrt 2."""
+    from edt_msgs_py import convert
+    from edt_msgs_py.topics import LORENTZ_TORQUE
+    from edt_sim_ros.bag import BagWriter
+    from edt_sim_ros.scenarios import load
+    scenario = load("case1", ["model=dumbbell", "capture.node=main"])
+    m_main = scenario.main.mass_kg + scenario.capture.mass_kg
+    m_sub, length = scenario.sub.mass_kg, scenario.tether.length_m
+    radius, n = 6.83e6, 1.1195e-3
+    t = np.arange(0.0, 30000.0, 10.0)
+    phase = n * t
+    r_hat = np.column_stack((np.cos(phase), np.sin(phase), 0 * t))
+    r_com = radius * r_hat
+    v_com = radius * n * np.column_stack((-np.sin(phase), np.cos(phase), 0 * t))
+    d_main, d_sub = length * m_sub / (m_main + m_sub), length * m_main / (m_main + m_sub)
+    nodes = np.stack((r_com + d_main * r_hat, r_com - d_sub * r_hat), axis=1)
+    inertia = m_main * d_main ** 2 + m_sub * d_sub ** 2
+    q0 = 0.2 * 1.5 * inertia * n ** 2  # 2 Q / (3 I n^2) = 0.2
+    q = q0 * (1 + 0.3 * np.sin(2 * np.pi * t / 3000.0))
+    bag = tmp_path / "run.mcap"
+    with BagWriter(bag) as writer:
+        writer.add_topic(LORENTZ_TORQUE.name, LORENTZ_TORQUE.type_string, [LORENTZ_TORQUE.qos])
+        for tk, qk in zip(t, q):
+            stamp = convert.stamp_from_seconds(tk)
+            writer.write(LORENTZ_TORQUE.name, convert.vector3_stamped([0.0, 0.0, qk], stamp),
+                         log_time_ns=convert.seconds_to_ns(tk))
+    series = MadeUpSeries(t_s=t, in_plane_rad=np.full(t.size, -0.1), nodes_eci_m=nodes,
+                          r_com_eci_m=r_com, v_com_eci_mps=v_com)
+    tilt = c.equilibrium_tilt(TiltResults(series, bag), "s43_case1_laws", {"bag": bag.name},
+                              scenario)
+    assert tilt.predicted_deg == pytest.approx(-np.degrees(0.5 * np.arcsin(0.2)), rel=1e-9)
+    assert tilt.measured_deg == pytest.approx(np.degrees(-0.1), rel=1e-12)
+    assert tilt.moment_periods_s[0] == pytest.approx(3000.0, rel=1e-9)
+    assert tilt.moment_variation == pytest.approx(0.3 / np.sqrt(2), rel=1e-3)
