@@ -19,7 +19,7 @@ MODEL.md "EMF, current and Lorentz force", is one):
 * a resistance R gives a current profile I(s; R) of another shape (the bare segment collects
   less near the cathode), so the mean current is a nonlinear, state-dependent function of R: a
   fraction would need a root find on R per period on top of the OML solve, and the resistance
-  dissipates the power that PWM does not draw;
+  turns I^2 R into heat on board, which a switch does not;
 * the hardware is the switch the paper already has.
 
 The pulses fall on the integrator's step grid (an interval of m equal steps is closed for its
@@ -31,8 +31,9 @@ strained beyond 5 %, within 730 s). With RK4 on the ANCF (steps of milliseconds)
 within the control period; with 1 s steps (generalized-alpha, the dumbbell) and a 1 s control
 period the pulses are whole periods, at a mean rate u per period. Pulses of 1 s are ~450 times
 shorter than the ANCF's first string mode (~450 s) and ~3000 times shorter than the pitch
-libration (2 pi / (sqrt(3) n) ~ 3240 s); the pattern of a constant u repeats every 1/u periods
-(u = 0.05: 20 s), far from both.
+libration (2 pi / (sqrt(3) n) ~ 3240 s); the pattern of a constant u repeats every ~1/u periods
+(u = 0.05: 20 s), far from both while u >= 0.01 (100 s); a u below ~0.002 would pulse at the
+string mode's period.
 """
 
 import math
