@@ -1,13 +1,15 @@
 """Reproduce the paper's studies and write the claims report.
 
-  ./edt reproduce [--section 4.1|4.2|4.3|all] [--workers N] [--scheduler ADDRESS]
+  ./edt reproduce [--section 4.1|4.2|4.3|price|all] [--workers N] [--scheduler ADDRESS]
                   [--report-dir DIR] [--run-dir DIR] [--quick] [--report-only]
 
 Runs the sweeps of each section (edt_sim_ros.reproduce.studies) on a local Dask cluster of N
 workers (default 2; 0: one run after the other in this process) or on a running cluster
 (--scheduler tcp://HOST:8786, see `./edt sweep --help`), keeps their bags under --run-dir
 (default runs/reproduce) and writes --report-dir/REPORT.md (default reproduction/) with the
-claims table, the figures and the sweeps' tables.  --quick runs a few hundred seconds of a
+claims table, the figures and the sweeps' tables.  Section price (beyond the paper) runs its
+laws one after the other in this process (edt_sim_ros.reproduce.price) and keeps its rows in
+--run-dir/price/rows.jsonl.  --quick runs a few hundred seconds of a
 4-element tether: a smoke test of the pipeline whose report says so.  --report-only runs
 nothing and rewrites the report from the tables and bags of an earlier run.  Prints the claims.
 """
