@@ -15,4 +15,7 @@ COLCON_CURRENT_PREFIX="$_edt_root/install" . "$_edt_root/install/setup.sh"
 _edt_core=$(cat "$_edt_root"/src/edt_sim_ros/edt_sim_ros/core/*.py 2>/dev/null | cksum | cut -d' ' -f1)
 export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$_edt_root/.cache/numba/$_edt_core}"
 unset _edt_core
+# the IRI and MSIS grids (environment.plasma: iri, environment.atmosphere: msis) are built once
+# and cached: next to the numba cache, inside the checkout
+export EDT_CACHE_DIR="${EDT_CACHE_DIR:-$_edt_root/.cache/environment}"
 unset _edt_root

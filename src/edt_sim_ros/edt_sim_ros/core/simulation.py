@@ -4,7 +4,36 @@
 is the hook for external generalised nodal forces: an (n_nodes, 3) array in N, ECI, held
 constant through each RK4 step.  With ``electro.enabled`` the closed-circuit Lorentz force is
 recomputed inside the numba loop (:mod:`edt_sim_ros.core.coupling`) and applied on top of the
-hook while ``switch_closed`` is true.
+hook while the switch is closed.
+
+A modulated current: :attr:`Simulation.switch_fraction` u in [0, 1] is realised as pulse-width
+modulation of the switch within each :meth:`Simulation.advance` call (one control period of the
+loop): closed for the first part of the interval, open for the rest.  Why PWM and not a series
+resistance (the other realisation; the emitter impedance Z_T of Phi(L) = -(V_CC + Z_T I(L)),
+MODEL.md "EMF, current and Lorentz force", is one):
+
+* the mean current and force are u times the closed circuit's (to one step's pulse and to the
+  variation of the held force within the period), so the libration power a law plans with is
+  u sigma (MODEL.md "Libration energy"): linear in u, with the closed circuit's moment, whose
+  direction and lever arm it keeps;
+* a resistance R gives a current profile I(s; R) of another shape (the bare segment collects
+  less near the cathode), so the mean current is a nonlinear, state-dependent function of R: a
+  fraction would need a root find on R per period on top of the OML solve, and the resistance
+  turns I^2 R into heat on board, which a switch does not;
+* the hardware is the switch the paper already has.
+
+The pulses fall on the integrator's step grid (an interval of m equal steps is closed for its
+first floor(u m + c) steps; c, the rounding owed, carries to the next interval: first-order
+sigma-delta modulation). Cutting a step instead would change the step length, and
+generalized-alpha's algorithmic acceleration belongs to the step length it was made with
+(measured: pieces of u and 1 - u of a 1 s step made the ANCF of Case 1 blow up, an element
+strained beyond 5 %, within 730 s). With RK4 on the ANCF (steps of milliseconds) this is PWM
+within the control period; with 1 s steps (generalized-alpha, the dumbbell) and a 1 s control
+period the pulses are whole periods, at a mean rate u per period. Pulses of 1 s are ~450 times
+shorter than the ANCF's first string mode (~450 s) and ~3000 times shorter than the pitch
+libration (2 pi / (sqrt(3) n) ~ 3240 s); the pattern of a constant u repeats every ~1/u periods
+(u = 0.05: 20 s), far from both while u >= 0.01 (100 s); a u below ~0.002 would pulse at the
+string mode's period.
 """
 
 import math
@@ -172,7 +201,9 @@ class Simulation:
         self.electro_enabled = scenario.electro.enabled
         self._force_at_end = integrator.generalized_alpha_lorentz_force_at == "predicted_end"
         self._coupling = cp.coupling(n_nodes)
-        self._switch_closed = bool(scenario.electro.switch)
+        self._switch_fraction = 1.0 if scenario.electro.switch else 0.0
+        self._closed_now = self._switch_fraction > 0.0  # the switch of the steps to come
+        self._pwm_residue_steps = 0.0  # closed steps owed by the PWM's rounding, in [0, 1)
         self.electrodynamics = None
         if self.electro_enabled:
             self.electrodynamics = build_electro(scenario, self.mechanics)
@@ -180,7 +211,7 @@ class Simulation:
             status = cp.update_force(self.electrodynamics, self.pos_eci, self.vel_eci, 0.0,
                                      self._ed_work, self._coupling)
             raise_for_status(status, "t = 0 s")
-            cp.refresh_applied(self._coupling, self._switch_closed)
+            cp.refresh_applied(self._coupling, self.switch_closed)
 
     # --- electrodynamics ------------------------------------------------------------------
     @property
@@ -193,33 +224,45 @@ class Simulation:
 
     @property
     def switch_closed(self):
-        """Switch state: True lets the current flow.  Settable between steps."""
-        return self._switch_closed
+        """True when current flows during the next :meth:`advance` (``switch_fraction`` > 0).
+
+        Settable between steps: True sets ``switch_fraction`` to 1, False to 0.
+        """
+        return self._switch_fraction > 0.0
 
     @switch_closed.setter
     def switch_closed(self, closed):
-        self._switch_closed = bool(closed)
-        cp.refresh_applied(self._coupling, self._switch_closed)
+        self.switch_fraction = 1.0 if closed else 0.0
 
     @property
     def switch_fraction(self):
-        """The switch as a fraction of the closed-circuit current: 1.0 closed, 0.0 open.
+        """Fraction u of each :meth:`advance` interval the switch is closed, in [0, 1].
 
-        Settable between steps to exactly 0 or 1 (sets :attr:`switch_closed`).
+        0 open, 1 closed; in between, pulse-width modulation on the integrator's step grid:
+        each :meth:`advance` call of m steps is closed for its first floor(u m + c) steps and
+        open for the rest, c the rounding left over from the previous calls (module
+        docstring).  Over any run the closed time is the integral of u to within one step.
+        Settable between steps.
 
         Raises
         ------
-        SimulationError
-            On setting any other value: a fractional current is not realised.
+        ValueError
+            On setting a value that is not a number in [0, 1].
         """
-        return 1.0 if self._switch_closed else 0.0
+        return self._switch_fraction
 
     @switch_fraction.setter
-    def switch_fraction(self, u):
-        if u != 0 and u != 1:
-            raise SimulationError(f"a fractional current is not realised (switch_fraction = "
-                                  f"{u!r}): the switch is closed (1) or open (0)")
-        self.switch_closed = u == 1
+    def switch_fraction(self, fraction):
+        fraction = float(fraction)
+        if not 0.0 <= fraction <= 1.0:  # NaN fails too
+            raise ValueError(f"switch_fraction must be in [0, 1], got {fraction}")
+        self._switch_fraction = fraction
+        self._set_switch(fraction > 0.0)
+
+    def _set_switch(self, closed):
+        """The switch of the steps to come (the pieces of a PWM period); the applied force."""
+        self._closed_now = closed
+        cp.refresh_applied(self._coupling, closed)
 
     @property
     def current_available_a(self):
@@ -228,8 +271,9 @@ class Simulation:
 
     @property
     def current_a(self):
-        """I_av actually flowing, A: the closed-circuit value while the switch is closed."""
-        return self.current_available_a if self._switch_closed else 0.0
+        """I_av flowing, A, as a mean over the next :meth:`advance`: u times the closed circuit's
+        (u = ``switch_fraction``)."""
+        return self._switch_fraction * self.current_available_a
 
     @property
     def closed_total_force_eci(self):
@@ -315,6 +359,10 @@ class Simulation:
     def advance(self, duration_s):
         """Step the simulation ``duration_s`` seconds on, applying a due capture on the way.
 
+        With 0 < ``switch_fraction`` = u < 1 the switch is closed for the first of the interval's
+        integrator steps and open for the rest (pulse-width modulation on the step grid;
+        module docstring).
+
         Raises
         ------
         SimulationError
@@ -322,6 +370,25 @@ class Simulation:
             ``integrator.max_strain``, or did not converge (generalized-alpha), or the OML solve
             failed; the state is left at the last good step.
         """
+        u = self._switch_fraction
+        if 0.0 < u < 1.0:
+            end = self.time_s + duration_s
+            steps = max(1, math.ceil(duration_s / self.max_step_s - 1e-9))  # as _integrate
+            wanted = u * steps + self._pwm_residue_steps
+            closed_steps = min(steps, math.floor(wanted))
+            self._pwm_residue_steps = wanted - closed_steps
+            try:
+                self._set_switch(True)
+                self._advance_held(duration_s * closed_steps / steps)
+                self._set_switch(False)
+                self._advance_held(end - self.time_s)
+            finally:
+                self._set_switch(True)  # u > 0: the next advance starts closed
+            return
+        self._advance_held(duration_s)
+
+    def _advance_held(self, duration_s):
+        """:meth:`advance` with the switch held as ``_closed_now`` says."""
         end = self.time_s + duration_s
         while True:
             if self.capture_pending and self.scenario.capture.time_s <= self.time_s + _TIME_TOLERANCE_S:
@@ -360,7 +427,7 @@ class Simulation:
             done, status = cp.propagate_electrodynamic(
                 self._stepper, self.mechanics, self.electrodynamics, self.pos_eci, self.vel_eci,
                 self.nodal_force_eci, self.time_s, dt, steps,
-                self.scenario.electro.update_period_s, self._switch_closed, self._ed_work,
+                self.scenario.electro.update_period_s, self._closed_now, self._ed_work,
                 self._coupling, self._force_at_end)
         else:
             done, status = propagate(self._stepper, self.mechanics, self.pos_eci, self.vel_eci,
