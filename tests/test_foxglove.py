@@ -19,15 +19,16 @@ from mcap.records import Schema
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 
-from conftest import EDT
+from conftest import EDT, SWITCHING_LAW_FILE
 from test_bag import plain
+from test_closed_loop import states_by_topic
 
 from edt_msgs_py.topics import ALL_TOPICS, CLOCK, LIBRATION, SCENARIO, TETHER_NODES
 from edt_sim_ros.bag import BagReader
-from edt_sim_ros.cli.foxglove_option import foxglove_endpoint, split_endpoint
 from edt_sim_ros.cli.main import build_parser, main
 from edt_sim_ros.closed_loop import run_in_process
 from edt_sim_ros.core.errors import InputError
+from edt_sim_ros.foxglove_endpoint import foxglove_endpoint, split_endpoint
 from edt_sim_ros.nodes.foxglove_view import STOP_TIMEOUT_S, FoxgloveView
 from edt_sim_ros.scenarios import load
 
@@ -333,3 +334,44 @@ def test_edt_play_serves_the_bag_live_with_the_scenario_and_the_clock(bag, tmp_p
     recorded_clock = {(t, s, d) for t, s, d in messages if t == CLOCK.name}
     ticks = [m for m in got if m[0] == CLOCK.name]
     assert len(ticks) >= 3 and set(ticks) <= recorded_clock  # the bag's own /clock bytes
+
+
+def run_with_and_without_the_view(tmp_path, verb, *extra, env=None):
+    """The same run twice, once with ``--foxglove 127.0.0.1:0``: both bags, and the second run's
+    stderr."""
+    law = f"{SWITCHING_LAW_FILE}:EveryFewPeriods"
+    common = ["reference", "--set", "tether.elements=4", "--controller", law,
+              "--duration-s", "30", *extra]
+    runs = []
+    for name, view in (("plain", []), ("viewed", ["--foxglove", "127.0.0.1:0"])):
+        bag = tmp_path / f"{name}.mcap"
+        done = subprocess.run([EDT, verb, *common, "--bag", str(bag), *view], env=env,
+                              capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr
+        runs.append((bag, done.stderr))
+    return runs
+
+
+def test_simulate_with_the_view_records_the_same_bag_bit_for_bit(tmp_path):
+    (plain_bag, _), (viewed_bag, stderr) = run_with_and_without_the_view(tmp_path, "simulate")
+    assert "Foxglove WebSocket on ws://127.0.0.1:" in stderr
+    # it observes, never steers: every message decoded bit for bit (CDR's padding bytes are not
+    # initialised by the serializer, so the raw bytes of equal messages may differ)
+    assert states_by_topic(viewed_bag) == states_by_topic(plain_bag)
+    assert sum(map(len, states_by_topic(plain_bag).values())) > 30 * 10  # every state, command
+
+
+@pytest.mark.graph
+def test_run_through_the_graph_with_the_view_records_the_same_bag_bit_for_bit(tmp_path):
+    env = dict(os.environ, ROS_DOMAIN_ID="198")  # this test's own
+    (plain_bag, _), (viewed_bag, stderr) = run_with_and_without_the_view(tmp_path, "run",
+                                                                          env=env)
+    assert "Foxglove WebSocket on ws://127.0.0.1:" in stderr
+    assert states_by_topic(viewed_bag) == states_by_topic(plain_bag)
+
+
+def test_simulate_without_a_controller_refuses_the_view_in_one_line():
+    done = subprocess.run([EDT, "simulate", "reference", "--foxglove"], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 2 and done.stderr.strip().count("\n") == 0, done.stderr
+    assert "--foxglove needs --controller" in done.stderr

@@ -60,3 +60,20 @@ class FreezesAt(EveryFewPeriods):
         if self.freeze_at_s >= 0 and abs(state.time_s - self.freeze_at_s) < 1e-6:
             os.kill(os.getpid(), signal.SIGSTOP)
         return super().command(state)
+
+
+class ConstantFraction:
+    """A modulated command: the fraction ``fraction`` of the closed circuit's current at every
+    state (a float answer: ``Joy.axes[0]``, realised by the sim as PWM of the switch).
+
+    Parameters
+    ----------
+    fraction : float
+        The switch fraction u, in [0, 1].
+    """
+
+    def __init__(self, fraction=0.25):
+        self.fraction = fraction
+
+    def command(self, state):
+        return self.fraction

@@ -3,8 +3,9 @@ simulate --controller`` call it).
 
 The loop is :mod:`edt_sim_ros.loop` (no ROS); this module only puts it together: a
 simulation, the law in this process (:class:`~edt_sim_ros.loop.in_process.InProcessTransport`)
-and, with ``bag``, the sim node's recording (:func:`edt_sim_ros.nodes.recording.run_recorded`:
-messages are built for the bag only).  Without ``bag`` it imports no ROS module.
+and, with ``bag`` or ``foxglove``, the sim node's recording
+(:func:`edt_sim_ros.nodes.recording.run_recorded`: messages are built for the bag and the live
+view only).  Without either it imports no ROS module.
 """
 
 from edt_sim_ros.core.errors import SimulationError
@@ -16,7 +17,7 @@ from edt_sim_ros.loop.settings import LoopSettings, check_bound, setting_field
 
 def run_in_process(scenario, controller, duration_s=None,
                    control_period_s=setting_field("control_period_s").default, bag=None, *,
-                   orbits=1.0, source="", progress=False):
+                   orbits=1.0, source="", progress=False, foxglove=None):
     """Run ``scenario`` in lockstep with a control law in this process; the summary.
 
     The same loop, states and recording as ``./edt run`` (the sim node and a controller node),
@@ -41,6 +42,9 @@ def run_in_process(scenario, controller, duration_s=None,
         Where the scenario came from, for the bag's ``scenario`` metadata (e.g. its file path).
     progress : bool
         Print the sim time and real-time factor to stderr while running.
+    foxglove : edt_sim_ros.foxglove_endpoint.Endpoint, optional
+        Serve the run live to the Foxglove app there (the same bytes as the bag's; the bag is
+        the same with or without it).
 
     Returns
     -------
@@ -67,10 +71,12 @@ def run_in_process(scenario, controller, duration_s=None,
     settings = LoopSettings(duration_s=duration_s, control_period_s=control_period_s,
                             progress=progress)
     transport = InProcessTransport(law)
-    if bag:
-        from edt_sim_ros.nodes.recording import run_recorded  # messages: for the bag only
+    if bag or foxglove is not None:
+        from edt_sim_ros.nodes.foxglove_view import live_view  # messages: for these only
+        from edt_sim_ros.nodes.recording import run_recorded
 
-        summary = run_recorded(sim, transport, settings, bag, source)
+        with live_view(foxglove) as view:
+            summary = run_recorded(sim, transport, settings, bag, source, view=view)
     else:
         summary = ClosedLoop(sim, transport, settings).run()
     if summary["error"] is not None:

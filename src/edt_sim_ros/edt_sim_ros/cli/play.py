@@ -9,8 +9,8 @@ with its own /clock has that republished). --rate 1 is real time, 0 as fast as p
 
 import sys
 
-from edt_sim_ros.cli.foxglove_option import add_foxglove_option, foxglove_endpoint
 from edt_sim_ros.cli.options import non_negative_float
+from edt_sim_ros.foxglove_endpoint import add_foxglove_option, foxglove_endpoint
 
 
 def add_arguments(parser):

@@ -3,7 +3,7 @@
   ./edt run SCENARIO --controller SPEC [--controller-param NAME=VALUE ...] [--bag PATH]
             [--set key=value ...] [--duration-s S | --orbits K] [--control-period-s S]
             [--free-run] [--command-timeout-s S] [--connect-timeout-s S] [--marker-period-s S]
-            [--namespace NS] [--json]
+            [--namespace NS] [--foxglove [HOST:]PORT] [--json]
 
 SPEC is a law, a registered name (``./edt controllers``) or ``path/to/file.py:ClassName``, run in
 edt_controller_ros's generic ``controller`` executable with its parameters as ROS parameters;
@@ -37,6 +37,7 @@ from edt_sim_ros.cli.controllers import controller_ros_args
 from edt_sim_ros.cli.options import add_scenario_options, add_setting, namespace, scenario_overrides
 from edt_sim_ros.cli.simulate import print_summary
 from edt_sim_ros.core.errors import InputError, SimulationError
+from edt_sim_ros.foxglove_endpoint import add_foxglove_option, endpoint_text, foxglove_endpoint
 from edt_sim_ros.scenarios import resolve
 
 CONTROLLER_PACKAGE = "edt_controller_ros"
@@ -54,6 +55,7 @@ def add_arguments(parser):
                         help="a parameter of the law (repeatable; ./edt controllers SPEC lists "
                              "them)")
     parser.add_argument("--bag", metavar="PATH", help="record the run to this MCAP file")
+    add_foxglove_option(parser)
     add_setting(parser, "control_period_s")
     parser.add_argument("--free-run", action="store_true",
                         help="do not wait for each command (the default is lockstep)")
@@ -78,6 +80,7 @@ def ros_arguments(args, summary_path):
         "summary_path": str(summary_path),
         "progress": sys.stderr.isatty(),
         "bag": str(Path(args.bag).resolve()) if args.bag else "",
+        "foxglove": endpoint_text(foxglove_endpoint(args.foxglove)),
     }
     if args.duration_s:
         params["duration_s"] = args.duration_s

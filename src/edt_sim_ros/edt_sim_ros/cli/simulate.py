@@ -10,12 +10,13 @@ tether's circuit closed or open; it matters with electro.enabled=true).  On a te
 shows the progress (simulated time, real-time factor); piped, nothing.
 
   ./edt simulate SCENARIO --controller SPEC [--controller-param NAME=VALUE ...]
-                 [--control-period-s S] [--bag PATH] [...]
+                 [--control-period-s S] [--bag PATH] [--foxglove [HOST:]PORT] [...]
 
 With --controller the law SPEC switches the current every control period, in this process and
 in lockstep, exactly as ``./edt run`` does through the ROS graph
 (:func:`edt_sim_ros.closed_loop.run_in_process`); the summary has the keys of ``./edt run``, and
---bag records the sim node's topics and metadata.  SPEC is a registered law's name (``./edt
+--bag records the sim node's topics and metadata; --foxglove serves the same messages live to
+the Foxglove app.  SPEC is a registered law's name (``./edt
 controllers`` lists them with their parameters) or path/to/file.py:ClassName; each
 --controller-param sets one keyword argument of the law's ``__init__`` (a YAML value).
 """
@@ -32,6 +33,7 @@ from edt_sim_ros.cli.options import (add_scenario_options, add_setting, positive
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.run import TRACE_COLUMNS, run as run_simulation
 from edt_sim_ros.core.simulation import Simulation
+from edt_sim_ros.foxglove_endpoint import add_foxglove_option, foxglove_endpoint
 from edt_sim_ros.progress import StatusLine, sim_time_text
 from edt_sim_ros.scenarios import load, resolve
 
@@ -56,13 +58,15 @@ def add_arguments(parser):
     add_setting(loop, "control_period_s", given_only=True)  # only with --controller
     loop.add_argument("--bag", metavar="PATH",
                       help="with --controller: record the run to this MCAP file")
+    add_foxglove_option(loop)  # with --controller: the loop's states, live
 
 
 def run(args):
     if args.controller:
         return run_closed_loop(args)
     for option, value in (("--control-period-s", args.control_period_s), ("--bag", args.bag),
-                          ("--controller-param", args.controller_params or None)):
+                          ("--controller-param", args.controller_params or None),
+                          ("--foxglove", args.foxglove)):
         if value is not None:
             raise InputError(f"{option} needs --controller NAME (the law that switches the "
                              "current)")
@@ -106,6 +110,7 @@ def run_closed_loop(args):
         if value:
             raise InputError(f"{option} does not apply with --controller (the law sets the "
                              "switch; record the run with --bag)")
+    endpoint = foxglove_endpoint(args.foxglove)  # a bad one: exit 2 before anything runs
     overrides = scenario_overrides(args)
     scenario = load(args.scenario, overrides)
     law = law_from_spec(args.controller, args.controller_params)
@@ -113,8 +118,8 @@ def run_closed_loop(args):
         Path(args.bag).resolve().parent.mkdir(parents=True, exist_ok=True)
     period = {} if args.control_period_s is None else {"control_period_s": args.control_period_s}
     summary = run_in_process(scenario, law, args.duration_s, bag=args.bag, **period,
-                             orbits=args.orbits or 1.0,
-                             source=resolve(args.scenario), progress=sys.stderr.isatty())
+                             orbits=args.orbits or 1.0, source=resolve(args.scenario),
+                             progress=sys.stderr.isatty(), foxglove=endpoint)
     summary["controller"] = args.controller  # the spec as given, not the law's class name
     print_summary(summary, args.json)
     return 0

@@ -36,10 +36,12 @@ Where the loop writes a state's serialized messages to the bag, hand the same li
 ``view.send_all(serialized, stamp_ns)`` (``[(Topic, cdr bytes), ...]``); the latched scenario
 once, with the bytes the bag gets: ``view.send(SCENARIO.name, data, start_ns)``. Serialize
 when there is a bag OR a view, never twice. Create the view (``FoxgloveView(*endpoint)``, a
-context manager) after :func:`edt_sim_ros.cli.foxglove_option.foxglove_endpoint` checked the
+context manager) after :func:`edt_sim_ros.foxglove_endpoint.foxglove_endpoint` checked the
 option and before the run starts; close it after the bag. ``./edt play`` does this.
 """
 
+import contextlib
+import sys
 import threading
 
 from rclpy.qos import DurabilityPolicy
@@ -73,7 +75,7 @@ class FoxgloveView:
     Parameters
     ----------
     host : str
-        Address to listen on (a loopback address: :mod:`edt_sim_ros.cli.foxglove_option`
+        Address to listen on (a loopback address: :mod:`edt_sim_ros.foxglove_endpoint`
         checks it), default 127.0.0.1.
     port : int
         TCP port, default 8765; 0: a free port the OS picks (then see :attr:`port`).
@@ -235,6 +237,18 @@ class FoxgloveView:
             return  # the channels belong to the server that is still stopping
         for channel in self._channels.values():
             channel.close()
+
+
+@contextlib.contextmanager
+def live_view(endpoint):
+    """A :class:`FoxgloveView` at ``endpoint`` (``(host, port)``) for a ``with``, its URL on
+    stderr; None for no endpoint (a run without ``--foxglove``)."""
+    if endpoint is None:
+        yield None
+        return
+    with FoxgloveView(*endpoint) as view:
+        print(f"edt: Foxglove WebSocket on {view.url}", file=sys.stderr)
+        yield view
 
 
 class _Listener:

@@ -184,7 +184,7 @@ def play(bag_path, *, rate=1.0, wait_for_subscribers_s=0.0, ack_timeout_s=ACK_TI
         Arguments for ``rclpy.init``.
     log : callable
         Where the closing summary line goes.
-    foxglove : edt_sim_ros.cli.foxglove_option.Endpoint, optional
+    foxglove : edt_sim_ros.foxglove_endpoint.Endpoint, optional
         Also serve the messages (the same bytes, log time as message time, and /clock) to the
         Foxglove app there (:class:`edt_sim_ros.nodes.foxglove_view.FoxgloveView`).
 

@@ -6,11 +6,17 @@ The states' bytes come from the same :class:`~edt_sim_ros.nodes.messages.StateEn
 graph's publications, so a state is serialized once for both.  A bag holds the same topics and
 metadata (``scenario``, ``graph``, ``summary``) whichever way it was made: by the sim node
 through the graph, or by an in-process run (which builds messages for the bag only).
+
+With a live view (``--foxglove``: :class:`~edt_sim_ros.nodes.foxglove_view.FoxgloveView`) a
+:class:`ViewRecorder` hands the view the same bytes, beside the bag or alone; the view only
+observes, so the bag is the same with or without it.
 """
 
+import contextlib
 import json
 
 import yaml
+from rclpy.serialization import serialize_message
 
 from edt_msgs_py.convert import error_log, seconds_to_ns, stamp_from_ns, text
 from edt_msgs_py.topics import CURRENT_CMD, ROSOUT, SCENARIO
@@ -63,8 +69,55 @@ class BagRecorder:
                        log_time_ns=stamp_ns)
 
 
+class ViewRecorder:
+    """The loop's :class:`~edt_sim_ros.loop.protocol.Recorder` into a live view: every state's
+    bytes (the encoder's, as the bag and the graph get them) and every command received.
+
+    Parameters
+    ----------
+    view : edt_sim_ros.nodes.foxglove_view.FoxgloveView
+    encoder : StateEncoder
+        Shared with the bag and the graph transport, if any.
+    """
+
+    def __init__(self, view, encoder):
+        self.view, self.encoder = view, encoder
+
+    def state(self, sample, with_marker):
+        """Send one state's bytes (the encoder's: serialized once for every user)."""
+        self.view.send_all(self.encoder.encode(sample, with_marker), sample.stamp_ns)
+
+    def command(self, item, stamp_ns):
+        """Send a command received while the state stamped ``stamp_ns`` was the present one."""
+        self.view.send(CURRENT_CMD.name, serialize_message(command_message(item)), stamp_ns)
+
+    def error(self, text, stamp_ns):
+        """Send the error that stopped the run as an ERROR on ``/rosout``."""
+        self.view.send(ROSOUT.name, serialize_message(
+            error_log(text, SIM_NODE_NAME, stamp_from_ns(stamp_ns))), stamp_ns)
+
+
+class Recorders:
+    """Several recorders as one (the bag and the live view), called in order."""
+
+    def __init__(self, recorders):
+        self.recorders = tuple(recorders)
+
+    def state(self, sample, with_marker):
+        for recorder in self.recorders:
+            recorder.state(sample, with_marker)
+
+    def command(self, item, stamp_ns):
+        for recorder in self.recorders:
+            recorder.command(item, stamp_ns)
+
+    def error(self, text, stamp_ns):
+        for recorder in self.recorders:
+            recorder.error(text, stamp_ns)
+
+
 def run_recorded(sim, transport, settings, bag_path=None, source="", *, namespace="/",
-                 report=None, encoder=None):
+                 report=None, encoder=None, view=None):
     """Run a :class:`~edt_sim_ros.loop.protocol.ClosedLoop`, recorded to ``bag_path`` when
     given; the summary dict.
 
@@ -88,6 +141,8 @@ def run_recorded(sim, transport, settings, bag_path=None, source="", *, namespac
         The loop's status reports.
     encoder : StateEncoder, optional
         The graph transport's; default a new one.
+    view : edt_sim_ros.nodes.foxglove_view.FoxgloveView, optional
+        A live view that gets the same bytes (the latched scenario first).
 
     Raises
     ------
@@ -96,16 +151,26 @@ def run_recorded(sim, transport, settings, bag_path=None, source="", *, namespac
     SimulationError
         Lockstep and no controller connected (:meth:`ClosedLoop.run`).
     """
-    if not bag_path:
+    if not bag_path and view is None:
         return ClosedLoop(sim, transport, settings, report=report).run()
-    with BagWriter(bag_path) as bag:
-        scenario = scenario_yaml(sim.scenario)
-        bag.add_metadata("scenario", {"yaml": scenario, "source": str(source)})
-        bag.add_metadata("graph", {"namespace": namespace})
-        bag.add_topic(SCENARIO.name, SCENARIO.type_string, [SCENARIO.qos])
-        bag.write(SCENARIO.name, text(scenario), log_time_ns=seconds_to_ns(sim.time_s))
-        recorder = BagRecorder(bag, encoder or StateEncoder(),
-                               settings.marker_period_s > 0)
+    encoder = encoder or StateEncoder()
+    scenario = scenario_yaml(sim.scenario)
+    start_ns = seconds_to_ns(sim.time_s)
+    recorders = []
+    with contextlib.ExitStack() as closing:
+        if view is not None:
+            view.send(SCENARIO.name, serialize_message(text(scenario)), start_ns)
+            recorders.append(ViewRecorder(view, encoder))
+        bag = None
+        if bag_path:
+            bag = closing.enter_context(BagWriter(bag_path))
+            bag.add_metadata("scenario", {"yaml": scenario, "source": str(source)})
+            bag.add_metadata("graph", {"namespace": namespace})
+            bag.add_topic(SCENARIO.name, SCENARIO.type_string, [SCENARIO.qos])
+            bag.write(SCENARIO.name, text(scenario), log_time_ns=start_ns)
+            recorders.append(BagRecorder(bag, encoder, settings.marker_period_s > 0))
+        recorder = recorders[0] if len(recorders) == 1 else Recorders(recorders)
         summary = ClosedLoop(sim, transport, settings, recorder, report).run()
-        bag.add_metadata("summary", {k: json.dumps(v) for k, v in summary.items()})
+        if bag is not None:
+            bag.add_metadata("summary", {k: json.dumps(v) for k, v in summary.items()})
     return summary

@@ -41,6 +41,8 @@ from edt_sim_ros.nodes.messages import StateEncoder, answer_of, published_topics
 from edt_sim_ros.nodes.recording import SIM_NODE_NAME, run_recorded, scenario_yaml
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.core.simulation import Simulation
+from edt_sim_ros.foxglove_endpoint import foxglove_endpoint
+from edt_sim_ros.nodes.foxglove_view import live_view
 from edt_sim_ros.nodes.sim_settings import declare_and_read
 from edt_sim_ros.scenarios import load
 
@@ -200,13 +202,15 @@ def run_node(node):
     log and write the summary (also of a run stopped by an error: its ``error`` says why); the
     summary."""
     s = node.settings
+    endpoint = foxglove_endpoint(s.foxglove or None)  # a bad one: exit 2 before anything runs
     sim = Simulation(load(s.scenario, s.overrides))
     node.pubs[SCENARIO.name].publish(convert.text(scenario_yaml(sim.scenario)))
     encoder = StateEncoder()
     transport = GraphTransport(node, encoder)
-    summary = run_recorded(sim, transport, loop_settings(s, sim.orbital_period_s), s.bag,
-                           s.scenario, namespace=node.get_namespace(), report=transport.report,
-                           encoder=encoder)
+    with live_view(endpoint) as view:
+        summary = run_recorded(sim, transport, loop_settings(s, sim.orbital_period_s), s.bag,
+                               s.scenario, namespace=node.get_namespace(),
+                               report=transport.report, encoder=encoder, view=view)
     node.get_logger().info(summary_line(summary))
     if s.summary_path:
         with open(s.summary_path, "w") as stream:

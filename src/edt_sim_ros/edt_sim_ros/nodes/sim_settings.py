@@ -44,6 +44,9 @@ class SimSettings:
     orbits: float = setting(1.0, "Run length in orbital periods when duration_s is 0.",
                            "orbital periods", (">", 0.0))
     bag: str = setting("", "MCAP file the node records its own run to; empty = none.")
+    foxglove: str = setting("", "Serve the run live to the Foxglove app over WebSocket at "
+                            "[HOST:]PORT (a loopback address; PORT 0: a free one); empty = "
+                            "none.")
     marker_period_s: float = same_setting("marker_period_s")
     summary_path: str = setting("", "Where to write the run's JSON summary; empty = none.")
     progress: bool = same_setting("progress")

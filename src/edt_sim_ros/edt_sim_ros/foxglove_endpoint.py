@@ -105,6 +105,15 @@ def check_port_free(host, port, text=None):
                              "choose another port, or 0 for a free one") from None
 
 
+def endpoint_text(endpoint):
+    """``HOST:PORT`` (``[v6]:PORT``) of an :class:`Endpoint`, as :func:`split_endpoint` reads
+    it; "" for None."""
+    if endpoint is None:
+        return ""
+    host = f"[{endpoint.host}]" if ":" in endpoint.host else endpoint.host
+    return f"{host}:{endpoint.port}"
+
+
 def foxglove_endpoint(text):
     """The checked ``Endpoint`` of a ``--foxglove`` value, or None if the option was not given.
 
