@@ -42,7 +42,9 @@ from edt_sim_ros.nodes.recording import SIM_NODE_NAME, run_recorded, scenario_ya
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.foxglove_endpoint import foxglove_endpoint
+from edt_sim_ros.launcher import StopSignals
 from edt_sim_ros.nodes.foxglove_view import live_view
+from edt_sim_ros.nodes.record import STOP_SIGNALS
 from edt_sim_ros.nodes.sim_settings import declare_and_read
 from edt_sim_ros.scenarios import load
 
@@ -221,14 +223,18 @@ def run_node(node):
 def main(args=None):
     """Run the node; the exit status: 0 done, 130 stopped, 2 bad input, 1 the run failed.
 
-    SIGINT and SIGTERM stop it (rclpy's handlers wake the wait and shut the context down;
-    ``run_recorded`` leaves its ``with BagWriter`` and the bag is closed, so it reads whole);
-    a publish failing on the shut-down context is a stop too (:class:`RosSession`).
+    SIGINT and SIGTERM stop it: rclpy's handlers wake the wait and shut the context down, so the
+    stop surfaces at a wait (ExternalShutdownException) or at a publish on the shut-down
+    context, never inside a bag write; ``run_recorded`` leaves its ``with BagWriter`` and the bag
+    is closed, so it reads whole (:class:`RosSession`).  The Python handlers that rclpy's chain
+    to only remember the signal (:class:`~edt_sim_ros.launcher.StopSignals`, disarmed): Python's
+    own SIGINT handler would raise KeyboardInterrupt wherever the interpreter is, a chunk being
+    compressed into the bag included (seen: a bag with no message at all).
     A run stopped by an error (non-finite state, lost or second controller) prints it in one
     line and exits 1, with its bag closed and its summary written.
     """
     try:
-        with RosSession(args) as session:
+        with StopSignals(STOP_SIGNALS), RosSession(args) as session:
             session.node = SimNode()
             error = run_node(session.node)["error"]
     except InputError as error:
