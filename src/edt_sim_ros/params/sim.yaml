@@ -18,6 +18,7 @@
     duration_s: 0.0            # simulated time to run, s; 0 = `orbits` orbital periods (>= 0)
     orbits: 1.0                # run length in orbital periods when duration_s is 0 (> 0)
     bag: ""                    # MCAP file the node records its own run to; "" = none
+    foxglove: ""               # serve the run live to the Foxglove app at [HOST:]PORT (loopback); "" = none
     marker_period_s: 10.0      # sim time between two /edt/tether/marker, s; 0 = no marker (>= 0)
     summary_path: ""           # where to write the run's JSON summary; "" = none
     progress: false            # print progress (sim time, real-time factor) to stderr
