@@ -33,11 +33,15 @@ test: build
 test-fast: build
 	$(ENV) python -m pytest -q -m "not graph and not slow" tests
 
-# Case 1 captured at the main satellite (the reading that does not tumble), the energy-rate law
-# in its own process, a little over two orbits recorded (the capture lengthens the orbit, and the
-# analysis lists complete orbits only), then the bag's analysis and plots
+# Case 1 captured at the main satellite (the reading that does not tumble), the law that removes
+# libration energy (libration_modulator at the report's setting: the angle from the vertical
+# below 1 deg from orbit 3 at 8 % of always-on's deorbit rate) in its own process, a little over
+# two orbits recorded (the capture lengthens the orbit, and the analysis lists complete orbits
+# only), then the bag's analysis and plots
 demo: build
-	./edt run case1 --set capture.node=main --controller energy_rate --orbits 2.05 --bag runs/demo.mcap
+	./edt run case1 --set capture.node=main --controller libration_modulator \
+	  --controller-param gain=5 --controller-param base_fraction=0.1 --controller-param roll_weight=10 \
+	  --orbits 2.05 --bag runs/demo.mcap
 	./edt analyze runs/demo.mcap --plots runs/demo-plots
 
 bench: build
