@@ -55,6 +55,9 @@ ISSUE_11_STATUS = [("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", Direc
 ROS_WIDE = {"/rosout", "/diagnostics"}
 # issue 10: the sim's bag holds the error that stopped a run as a ROS log message
 ISSUE_10_LOG = [("/rosout", "rcl_interfaces/msg/Log", Direction.FROM_SIM)]
+# issue 18: one record per orbit for mission-length runs (std_msgs has no stamped array; the
+# fields are named in the layout's label)
+ISSUE_18_PER_ORBIT = [("/edt/orbit", "std_msgs/msg/Float64MultiArray", Direction.FROM_SIM)]
 ISSUE_4_STAMPED_STATE = {"/edt/tether/nodes", "/edt/com", "/edt/lorentz_force",
                          "/edt/lorentz_torque", "/edt/tether/current", "/edt/libration"}
 
@@ -71,7 +74,7 @@ def ros_type_string(msg_type):
 
 @pytest.mark.parametrize("name, type_string, direction",
                          ISSUE_4_TABLE + ISSUE_4_OPTIONAL + ISSUE_10_LOG + ISSUE_11_LATCHED
-                         + ISSUE_11_STATUS)
+                         + ISSUE_11_STATUS + ISSUE_18_PER_ORBIT)
 def test_every_topic_of_the_table_is_in_the_contract(name, type_string, direction):
     topic = topics.topic_by_name(name)
     assert topic.type_string == type_string
@@ -84,7 +87,9 @@ def test_the_contract_has_exactly_the_tables_topics_and_sets():
     names = lambda ts: {t.name for t in ts}  # noqa: E731
     assert names(topics.ALL_TOPICS) == {row[0] for row in
                                         ISSUE_4_TABLE + ISSUE_4_OPTIONAL + ISSUE_10_LOG
-                                        + ISSUE_11_LATCHED + ISSUE_11_STATUS}
+                                        + ISSUE_11_LATCHED + ISSUE_11_STATUS
+                                        + ISSUE_18_PER_ORBIT}
+    assert names(topics.SIM_PER_ORBIT) == {r[0] for r in ISSUE_18_PER_ORBIT}
     assert names(topics.SIM_LATCHED) == {r[0] for r in ISSUE_11_LATCHED}
     assert names(topics.SIM_STATUS) == {r[0] for r in ISSUE_11_STATUS}
     assert len(topics.ALL_TOPICS) == len(names(topics.ALL_TOPICS))

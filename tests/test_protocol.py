@@ -106,7 +106,7 @@ class ScriptedTransport:
     def __init__(self, script, publishers=1, lose_at=None, comes_back=False):
         self.script, self.publishers = script, publishers
         self.lose_at, self.comes_back = lose_at, comes_back
-        self.sent, self.queue, self.warnings, self.waits = [], [], [], []
+        self.sent, self.queue, self.warnings, self.waits, self.orbits = [], [], [], [], []
 
     def wait_for_controller(self, timeout_s):
         self.waits.append(timeout_s)
@@ -133,6 +133,9 @@ class ScriptedTransport:
             return
         if self.publishers:
             self.queue += self.script(k, stamp_ns)
+
+    def send_orbit(self, record):
+        self.orbits.append(record)
 
     def receive(self, wait_s):
         out, self.queue = self.queue, []

@@ -19,7 +19,7 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import Log
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Joy
-from std_msgs.msg import Bool, Float64, String
+from std_msgs.msg import Bool, Float64, Float64MultiArray, MultiArrayDimension, String
 from visualization_msgs.msg import Marker
 
 from edt_msgs_py.frames import COM_FRAME, ECI_FRAME, LVLH_FRAME
@@ -202,6 +202,38 @@ def current_from_tether_current(msg):
     """
     _check_frame(msg.header.frame_id, "", "tether current Vector3Stamped")
     return msg.vector.x
+
+
+def labelled_values(names, values):
+    """A ``std_msgs/Float64MultiArray`` of ``values`` whose one dimension's label names them
+    (comma-separated, in order): a record any reader can decode without our code
+    (``/edt/orbit``)."""
+    names = tuple(names)
+    data = [float(v) for v in values]
+    if len(names) != len(data) or any("," in name for name in names):
+        raise ValueError(f"{len(names)} names without commas for {len(data)} values expected")
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label=",".join(names), size=len(data),
+                                          stride=len(data))]
+    msg.data = data
+    return msg
+
+
+def values_from_labelled(msg):
+    """``{name: value}`` of a :func:`labelled_values` message.
+
+    Raises
+    ------
+    ValueError
+        If its layout does not name every value once.
+    """
+    if len(msg.layout.dim) != 1:
+        raise ValueError(f"a labelled record has one dimension, got {len(msg.layout.dim)}")
+    names = msg.layout.dim[0].label.split(",")
+    data = list(msg.data)
+    if len(names) != len(data) or len(set(names)) != len(names):
+        raise ValueError(f"the label names {len(names)} fields for {len(data)} values")
+    return dict(zip(names, data))
 
 
 def text(value):

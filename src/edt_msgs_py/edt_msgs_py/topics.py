@@ -29,7 +29,7 @@ from rcl_interfaces.msg import Log
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Joy
-from std_msgs.msg import Bool, Float64, String
+from std_msgs.msg import Bool, Float64, Float64MultiArray, String
 from visualization_msgs.msg import Marker
 
 from edt_msgs_py.qos import (CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, LATCHED_QOS, LOCKSTEP_QOS,
@@ -153,6 +153,15 @@ TETHER_MARKER = Topic(
     Direction.FROM_SIM, True,
     "LINE_STRIP of the tether, frame 'com', m; with a state every marker_period_s of sim time "
     "(sim parameter, default 10; 0 = off)")
+ORBIT = Topic(
+    "/edt/orbit", Float64MultiArray, "std_msgs/msg/Float64MultiArray", LOCKSTEP_QOS,
+    Direction.FROM_SIM, False,
+    "one record per orbit of the centre of mass (after the state that ends it; in a bag at the "
+    "orbit's end time): layout.dim[0].label names the fields, comma-separated, in the order "
+    "of data (orbit index, start and end time in s, the orbit's mean elements: semi-major "
+    "axis m, eccentricity, inclination and RAAN rad, perigee and apogee altitude m; mean current "
+    "A, switch fraction, mean libration energy 1/s^2, largest angle from the vertical deg, "
+    "Lorentz and drag work J)")
 SCENARIO = Topic(
     "/edt/scenario", String, "std_msgs/msg/String", LATCHED_QOS, Direction.FROM_SIM, False,
     "the scenario YAML as loaded (every key), published once at the start, latched "
@@ -174,6 +183,8 @@ SIM_PUBLISHES = (CLOCK, CURRENT, LIBRATION_ANGLE, SWITCH_STATE, TETHER_NODES, CO
                  LORENTZ_TORQUE, TETHER_CURRENT, LIBRATION)
 #: Published by the sim with a state every ``marker_period_s`` of sim time (0: never).
 SIM_OPTIONAL = (TETHER_MARKER,)
+#: Published by the sim once per orbit of the centre of mass (and recorded in its bag).
+SIM_PER_ORBIT = (ORBIT,)
 #: Published by the sim once, at the start, latched (and the first message of its bag).
 SIM_LATCHED = (SCENARIO,)
 #: The sim's health, about 1 Hz of wall clock (not recorded in its bag: wall-clock data).
@@ -186,7 +197,7 @@ CONTROLLER_STATE_TOPICS = (TETHER_NODES, COM, LORENTZ_FORCE, LORENTZ_TORQUE, TET
 #: Written to the sim's bag when a run stops on an error (the live /rosout is rclpy's).
 SIM_LOG = (ROSOUT,)
 #: Every topic of the contract.
-ALL_TOPICS = SIM_PUBLISHES + SIM_OPTIONAL + SIM_LATCHED + SIM_STATUS + SIM_SUBSCRIBES + SIM_LOG
+ALL_TOPICS = SIM_PUBLISHES + SIM_OPTIONAL + SIM_PER_ORBIT + SIM_LATCHED + SIM_STATUS + SIM_SUBSCRIBES + SIM_LOG
 
 _BY_NAME = {t.name: t for t in ALL_TOPICS}
 

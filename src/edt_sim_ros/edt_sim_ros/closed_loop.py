@@ -17,7 +17,7 @@ from edt_sim_ros.loop.settings import LoopSettings, check_bound, setting_field
 
 def run_in_process(scenario, controller, duration_s=None,
                    control_period_s=setting_field("control_period_s").default, bag=None, *,
-                   orbits=1.0, source="", progress=False, foxglove=None):
+                   orbits=1.0, source="", progress=False, foxglove=None, until_altitude_m=0.0):
     """Run ``scenario`` in lockstep with a control law in this process; the summary.
 
     The same loop, states and recording as ``./edt run`` (the sim node and a controller node),
@@ -45,6 +45,9 @@ def run_in_process(scenario, controller, duration_s=None,
     foxglove : edt_sim_ros.foxglove_endpoint.Endpoint, optional
         Serve the run live to the Foxglove app there (the same bytes as the bag's; the bag is
         the same with or without it).
+    until_altitude_m : float
+        Stop at the end of the first orbit whose mean perigee altitude is below this, m (the
+        duration is then the horizon); 0: run the whole duration.
 
     Returns
     -------
@@ -69,7 +72,7 @@ def run_in_process(scenario, controller, duration_s=None,
     if duration_s is None:
         duration_s = check_bound("orbits", orbits, (">", 0.0)) * sim.orbital_period_s
     settings = LoopSettings(duration_s=duration_s, control_period_s=control_period_s,
-                            progress=progress)
+                            progress=progress, until_altitude_m=until_altitude_m)
     transport = InProcessTransport(law)
     if bag or foxglove is not None:
         from edt_sim_ros.nodes.foxglove_view import live_view  # messages: for these only

@@ -15,6 +15,7 @@
     command_timeout_s: 5.0     # lockstep: wall-clock wait for a command before a miss, s (> 0)
     connect_timeout_s: 60.0    # lockstep: wall-clock wait for a controller, s (> 0)
     real_time_factor: 0.0      # free-run: sim seconds per wall second, 0 = flat out (>= 0)
+    until_altitude_m: 0.0      # stop after the first orbit whose mean perigee is below this, m; 0 = off (>= 0)
     duration_s: 0.0            # simulated time to run, s; 0 = `orbits` orbital periods (>= 0)
     orbits: 1.0                # run length in orbital periods when duration_s is 0 (> 0)
     bag: ""                    # MCAP file the node records its own run to; "" = none

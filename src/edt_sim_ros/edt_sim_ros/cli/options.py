@@ -63,7 +63,8 @@ def add_setting(parser, name, given_only=False):
     meta = spec.metadata
     units = f"{meta['units']}; " if meta["units"] else ""
     parser.add_argument("--" + name.replace("_", "-"), type=_BOUND_TYPES[meta["bound"]],
-                        default=None if given_only else spec.default, metavar="S",
+                        default=None if given_only else spec.default,
+                        metavar=name.rsplit("_", 1)[-1].upper(),  # S for _s, M for _m
                         help=f"{meta['description']} ({units}default {spec.default:g})")
 
 

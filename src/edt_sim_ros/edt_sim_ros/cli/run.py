@@ -62,6 +62,7 @@ def add_arguments(parser):
     add_setting(parser, "command_timeout_s")
     add_setting(parser, "connect_timeout_s")
     add_setting(parser, "marker_period_s")
+    add_setting(parser, "until_altitude_m")
     parser.add_argument("--namespace", type=namespace, metavar="NS",
                         help="run both nodes under this ROS namespace (-r __ns:=NS), e.g. run7: "
                              "several graphs can then share one ROS domain")
@@ -77,6 +78,7 @@ def ros_arguments(args, summary_path):
         "command_timeout_s": args.command_timeout_s,
         "connect_timeout_s": args.connect_timeout_s,
         "marker_period_s": args.marker_period_s,
+        "until_altitude_m": args.until_altitude_m,
         "summary_path": str(summary_path),
         "progress": sys.stderr.isatty(),
         "bag": str(Path(args.bag).resolve()) if args.bag else "",

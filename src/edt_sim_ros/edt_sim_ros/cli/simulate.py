@@ -2,12 +2,15 @@
 
   ./edt simulate SCENARIO [--set key=value ...] [--model ancf|dumbbell]
                  [--duration-s S | --orbits K] [--switch on|off] [--trace FILE.csv]
-                 [--sample-s S] [--json]
+                 [--sample-s S] [--json] [--until-altitude-m M] [--orbit-trace FILE.csv]
 
 SCENARIO is a file path or the name of a shipped scenario (reference, case1, case2, case3).
 Without --duration-s or --orbits it runs one orbit.  --switch sets electro.switch (the
 tether's circuit closed or open; it matters with electro.enabled=true).  On a terminal, stderr
-shows the progress (simulated time, real-time factor); piped, nothing.
+shows the progress (simulated time, real-time factor); piped, nothing.  --until-altitude-m
+stops at the end of the first orbit whose mean perigee altitude is below M (the duration is
+then the horizon; the summary's ``stop_reason`` and ``deorbit_time_s`` say how it ended);
+--orbit-trace writes one row per orbit (:mod:`edt_sim_ros.core.orbit_record`).
 
   ./edt simulate SCENARIO --controller SPEC [--controller-param NAME=VALUE ...]
                  [--control-period-s S] [--bag PATH] [--foxglove [HOST:]PORT] [...]
@@ -21,6 +24,7 @@ controllers`` lists them with their parameters) or path/to/file.py:ClassName; ea
 --controller-param sets one keyword argument of the law's ``__init__`` (a YAML value).
 """
 
+import contextlib
 import csv
 import dataclasses
 import json
@@ -31,6 +35,7 @@ from pathlib import Path
 from edt_sim_ros.cli.options import (add_scenario_options, add_setting, positive_float,
                                      scenario_overrides)
 from edt_sim_ros.core.errors import InputError
+from edt_sim_ros.core.orbit_record import ORBIT_FIELDS
 from edt_sim_ros.core.run import TRACE_COLUMNS, run as run_simulation
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.foxglove_endpoint import add_foxglove_option, foxglove_endpoint
@@ -48,6 +53,10 @@ def add_arguments(parser):
                         help="sampling period of the trace and of the extremes, s (default 1)")
     parser.add_argument("--json", action="store_true",
                         help="print the summary as one JSON object on one line")
+    add_setting(parser, "until_altitude_m")  # with or without --controller
+    parser.add_argument("--orbit-trace", metavar="FILE.csv",
+                        help="write one row per orbit (mean elements, current, libration, work) "
+                             "to this CSV file")
     loop = parser.add_argument_group("closed loop (in-process, no ROS graph)")
     loop.add_argument("--controller", metavar="SPEC",
                       help="run this law every control period: a name (./edt controllers lists "
@@ -83,22 +92,30 @@ def run(args):
         progress.show(sim_time_text(row[0], duration, time.monotonic() - start_wall))
 
     try:
-        if args.trace:
-            with open(args.trace, "w", newline="") as stream:
-                writer = csv.writer(stream)
-                writer.writerow(TRACE_COLUMNS)
+        with contextlib.ExitStack() as files:
+            on_sample = show_progress
+            if args.trace:
+                write_row = csv_writer(files, args.trace, TRACE_COLUMNS)
 
                 def on_sample(row):
-                    writer.writerow(f"{v:.17g}" for v in row)
+                    write_row(row)
                     show_progress(row)
 
-                summary = run_simulation(sim, duration, args.sample_s, on_sample)
-        else:
-            summary = run_simulation(sim, duration, args.sample_s, show_progress)
+            on_orbit = csv_writer(files, args.orbit_trace, ORBIT_FIELDS) if args.orbit_trace else None
+            summary = run_simulation(sim, duration, args.sample_s, on_sample,
+                                     args.until_altitude_m, on_orbit)
     finally:
         progress.close()
     print_summary(dataclasses.asdict(summary), args.json)
     return 0
+
+
+def csv_writer(files, path, columns):
+    """Open ``path`` in the ExitStack ``files``, write the ``columns`` header; a function that
+    writes one row of numbers (exact: 17 significant digits)."""
+    writer = csv.writer(files.enter_context(open(path, "w", newline="")))
+    writer.writerow(columns)
+    return lambda row: writer.writerow(f"{v:.17g}" for v in row)
 
 
 def run_closed_loop(args):
@@ -106,7 +123,8 @@ def run_closed_loop(args):
     from edt_sim_ros.closed_loop import run_in_process  # the laws: only when needed
     from edt_sim_ros.loop.in_process import law_from_spec
 
-    for option, value in (("--switch", args.switch), ("--trace", args.trace)):
+    for option, value in (("--switch", args.switch), ("--trace", args.trace),
+                          ("--orbit-trace", args.orbit_trace)):
         if value:
             raise InputError(f"{option} does not apply with --controller (the law sets the "
                              "switch; record the run with --bag)")
@@ -119,7 +137,8 @@ def run_closed_loop(args):
     period = {} if args.control_period_s is None else {"control_period_s": args.control_period_s}
     summary = run_in_process(scenario, law, args.duration_s, bag=args.bag, **period,
                              orbits=args.orbits or 1.0, source=resolve(args.scenario),
-                             progress=sys.stderr.isatty(), foxglove=endpoint)
+                             progress=sys.stderr.isatty(), foxglove=endpoint,
+                             until_altitude_m=args.until_altitude_m)
     summary["controller"] = args.controller  # the spec as given, not the law's class name
     print_summary(summary, args.json)
     return 0

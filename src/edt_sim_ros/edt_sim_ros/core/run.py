@@ -1,7 +1,10 @@
 """A whole run of a :class:`~edt_sim_ros.core.simulation.Simulation`, sampled at a fixed period.
 
 :func:`run` advances the simulation sample by sample, hands each sample to an optional
-callback (the ``--trace`` writer) and returns a :class:`RunSummary`.
+callback (the ``--trace`` writer) and each orbit's record to another
+(:mod:`~edt_sim_ros.core.orbit_record`), stops at the end of the duration or, with
+``until_altitude_m``, of the first orbit whose mean perigee is below it, and returns a
+:class:`RunSummary`.
 """
 
 import math
@@ -11,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from edt_sim_ros.core.errors import SimulationError
+from edt_sim_ros.core.orbit_record import AltitudeStop, OrbitAverager
 
 TRACE_COLUMNS = (
     "t_s", "libration_rad", "libration_in_plane_rad", "libration_out_of_plane_rad", "energy_j",
@@ -45,6 +49,9 @@ class RunSummary:
     current_mean_a: float  # time mean of the tether's I_av actually flowing (0 while open), A
     current_available_mean_a: float  # time mean of the closed-circuit I_av, A
     force_mean_n: float  # time mean of |applied total Lorentz force|, N
+    orbits_completed: int  # revolutions of the centre of mass completed (orbit records)
+    stop_reason: str  # "duration", "altitude" (the mean perigee fell below the limit), "error"
+    deorbit_time_s: float | None  # when the mean perigee crossed the limit, s; None: not reached
 
 
 def sample_row(sim, libration_angles=None):
@@ -99,8 +106,9 @@ class RunTracker:
         self._extremes = np.maximum(self._extremes, np.abs(row[1:4]))
         return row
 
-    def summary(self, sim):
-        """The :class:`RunSummary` from the start to the present state."""
+    def summary(self, sim, orbits_completed=0, stop_reason="duration", deorbit_time_s=None):
+        """The :class:`RunSummary` from the start to the present state (the last three fields
+        as given)."""
         electro = sim.electro_integrals()
         elapsed = electro["time_s"] - self._electro0["time_s"]
 
@@ -129,27 +137,38 @@ class RunTracker:
             current_mean_a=time_mean("current_as"),
             current_available_mean_a=time_mean("current_available_as"),
             force_mean_n=time_mean("force_ns"),
+            orbits_completed=orbits_completed,
+            stop_reason=stop_reason,
+            deorbit_time_s=deorbit_time_s,
         )
 
 
-def run(sim, duration_s, sample_s=1.0, on_sample=None):
+def run(sim, duration_s, sample_s=1.0, on_sample=None, until_altitude_m=0.0, on_orbit=None):
     """Advance ``sim`` by ``duration_s`` seconds, sampling every ``sample_s`` seconds.
 
     Parameters
     ----------
     sim : Simulation
     duration_s : float
-        Simulated time to run, s.
+        Simulated time to run, s (with ``until_altitude_m``: the horizon).
     sample_s : float
-        Sampling period of the diagnostics (and of the trace), s.
+        Sampling period of the diagnostics (and of the trace, and of the orbit records), s.
     on_sample : callable, optional
         Called with each row (see :func:`sample_row`), the initial state included.
+    until_altitude_m : float
+        Stop at the end of the first orbit whose mean perigee altitude is below this, m
+        (:class:`~edt_sim_ros.core.orbit_record.AltitudeStop`); 0: run the whole duration.
+    on_orbit : callable, optional
+        Called with each :class:`~edt_sim_ros.core.orbit_record.OrbitRecord`.
 
     Returns
     -------
     RunSummary
     """
     tracker = RunTracker(sim)
+    orbits = OrbitAverager(sim)
+    stop = AltitudeStop(until_altitude_m)
+    stop_reason = "duration"
     end = sim.time_s + duration_s
     samples = max(1, math.ceil(duration_s / sample_s - 1e-9))
     for index in range(samples + 1):
@@ -158,4 +177,11 @@ def run(sim, duration_s, sample_s=1.0, on_sample=None):
         row = tracker.sample(sim)
         if on_sample is not None:
             on_sample(row)
-    return tracker.summary(sim)
+        record = orbits.add(sim, row[1:4]) if index else None
+        if record is not None:
+            if on_orbit is not None:
+                on_orbit(record)
+            if stop.reached(record):
+                stop_reason = "altitude"
+                break
+    return tracker.summary(sim, len(orbits.records), stop_reason, stop.deorbit_time_s)

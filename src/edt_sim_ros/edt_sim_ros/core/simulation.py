@@ -479,6 +479,12 @@ class Simulation:
     def center_of_mass(self):
         return center_of_mass(self.mechanics, self.pos_eci, self.vel_eci)
 
+    def drag_power_w(self):
+        """Power of the drag on the tether, sum_k F_k . v_k, W (<= 0): the drag the latest step
+        applied (held for ``environment.update_period_s``) at the present velocities; 0 before
+        the first step and without an atmosphere."""
+        return float(np.vdot(self._stepper.drag_eci, self.vel_eci))
+
     def tensions_n(self):
         return tensions(self.mechanics, self.pos_eci, self.vel_eci,
                         self.nodal_force_eci + self.applied_force_eci)

@@ -83,6 +83,9 @@ class InProcessTransport:
         """Ask the law about ``sample`` (the marker is for viewers: ignored)."""
         self._pending.append(Answer(sample.stamp_ns, decide(self.law, controller_state(sample))))
 
+    def send_orbit(self, record):
+        """An orbit's record: not part of a law's state (ignored)."""
+
     def receive(self, wait_s):
         """The law's answer to the last state (never waits)."""
         answers, self._pending = self._pending, []

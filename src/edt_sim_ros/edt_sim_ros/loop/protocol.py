@@ -27,6 +27,11 @@ The protocol (lockstep)
 - Exactly one controller: a second publisher of commands stops the run (its nodes named).
 - Free-run applies the latest command received, whatever its stamp.
 
+After every step the loop feeds an :class:`~edt_sim_ros.core.orbit_record.OrbitAverager`;
+the record of each orbit that ends goes to the transport (the graph: ``/edt/orbit``) and the
+recorder, and with ``settings.until_altitude_m`` the run stops at the end of the first orbit
+whose mean perigee altitude is below it (``stop_reason`` "altitude", ``deorbit_time_s``).
+
 The circuit is open until the first command.  A run that stops on an error (the state turned
 non-finite, a lost or second controller) still returns its summary, with the message in
 ``error``; the recorder gets the message (a bag: an ERROR on ``/rosout``).
@@ -48,6 +53,7 @@ from typing import NamedTuple, Protocol
 
 from edt_msgs_py.values import CURRENT_CMD_NAME, seconds_to_ns
 from edt_sim_ros.core.errors import SimulationError
+from edt_sim_ros.core.orbit_record import AltitudeStop, OrbitAverager
 from edt_sim_ros.core.run import RunTracker
 from edt_sim_ros.loop.sample import sample_of
 from edt_sim_ros.loop.status import WALL_PARTS, status_of
@@ -95,6 +101,10 @@ class Transport(Protocol):
     def send(self, sample, with_marker):
         """Deliver one state (``with_marker``: this state carries the tether marker)."""
 
+    def send_orbit(self, record):
+        """Deliver the :class:`~edt_sim_ros.core.orbit_record.OrbitRecord` of an orbit that
+        ended in the step just taken (after that step's state)."""
+
     def receive(self, wait_s):
         """The :class:`Answer` and :class:`Malformed` items (oldest first) that arrived within
         ``wait_s`` s of wall clock (returns as soon as there are some)."""
@@ -108,6 +118,10 @@ class Recorder(Protocol):
 
     def state(self, sample, with_marker):
         """Keep one state (after the transport had it)."""
+
+    def orbit(self, record, stamp_ns):
+        """Keep an orbit's :class:`~edt_sim_ros.core.orbit_record.OrbitRecord`, learnt at the
+        state stamped ``stamp_ns`` (the first state after the orbit's end)."""
 
     def command(self, item, stamp_ns):
         """Keep an :class:`Answer` or :class:`Malformed` received while the state stamped
@@ -142,6 +156,9 @@ class ClosedLoop:
         self.sim, self.transport, self.settings = sim, transport, settings
         self.recorder, self.report = recorder, report
         self.tracker = RunTracker(sim)
+        self.orbits = OrbitAverager(sim)
+        self.altitude_stop = AltitudeStop(settings.until_altitude_m)
+        self.stop_reason = "duration"
         self.command = 0.0  # the switch fraction; open until a controller says otherwise
         self.commands = 0  # applied
         self.late = 0  # dropped: late, early, duplicate or malformed
@@ -278,10 +295,28 @@ class ClosedLoop:
             f"controller lost at t = {self.sim.time_s:g} s: no publisher of "
             f"{CURRENT_CMD_NAME} came back within {s.connect_timeout_s:g} s")
 
+    def take_orbit(self):
+        """After a step: the record of an orbit that ended in it (if one did) to the transport
+        and the recorder; True when it ends the run (``settings.until_altitude_m``)."""
+        sample = self.sample
+        record = self.orbits.add(self.sim, sample.libration_angles,
+                                 (sample.r_com_eci_m, sample.v_com_eci_mps))
+        if record is None:
+            return False
+        self.transport.send_orbit(record)
+        if self.recorder is not None:
+            self.recorder.orbit(record, sample.stamp_ns)
+        if self.altitude_stop.reached(record):
+            self.stop_reason = "altitude"
+            return True
+        return False
+
     def summary(self):
         """The summary dict of the run so far (the keys of :meth:`run`)."""
         wall = time.monotonic() - self._start_wall
-        summary = dataclasses.asdict(self.tracker.summary(self.sim))
+        summary = dataclasses.asdict(self.tracker.summary(
+            self.sim, len(self.orbits.records), self.stop_reason,
+            self.altitude_stop.deorbit_time_s))
         summary.update(commands=self.commands, late_commands=self.late,
                        missed_commands=self.missed, controller_lost=self.controller_lost,
                        error=self.error,
@@ -296,7 +331,8 @@ class ClosedLoop:
                          self.settings.lockstep, final)
 
     def run(self):
-        """Run ``settings.duration_s`` of simulated time; the summary dict.
+        """Run ``settings.duration_s`` of simulated time (or until the mean perigee falls below
+        ``settings.until_altitude_m``); the summary dict.
 
         A run stopped by a SimulationError on the way (non-finite state, lost or second
         controller) returns its summary too, with the message in ``error`` (else None).
@@ -304,7 +340,8 @@ class ClosedLoop:
         Returns
         -------
         dict
-            The :class:`~edt_sim_ros.core.run.RunSummary` fields, then ``commands`` (applied),
+            The :class:`~edt_sim_ros.core.run.RunSummary` fields (``stop_reason``: "duration",
+            "altitude" or "error"), then ``commands`` (applied),
             ``late_commands`` (dropped), ``missed_commands``, ``controller_lost``, ``error``,
             ``switch_on_fraction`` (the time mean of u), ``real_time_factor``, ``wall_time_s``
             and ``wall_<part>_s`` for each of :data:`~edt_sim_ros.loop.status.WALL_PARTS`.
@@ -347,6 +384,8 @@ class ClosedLoop:
                 self.publish(switch_applied=u)
                 # while the controller works on the state
                 self.tracker.sample(self.sim, self.sample.libration_angles)
+                if self.take_orbit():
+                    break
                 if time.monotonic() >= next_status:
                     next_status = time.monotonic() + s.status_period_s
                     self.report(self.status(self.summary()))
@@ -355,6 +394,7 @@ class ClosedLoop:
                                                 time.monotonic() - start_wall))
         except SimulationError as error:
             self.error = str(error)
+            self.stop_reason = "error"
             if self.recorder is not None:
                 self.recorder.error(self.error, seconds_to_ns(self.sim.time_s))
         progress.close()

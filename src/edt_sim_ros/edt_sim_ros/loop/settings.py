@@ -61,6 +61,9 @@ class LoopSettings:
     duration_s: float = setting(dataclasses.MISSING, "Simulated time to run.", "s", (">", 0.0))
     control_period_s: float = setting(1.0, "Simulated time between two states / commands.", "s",
                                       (">", 0.0))
+    until_altitude_m: float = setting(0.0, "Stop at the end of the first orbit whose mean "
+                                      "perigee altitude (above the equatorial radius) is below "
+                                      "this; 0 = run the whole duration.", "m", (">=", 0.0))
     lockstep: bool = setting(True, "Wait for the command answering each state before stepping "
                              "on (false: free-run).")
     command_timeout_s: float = setting(5.0, "Lockstep: wall-clock time to wait for a command "

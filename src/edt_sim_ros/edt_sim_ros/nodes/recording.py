@@ -19,11 +19,12 @@ import yaml
 from rclpy.serialization import serialize_message
 
 from edt_msgs_py.convert import error_log, seconds_to_ns, stamp_from_ns, text
-from edt_msgs_py.topics import CURRENT_CMD, ROSOUT, SCENARIO
+from edt_msgs_py.topics import CURRENT_CMD, ORBIT, ROSOUT, SCENARIO, SIM_PER_ORBIT
 from edt_sim_ros.bag.writer import BagWriter
 from edt_sim_ros.core.scenario_loader import scenario_to_dict
 from edt_sim_ros.loop.protocol import ClosedLoop
-from edt_sim_ros.nodes.messages import StateEncoder, command_message, published_topics
+from edt_sim_ros.nodes.messages import (StateEncoder, command_message, orbit_bytes,
+                                        published_topics)
 
 #: the sim's node name, and the logger name of the error it records in a bag
 SIM_NODE_NAME = "edt_sim"
@@ -49,13 +50,17 @@ class BagRecorder:
 
     def __init__(self, bag, encoder, with_marker):
         self.bag, self.encoder = bag, encoder
-        for topic in published_topics(with_marker) + (CURRENT_CMD,):
+        for topic in published_topics(with_marker) + SIM_PER_ORBIT + (CURRENT_CMD,):
             bag.add_topic(topic.name, topic.type_string, [topic.qos])
 
     def state(self, sample, with_marker):
         """Write the state's serialized messages at its stamp."""
         for topic, data in self.encoder.encode(sample, with_marker):
             self.bag.write(topic.name, data, log_time_ns=sample.stamp_ns)
+
+    def orbit(self, record, stamp_ns):
+        """Write an orbit's record at the stamp of the state it was learnt at."""
+        self.bag.write(ORBIT.name, orbit_bytes(record), log_time_ns=stamp_ns)
 
     def command(self, item, stamp_ns):
         """Write a command received (as it came; an in-process answer as a controller node
@@ -87,6 +92,10 @@ class ViewRecorder:
         """Send one state's bytes (the encoder's: serialized once for every user)."""
         self.view.send_all(self.encoder.encode(sample, with_marker), sample.stamp_ns)
 
+    def orbit(self, record, stamp_ns):
+        """Send an orbit's record."""
+        self.view.send(ORBIT.name, orbit_bytes(record), stamp_ns)
+
     def command(self, item, stamp_ns):
         """Send a command received while the state stamped ``stamp_ns`` was the present one."""
         self.view.send(CURRENT_CMD.name, serialize_message(command_message(item)), stamp_ns)
@@ -106,6 +115,10 @@ class Recorders:
     def state(self, sample, with_marker):
         for recorder in self.recorders:
             recorder.state(sample, with_marker)
+
+    def orbit(self, record, stamp_ns):
+        for recorder in self.recorders:
+            recorder.orbit(record, stamp_ns)
 
     def command(self, item, stamp_ns):
         for recorder in self.recorders:

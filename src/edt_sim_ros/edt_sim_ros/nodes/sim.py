@@ -34,10 +34,11 @@ from rclpy.node import Node
 from edt_msgs_py import convert
 from edt_msgs_py.qos import COMMAND_LIVELINESS_LEASE_S
 from edt_msgs_py.session import RosSession
-from edt_msgs_py.topics import CONTROLLER_STATE_TOPICS, CURRENT_CMD, DIAGNOSTICS, SCENARIO
+from edt_msgs_py.topics import (CONTROLLER_STATE_TOPICS, CURRENT_CMD, DIAGNOSTICS, ORBIT, SCENARIO,
+                                SIM_PER_ORBIT)
 from edt_msgs_py.waiting import SubscriptionWaiter
 from edt_sim_ros.loop.settings import LoopSettings
-from edt_sim_ros.nodes.messages import StateEncoder, answer_of, published_topics
+from edt_sim_ros.nodes.messages import StateEncoder, answer_of, orbit_bytes, published_topics
 from edt_sim_ros.nodes.recording import SIM_NODE_NAME, run_recorded, scenario_yaml
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.core.simulation import Simulation
@@ -63,7 +64,7 @@ class SimNode(Node):
         self.settings = declare_and_read(self)
         self.topics = published_topics(self.settings.marker_period_s > 0)
         self.pubs = {t.name: self.create_publisher(t.msg_type, t.ros_name, t.qos)
-                     for t in self.topics + (SCENARIO, DIAGNOSTICS)}
+                     for t in self.topics + SIM_PER_ORBIT + (SCENARIO, DIAGNOSTICS)}
         self.not_alive_publishers = 0  # matched command publishers whose lease ran out
         self.command_sub = self.create_subscription(
             CURRENT_CMD.msg_type, CURRENT_CMD.ros_name, lambda _msg: None, CURRENT_CMD.qos,
@@ -156,6 +157,10 @@ class GraphTransport:
         """Publish the sample's messages as the encoder's bytes (a bag records the same)."""
         for topic, data in self.encoder.encode(sample, with_marker):
             self.node.pubs[topic.name].publish(data)
+
+    def send_orbit(self, record):
+        """Publish an orbit's record on ``/edt/orbit``."""
+        self.node.pubs[ORBIT.name].publish(orbit_bytes(record))
 
     def receive(self, wait_s):
         """The commands received within ``wait_s`` s of wall clock, decoded

@@ -39,6 +39,7 @@ class SimSettings:
     command_timeout_s: float = same_setting("command_timeout_s")
     connect_timeout_s: float = same_setting("connect_timeout_s")
     real_time_factor: float = same_setting("real_time_factor")
+    until_altitude_m: float = same_setting("until_altitude_m")
     duration_s: float = setting(0.0, "Simulated time to run; 0 = orbits orbital periods.", "s",
                                (">=", 0.0))
     orbits: float = setting(1.0, "Run length in orbital periods when duration_s is 0.",
