@@ -177,3 +177,54 @@ def test_the_bag_holds_each_orbit_as_the_loop_saw_it(tmp_path):
                    for c, _, raw in reader.messages(connections=connections)]
     assert [m.layout.dim[0].label for m in decoded] == [",".join(ORBIT_FIELDS)] * 2
     assert [tuple(m.data) for m in decoded] == [tuple(map(float, r)) for r in expected]
+
+
+def _stamps_and_data(bag, topic):
+    with AnyReader([bag]) as reader:
+        connections = [c for c in reader.connections if c.topic == topic]
+        return [(stamp, bytes(raw)) for _, stamp, raw in reader.messages(connections=connections)]
+
+
+def test_a_decimated_bag_keeps_every_record_period_the_same_states(tmp_path):
+    """--record-period-s: a state every 60 s of a 10 s loop (the first and last always), the
+    commands answering those, every orbit record; each kept state bit for bit the full bag's."""
+    from edt_sim_ros.analysis import analyze_bag
+    from edt_sim_ros.closed_loop import run_in_process
+
+    scenario = load("case1", ["model=dumbbell", "capture.node=main"])
+    full, thin = tmp_path / "full.mcap", tmp_path / "thin.mcap"
+    run = dict(orbits=2.1, control_period_s=10.0)
+    summary = run_in_process(scenario, "always_on", bag=full, **run)
+    run_in_process(scenario, "always_on", bag=thin, record_period_s=60.0, **run)
+    every = _stamps_and_data(full, "/edt/libration")
+    kept = _stamps_and_data(thin, "/edt/libration")
+    stamps = [stamp for stamp, _ in kept]
+    assert stamps[0] == every[0][0] and stamps[-1] == every[-1][0]
+    assert set(np.diff(stamps[:-1])) == {60 * 10**9}
+    assert set(kept) <= set(every)  # the same bytes at the same stamps
+    commands = _stamps_and_data(thin, "/edt/current_cmd")
+    assert [stamp for stamp, _ in commands] == stamps[:len(commands)]
+    assert len(commands) >= len(stamps) - 1
+    assert _stamps_and_data(thin, "/edt/orbit") == _stamps_and_data(full, "/edt/orbit")
+    assert thin.stat().st_size < full.stat().st_size / 3
+    analysis = analyze_bag(thin)
+    assert analysis["recorded_orbits"] == summary["orbits_completed"] == 2
+    assert analysis["deorbit_rate_m_per_orbit"] == pytest.approx(
+        analyze_bag(full)["deorbit_rate_m_per_orbit"], rel=0.05)
+
+
+def test_the_orbit_bytes_are_rclpys_message_with_zero_padding():
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    from edt_msgs_py import convert
+    from edt_msgs_py.topics import ORBIT
+
+    values = [float(k) + 0.25 for k in range(len(ORBIT_FIELDS))]
+    ours = convert.labelled_values_cdr(ORBIT_FIELDS, values)
+    decoded = deserialize_message(ours, ORBIT.msg_type)
+    assert list(decoded.data) == values
+    assert decoded.layout.dim[0].label == ",".join(ORBIT_FIELDS)
+    rclpys = serialize_message(convert.labelled_values(ORBIT_FIELDS, values))
+    assert len(ours) == len(rclpys)
+    differing = [k for k in range(len(ours)) if ours[k] != rclpys[k]]
+    assert all(ours[k] == 0 for k in differing)  # only rclpy's uninitialised padding differs

@@ -76,7 +76,18 @@ def test_graph_runs_get_base_plus_index_as_domain_and_the_run_command(tmp_path):
         ros_domain_id(232, 1)
     assert graph_command(runs[1], "/b.mcap", edt="edt") == [
         "edt", "run", "reference", "--controller", "on_off", "--bag", "/b.mcap", "--json",
-        "--control-period-s", "2.0", "--duration-s", "20.0", "--set", "model=dumbbell"]
+        "--control-period-s", "2.0", "--until-altitude-m", "0.0", "--record-period-s", "0.0",
+        "--duration-s", "20.0", "--set", "model=dumbbell"]
+    deorbit = expand(load_sweep(write(tmp_path / "d.yaml", {
+        "name": "d", "scenario": "reference", "orbits": 500, "until_altitude_m": 250e3,
+        "record_period_s": 600, "controllers": ["always_on"]})))[0]
+    command = graph_command(deorbit, "/d.mcap", edt="edt")
+    assert command[command.index("--until-altitude-m") + 1] == "250000.0"
+    assert command[command.index("--record-period-s") + 1] == "600.0"
+    with pytest.raises(InputError, match="until_altitude_m"):
+        load_sweep(write(tmp_path / "bad.yaml", {
+            "name": "d", "scenario": "reference", "orbits": 1, "until_altitude_m": -1,
+            "controllers": ["always_on"]}))
 
 
 def test_a_failed_graph_run_reports_the_sim_node_s_own_error_line():
@@ -129,6 +140,7 @@ def test_local_cluster_of_two_workers_gives_the_table_of_runs_one_by_one(tmp_pat
     for row, length in zip(rows[:3], lengths):
         expected = one_by_one(length, tmp_path / f"oracle-{length}.mcap")
         assert row["status"] == "ok" and row["error"] is None
+        assert (row["stop_reason"], row["deorbit_time_s"]) == ("duration", None)
         assert row["controller"] == "always_on"
         assert row["overrides"] == ["model=dumbbell", f"tether.length_m={length}"]
         assert (out / row["bag"]).is_file()
@@ -190,6 +202,7 @@ def test_a_graph_sweep_on_two_workers_gives_the_rows_of_the_in_process_sweep(tmp
     in_process_rows = run_sweep(sweep, tmp_path / "in-process", workers=0)
     assert [row["status"] for row in graph_rows] == ["ok", "ok"], graph_rows
     assert len({row["worker"] for row in graph_rows}) == 2
+    assert [row["stop_reason"] for row in graph_rows] == ["duration", "duration"]
     controllers = [log for log in ros_log.glob("*.log")
                    if "waiting for states" in log.read_text()]
     assert len(controllers) == 2, sorted(ros_log.glob("*"))

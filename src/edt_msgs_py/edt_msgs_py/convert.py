@@ -400,6 +400,27 @@ def stamped_libration_from_vector3_stamped_cdr(data):
     return stamp_ns, LibrationAngles(*values.tolist())
 
 
+def labelled_values_cdr(names, values):
+    """The CDR bytes of :func:`labelled_values`'s message, written directly with zero padding.
+
+    rclpy's serializer leaves the alignment padding after a string uninitialised, so two
+    serializations of one ``Float64MultiArray`` can differ in those bytes: these are the same
+    message (any reader decodes the same values; tests/test_orbit_record.py) with the same bytes
+    every time, so a bag is reproducible bit for bit.
+    """
+    msg = labelled_values(names, values)  # checks the names and values
+    label = msg.layout.dim[0].label.encode() + b"\0"
+    out = bytearray(_CDR_LE)
+    body = bytearray(struct.pack("<I", 1))  # one dimension
+    body += struct.pack("<I", len(label)) + label
+    body += bytes(_align(len(body), 4) - len(body))
+    body += struct.pack("<III", len(msg.data), len(msg.data), 0)  # size, stride, data_offset
+    body += struct.pack("<I", len(msg.data))
+    body += bytes(_align(len(body), 8) - len(body))
+    body += struct.pack(f"<{len(msg.data)}d", *msg.data)
+    return bytes(out + body)
+
+
 def float64_from_cdr(data):
     """The value of a ``std_msgs/Float64``'s CDR bytes.
 

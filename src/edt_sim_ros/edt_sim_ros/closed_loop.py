@@ -17,7 +17,8 @@ from edt_sim_ros.loop.settings import LoopSettings, check_bound, setting_field
 
 def run_in_process(scenario, controller, duration_s=None,
                    control_period_s=setting_field("control_period_s").default, bag=None, *,
-                   orbits=1.0, source="", progress=False, foxglove=None, until_altitude_m=0.0):
+                   orbits=1.0, source="", progress=False, foxglove=None, until_altitude_m=0.0,
+                   record_period_s=0.0):
     """Run ``scenario`` in lockstep with a control law in this process; the summary.
 
     The same loop, states and recording as ``./edt run`` (the sim node and a controller node),
@@ -48,6 +49,9 @@ def run_in_process(scenario, controller, duration_s=None,
     until_altitude_m : float
         Stop at the end of the first orbit whose mean perigee altitude is below this, m (the
         duration is then the horizon); 0: run the whole duration.
+    record_period_s : float
+        With ``bag`` or ``foxglove``: keep one state every this much simulated time, s (and the
+        commands answering them; orbit records always); 0: every state.
 
     Returns
     -------
@@ -72,7 +76,8 @@ def run_in_process(scenario, controller, duration_s=None,
     if duration_s is None:
         duration_s = check_bound("orbits", orbits, (">", 0.0)) * sim.orbital_period_s
     settings = LoopSettings(duration_s=duration_s, control_period_s=control_period_s,
-                            progress=progress, until_altitude_m=until_altitude_m)
+                            progress=progress, until_altitude_m=until_altitude_m,
+                            record_period_s=record_period_s)
     transport = InProcessTransport(law)
     if bag or foxglove is not None:
         from edt_sim_ros.nodes.foxglove_view import live_view  # messages: for these only

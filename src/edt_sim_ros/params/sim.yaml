@@ -21,5 +21,6 @@
     bag: ""                    # MCAP file the node records its own run to; "" = none
     foxglove: ""               # serve the run live to the Foxglove app at [HOST:]PORT (loopback); "" = none
     marker_period_s: 10.0      # sim time between two /edt/tether/marker, s; 0 = no marker (>= 0)
+    record_period_s: 0.0       # sim time between two states the bag keeps, s; 0 = every state (>= 0)
     summary_path: ""           # where to write the run's JSON summary; "" = none
     progress: false            # print progress (sim time, real-time factor) to stderr

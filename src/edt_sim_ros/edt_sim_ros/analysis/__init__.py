@@ -14,7 +14,7 @@ only.
 from edt_sim_ros.analysis.metrics import METRIC_KEYS, SETTLE_THRESHOLD_DEG, metrics, settle_time_s
 from edt_sim_ros.analysis.orbits import OrbitWindows, orbit_angle_rad, orbit_windows
 from edt_sim_ros.analysis.plots import (lvlh_offsets_m, metric_label, plot_current, plot_libration,
-                                        plot_shape, plot_sweep_bars)
+                                        plot_orbits, plot_shape, plot_sweep_bars)
 from edt_sim_ros.analysis.series import OPTIONAL_TOPICS, REQUIRED_TOPICS, RunSeries, load_run
 
 
@@ -32,6 +32,7 @@ def analyze_bag(path):
 __all__ = [
     "METRIC_KEYS", "OPTIONAL_TOPICS", "OrbitWindows", "REQUIRED_TOPICS", "RunSeries",
     "SETTLE_THRESHOLD_DEG", "analyze_bag", "load_run", "lvlh_offsets_m", "metric_label",
-    "metrics", "orbit_angle_rad", "orbit_windows", "plot_current", "plot_libration", "plot_shape",
+    "metrics", "orbit_angle_rad", "orbit_windows", "plot_current", "plot_libration", "plot_orbits",
+    "plot_shape",
     "plot_sweep_bars", "settle_time_s",
 ]

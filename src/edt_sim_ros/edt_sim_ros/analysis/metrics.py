@@ -65,7 +65,8 @@ METRIC_KEYS = (
     "switch_on_fraction", "altitude_change_m", "sim_time_s", "real_time_factor",
     "missed_commands", "orbital_period_s", "orbits", "partial_orbit_fraction",
     "libration_energy_per_orbit", "angle_from_vertical_max_deg_per_orbit",
-    "semi_major_axis_change_m", "deorbit_rate_m_per_orbit",
+    "semi_major_axis_change_m", "deorbit_rate_m_per_orbit", "recorded_orbits",
+    "perigee_altitude_change_m",
 )
 
 
@@ -184,7 +185,10 @@ def metrics(series, settle_threshold_deg=SETTLE_THRESHOLD_DEG, mu_m3_s2=MU_M3_S2
         ``partial_orbit_fraction`` (the orbit in progress at the end, left out of the lists);
         ``libration_energy_per_orbit`` (1/s^2), ``angle_from_vertical_max_deg_per_orbit``
         (deg), ``semi_major_axis_change_m`` (m, None with fewer than two complete orbits) and
-        ``deorbit_rate_m_per_orbit`` (m per orbit, None likewise): the module docstring.
+        ``deorbit_rate_m_per_orbit`` (m per orbit, None likewise): the module docstring;
+        ``recorded_orbits`` (the sim's ``/edt/orbit`` records in the bag) and
+        ``perigee_altitude_change_m`` (the last record's mean perigee altitude minus the first's,
+        m; None with fewer than two records).
 
     Raises
     ------
@@ -230,6 +234,12 @@ def metrics(series, settle_threshold_deg=SETTLE_THRESHOLD_DEG, mu_m3_s2=MU_M3_S2
         "angle_from_vertical_max_deg_per_orbit": list(result["libration_amplitude_deg_per_orbit"]),
         "semi_major_axis_change_m": change,
         "deorbit_rate_m_per_orbit": None if change is None else -change / (len(masks) - 1),
+    })
+    records = series.orbit_records
+    result.update({
+        "recorded_orbits": len(records),
+        "perigee_altitude_change_m": (records[-1].perigee_altitude_m - records[0].perigee_altitude_m
+                                      if len(records) >= 2 else None),
     })
     for key, value in result.items():  # JSON has no NaN: a non-finite number is "unknown"
         if isinstance(value, float) and not math.isfinite(value):

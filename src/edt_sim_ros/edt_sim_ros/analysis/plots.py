@@ -10,6 +10,8 @@ global pyplot figure list).
 * :func:`plot_shape`: the tether's shape over an orbit in the centre-of-mass LVLH frame
   (Figures 4, 8, 10).
 * :func:`plot_sweep_bars`: one metric of a sweep's runs as bars (Figures 9, 11).
+* :func:`plot_orbits`: a long run's orbit records (``/edt/orbit``) against days: the mean
+  perigee altitude, the mean current, the largest angle from the vertical.
 """
 
 from pathlib import Path
@@ -116,6 +118,33 @@ def plot_current(runs, path, labels=None):
     axes.set_ylabel("tether current (A)")
     axes.grid(True, alpha=0.3)
     axes.legend()
+    return _save(figure, path)
+
+
+def plot_orbits(runs, path, labels=None):
+    """The orbit records of each run against days since its first orbit's start: the mean
+    perigee altitude (km), the mean current (A) and the largest angle from the vertical (deg)
+    of each orbit, one line per run with records (a deorbit's story in three panels).
+
+    Parameters and returns as :func:`plot_libration`.
+    """
+    figure = _new_figure(8.0, 8.0)
+    panels = figure.subplots(3, 1, sharex=True)
+    for run, label in zip(runs, _labels(runs, labels)):
+        if not run.orbit_records:
+            continue
+        records = run.orbit_records
+        days = np.array([(r.mid_time_s - records[0].t_start_s) / 86400.0 for r in records])
+        panels[0].plot(days, [r.perigee_altitude_m / 1e3 for r in records], lw=1.0, label=label)
+        panels[1].plot(days, [r.current_mean_a for r in records], lw=1.0, label=label)
+        panels[2].plot(days, [r.angle_from_vertical_max_deg for r in records], lw=1.0,
+                       label=label)
+    for axes, ylabel in zip(panels, ("mean perigee altitude (km)", "mean current (A)",
+                                     "angle from the vertical, max (deg)")):
+        axes.set_ylabel(ylabel)
+        axes.grid(True, alpha=0.3)
+    panels[0].legend()
+    panels[-1].set_xlabel("time (days)")
     return _save(figure, path)
 
 

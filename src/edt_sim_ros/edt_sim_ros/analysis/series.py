@@ -26,10 +26,14 @@ from typing import Optional
 
 import numpy as np
 
+from rclpy.serialization import deserialize_message
+
 from edt_msgs_py import convert
-from edt_msgs_py.topics import COM, CURRENT, LIBRATION, LORENTZ_FORCE, SWITCH_STATE, TETHER_NODES
+from edt_msgs_py.topics import (COM, CURRENT, LIBRATION, LORENTZ_FORCE, ORBIT, SWITCH_STATE,
+                                TETHER_NODES)
 from edt_sim_ros.bag.reader import BagReader
 from edt_sim_ros.core.errors import InputError
+from edt_sim_ros.core.orbit_record import record_from_values
 
 #: The topics :func:`load_run` cannot do without (metrics need each of them).
 REQUIRED_TOPICS = (LIBRATION, COM, LORENTZ_FORCE, CURRENT, SWITCH_STATE)
@@ -68,6 +72,9 @@ class RunSeries:
         From the sim's ``summary`` metadata when present (simulated / wall time), else None.
     missed_commands : int or None
         From the sim's ``summary`` metadata when present (lockstep commands that timed out).
+    orbit_records : tuple of OrbitRecord
+        ``/edt/orbit``: the sim's record of each orbit (:mod:`edt_sim_ros.core.orbit_record`),
+        in order; empty when the bag has none.
     """
 
     source: str
@@ -83,6 +90,7 @@ class RunSeries:
     nodes_eci_m: Optional[np.ndarray] = None
     real_time_factor: Optional[float] = None
     missed_commands: Optional[int] = None
+    orbit_records: tuple = ()
 
     def __len__(self):
         return int(self.t_s.shape[0])
@@ -166,6 +174,24 @@ def _read_states(bag, topics):
     return values
 
 
+def _read_orbit_records(bag):
+    """The bag's ``/edt/orbit`` records, in log-time order (none: an empty tuple)."""
+    if ORBIT.name not in bag.topics:
+        return ()
+    if bag.topics[ORBIT.name].type != ORBIT.type_string:
+        raise InputError(f"{bag.path}: topic {ORBIT.name} has type "
+                         f"{bag.topics[ORBIT.name].type}, the contract says {ORBIT.type_string}")
+    records = []
+    for record in bag.messages(topics=[ORBIT.name]):
+        try:
+            records.append(record_from_values(convert.values_from_labelled(
+                deserialize_message(record.data, ORBIT.msg_type))))
+        except ValueError as error:
+            raise InputError(f"{bag.path}: an {ORBIT.name} message does not follow the "
+                             f"contract ({error})") from None
+    return tuple(records)
+
+
 def load_run(path, with_nodes=True):
     """Read a recorded run (a bag) into a :class:`RunSeries`.
 
@@ -197,6 +223,7 @@ def load_run(path, with_nodes=True):
         topics = REQUIRED_TOPICS + optional
         values = _read_states(bag, topics)  # a damaged bag: InputError from the reader
         real_time_factor, missed_commands = _summary_values(bag)
+        orbit_records = _read_orbit_records(bag)
     stamps = sorted(set.intersection(*(set(values[t.name]) for t in topics)))
     if len(stamps) < 2:
         raise InputError(f"{path}: {len(stamps)} complete state(s) (a stamp on every one of "
@@ -221,4 +248,5 @@ def load_run(path, with_nodes=True):
         current_a=column(CURRENT), force_closed_eci_n=column(LORENTZ_FORCE),
         switch_closed=column(SWITCH_STATE, bool),
         r_com_eci_m=com[:, :3], v_com_eci_mps=com[:, 3:], nodes_eci_m=nodes,
-        real_time_factor=real_time_factor, missed_commands=missed_commands)
+        real_time_factor=real_time_factor, missed_commands=missed_commands,
+        orbit_records=orbit_records)

@@ -18,7 +18,9 @@ of a run that never settles, real_time_factor of a bag without the sim's summary
 --plots DIR writes libration.png (the paper's libration angle of all bags overlaid, as the
 paper's Figure 12), current.png (the current of all bags, Figure 5) and shape_<bag>.png for each
 bag that holds /edt/tether/nodes (the tether over one orbit in the centre-of-mass LVLH frame,
-Figures 4, 8, 10); the written paths go to stderr.
+Figures 4, 8, 10), and orbits.png when a bag holds the sim's per-orbit records (/edt/orbit: the
+mean perigee altitude, current and angle from the vertical of each orbit against days); the
+written paths go to stderr.
 
 A missing bag, a file that is not a bag or is truncated, or a bag without the contract's topics
 (they are named) is one line on stderr and exit status 2.
@@ -29,7 +31,8 @@ import sys
 from pathlib import Path
 
 from edt_msgs_py.topics import TETHER_NODES
-from edt_sim_ros.analysis import load_run, metrics, plot_current, plot_libration, plot_shape
+from edt_sim_ros.analysis import (load_run, metrics, plot_current, plot_libration, plot_orbits,
+                                  plot_shape)
 from edt_sim_ros.cli.simulate import print_summary
 
 
@@ -77,6 +80,8 @@ def write_plots(runs, directory):
     labels = [Path(series.source).stem for series in runs]
     written = [plot_libration(runs, directory / "libration.png", labels),
                plot_current(runs, directory / "current.png", labels)]
+    if any(series.orbit_records for series in runs):
+        written.append(plot_orbits(runs, directory / "orbits.png", labels))
     used = set()
     for series, label in zip(runs, labels):
         if series.nodes_eci_m is None:

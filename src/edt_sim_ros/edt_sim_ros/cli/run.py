@@ -63,6 +63,7 @@ def add_arguments(parser):
     add_setting(parser, "connect_timeout_s")
     add_setting(parser, "marker_period_s")
     add_setting(parser, "until_altitude_m")
+    add_setting(parser, "record_period_s")
     parser.add_argument("--namespace", type=namespace, metavar="NS",
                         help="run both nodes under this ROS namespace (-r __ns:=NS), e.g. run7: "
                              "several graphs can then share one ROS domain")
@@ -79,6 +80,7 @@ def ros_arguments(args, summary_path):
         "connect_timeout_s": args.connect_timeout_s,
         "marker_period_s": args.marker_period_s,
         "until_altitude_m": args.until_altitude_m,
+        "record_period_s": args.record_period_s,
         "summary_path": str(summary_path),
         "progress": sys.stderr.isatty(),
         "bag": str(Path(args.bag).resolve()) if args.bag else "",

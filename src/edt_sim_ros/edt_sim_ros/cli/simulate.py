@@ -65,6 +65,7 @@ def add_arguments(parser):
                       default=[], metavar="NAME=VALUE",
                       help="with --controller: a parameter of the law, e.g. dwell_s=20")
     add_setting(loop, "control_period_s", given_only=True)  # only with --controller
+    add_setting(loop, "record_period_s", given_only=True)  # only with --bag or --foxglove
     loop.add_argument("--bag", metavar="PATH",
                       help="with --controller: record the run to this MCAP file")
     add_foxglove_option(loop)  # with --controller: the loop's states, live
@@ -74,6 +75,7 @@ def run(args):
     if args.controller:
         return run_closed_loop(args)
     for option, value in (("--control-period-s", args.control_period_s), ("--bag", args.bag),
+                          ("--record-period-s", args.record_period_s),
                           ("--controller-param", args.controller_params or None),
                           ("--foxglove", args.foxglove)):
         if value is not None:
@@ -138,7 +140,8 @@ def run_closed_loop(args):
     summary = run_in_process(scenario, law, args.duration_s, bag=args.bag, **period,
                              orbits=args.orbits or 1.0, source=resolve(args.scenario),
                              progress=sys.stderr.isatty(), foxglove=endpoint,
-                             until_altitude_m=args.until_altitude_m)
+                             until_altitude_m=args.until_altitude_m,
+                             record_period_s=args.record_period_s or 0.0)
     summary["controller"] = args.controller  # the spec as given, not the law's class name
     print_summary(summary, args.json)
     return 0

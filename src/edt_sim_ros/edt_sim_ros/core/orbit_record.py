@@ -55,6 +55,20 @@ ORBIT_FIELDS = (
 )
 
 
+def record_from_values(values):
+    """The :class:`OrbitRecord` of ``{field: value}`` (a decoded ``/edt/orbit`` message).
+
+    Raises
+    ------
+    ValueError
+        If the names are not exactly :data:`ORBIT_FIELDS`, in order.
+    """
+    if tuple(values) != ORBIT_FIELDS:
+        raise ValueError(f"an orbit record names {', '.join(values)}; expected "
+                         f"{', '.join(ORBIT_FIELDS)}")
+    return OrbitRecord(**{**values, "orbit": int(values["orbit"])})
+
+
 class OrbitRecord(NamedTuple):
     """One orbit of a run (module docstring); SI units, angles in rad unless named _deg."""
 

@@ -44,6 +44,10 @@ Status and pictures
 - The transport and the recorder are told which states carry the tether marker: one every
   ``settings.marker_period_s`` of simulated time (deterministic: a bag holds the same markers
   however fast the run went; 0 = none).
+- The recorder keeps one state every ``settings.record_period_s`` of simulated time (0: every
+  one; the first and the last always) and the commands received while a kept state is the
+  present one: a deorbit's bag of states every few minutes stays small.  The transport gets
+  every state.
 """
 
 import dataclasses
@@ -173,7 +177,11 @@ class ClosedLoop:
         self._drop_warned = -math.inf  # wall clock of the last warning about a dropped command
         self._marker_period_ns = seconds_to_ns(settings.marker_period_s)
         self._next_marker_ns = -math.inf  # the first state has a marker (if any)
+        self._record_period_ns = seconds_to_ns(settings.record_period_s)
+        self._next_record_ns = -math.inf  # the first state is recorded
+        self._recorded = False  # whether the recorder kept the present state
         self._start_wall = None
+        self._end_s = math.inf  # the simulated time the run ends at (set by run)
 
     @property
     def stamp_ns(self):
@@ -191,7 +199,11 @@ class ClosedLoop:
         self.transport.send(sample, with_marker)
         sent = time.perf_counter()
         self.wall["ros"] += sent - start
-        if self.recorder is not None:  # while the controller works on the state
+        self._recorded = (self.recorder is not None
+                          and (sample.stamp_ns >= self._next_record_ns or self.sim.time_s >=
+                               self._end_s - _TIME_EPS_S))  # the last state: always
+        if self._recorded:  # while the controller works on the state
+            self._next_record_ns = sample.stamp_ns + self._record_period_ns
             self.recorder.state(sample, with_marker)
             self.wall["recording"] += time.perf_counter() - sent
 
@@ -200,7 +212,7 @@ class ClosedLoop:
         start = time.perf_counter()
         received = self.transport.receive(wait_s)
         self.wall["ros"] += time.perf_counter() - start
-        if self.recorder is not None:
+        if self._recorded:
             for item in received:
                 self.recorder.command(item, self.stamp_ns)
         return received
@@ -308,6 +320,8 @@ class ClosedLoop:
             self.recorder.orbit(record, sample.stamp_ns)
         if self.altitude_stop.reached(record):
             self.stop_reason = "altitude"
+            if self.recorder is not None and not self._recorded:  # the last state: always
+                self.recorder.state(sample, self._with_marker)
             return True
         return False
 
@@ -356,7 +370,7 @@ class ClosedLoop:
             raise SimulationError(
                 f"no controller connected within {s.connect_timeout_s:g} s "
                 "(lockstep needs one: start a controller, or set lockstep:=false)")
-        end = self.sim.time_s + s.duration_s
+        end = self._end_s = self.sim.time_s + s.duration_s
         start_wall = self._start_wall = time.monotonic()
         progress = StatusLine(enabled=s.progress)
         next_status = start_wall if self.report is not None else math.inf

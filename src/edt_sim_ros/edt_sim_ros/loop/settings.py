@@ -76,6 +76,10 @@ class LoopSettings:
     marker_period_s: float = setting(MARKER_PERIOD_S, "Simulated time between two tether "
                                      "markers (/edt/tether/marker, for RViz and Foxglove); "
                                      "0 = no marker.", "s", (">=", 0.0))
+    record_period_s: float = setting(0.0, "Simulated time between two states the recorders "
+                                     "(the bag, the live view) keep, with the commands answering "
+                                     "them; 0 = every state.  Orbit records and errors are always "
+                                     "kept.", "s", (">=", 0.0))
     progress: bool = setting(False, "Print progress (sim time, real-time factor) to stderr.")
     status_period_s: float = setting(1.0, "Wall-clock time between two status reports "
                                      "(/diagnostics).", "s (wall clock)", (">", 0.0))

@@ -7,7 +7,8 @@
 - :class:`StateEncoder` encodes each sample once, as CDR bytes, for both the graph and the bag;
 - :func:`command_message` and :func:`answer_of` are a command's way in and out
   (``sensor_msgs/Joy``, :mod:`edt_msgs_py.convert`);
-- :func:`orbit_bytes` and :func:`orbit_record_of` an orbit's record (``/edt/orbit``).
+- :func:`orbit_bytes` an orbit's record (``/edt/orbit``; read back by
+  :mod:`edt_sim_ros.analysis.series`).
 """
 
 from rclpy.serialization import serialize_message
@@ -16,7 +17,7 @@ from edt_msgs_py import convert
 from edt_msgs_py.topics import (CLOCK, COM, CURRENT, LIBRATION, LIBRATION_ANGLE, LORENTZ_FORCE,
                                 LORENTZ_TORQUE, SIM_OPTIONAL, SIM_PUBLISHES, SWITCH_STATE,
                                 TETHER_CURRENT, TETHER_MARKER, TETHER_NODES)
-from edt_sim_ros.core.orbit_record import ORBIT_FIELDS, OrbitRecord
+from edt_sim_ros.core.orbit_record import ORBIT_FIELDS
 from edt_sim_ros.loop.protocol import Answer, Malformed
 from edt_sim_ros.loop.sample import Sample
 
@@ -24,22 +25,7 @@ from edt_sim_ros.loop.sample import Sample
 def orbit_bytes(record):
     """The serialized ``/edt/orbit`` message of an
     :class:`~edt_sim_ros.core.orbit_record.OrbitRecord` (its fields named in the layout)."""
-    return serialize_message(convert.labelled_values(ORBIT_FIELDS, record))
-
-
-def orbit_record_of(msg):
-    """The :class:`~edt_sim_ros.core.orbit_record.OrbitRecord` of an ``/edt/orbit`` message.
-
-    Raises
-    ------
-    ValueError
-        If the message does not name exactly the record's fields.
-    """
-    values = convert.values_from_labelled(msg)
-    if tuple(values) != ORBIT_FIELDS:
-        raise ValueError(f"an /edt/orbit record names {', '.join(values)}; expected "
-                         f"{', '.join(ORBIT_FIELDS)}")
-    return OrbitRecord(**{**values, "orbit": int(values["orbit"])})
+    return convert.labelled_values_cdr(ORBIT_FIELDS, record)
 
 
 def published_topics(with_marker=False):

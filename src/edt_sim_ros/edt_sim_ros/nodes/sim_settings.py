@@ -49,6 +49,7 @@ class SimSettings:
                             "[HOST:]PORT (a loopback address; PORT 0: a free one); empty = "
                             "none.")
     marker_period_s: float = same_setting("marker_period_s")
+    record_period_s: float = same_setting("record_period_s")
     summary_path: str = setting("", "Where to write the run's JSON summary; empty = none.")
     progress: bool = same_setting("progress")
 

@@ -78,7 +78,9 @@ def run_in_this_process(run, bag_path):
     scenario = load(run.scenario, run.overrides)
     return run_in_process(scenario, run.controller, duration_s=run.duration_s,
                           control_period_s=run.control_period_s, bag=bag_path,
-                          orbits=run.orbits or 1.0, source=run.scenario)
+                          orbits=run.orbits or 1.0, source=run.scenario,
+                          until_altitude_m=run.until_altitude_m,
+                          record_period_s=run.record_period_s)
 
 
 def graph_command(run, bag_path, edt=None):
@@ -99,7 +101,9 @@ def graph_command(run, bag_path, edt=None):
     """
     command = [str(edt or resolve_executable("edt_sim_ros", "edt")), "run", run.scenario,
                "--controller", run.controller, "--bag", str(bag_path), "--json",
-               "--control-period-s", repr(run.control_period_s)]
+               "--control-period-s", repr(run.control_period_s),
+               "--until-altitude-m", repr(run.until_altitude_m),
+               "--record-period-s", repr(run.record_period_s)]
     if run.duration_s is not None:
         command += ["--duration-s", repr(run.duration_s)]
     else:
@@ -157,6 +161,10 @@ def _message(error):
     return f"{type(error).__name__}: {text}" if text else type(error).__name__
 
 
+#: the run's summary values a row carries (how it ended), beside the bag's metrics
+SUMMARY_COLUMNS = ("stop_reason", "deorbit_time_s", "orbits_completed")
+
+
 def base_row(run):
     """The identity columns of a run's row: run, label, controller, grid keys, overrides."""
     return {"run": run.index, "label": run.label, "controller": run.controller,
@@ -197,7 +205,8 @@ def execute_run(run, out_dir, graph=False, ros_domain_id_base=1):
     dict
         ``run``, ``label``, ``controller``, the grid's keys, ``overrides``, ``status``
         (:class:`Status` value), ``error`` (None if ok), ``wall_time_s`` (run and analysis, s),
-        ``bag``, ``worker`` (:func:`worker_address`), then the metrics of
+        ``bag``, ``worker`` (:func:`worker_address`), :data:`SUMMARY_COLUMNS` from the run's
+        summary, then the metrics of
         :func:`edt_sim_ros.analysis.metrics.metrics` (none if failed; a metric named like one of
         the columns before it is left out).
     """
@@ -210,14 +219,15 @@ def execute_run(run, out_dir, graph=False, ros_domain_id_base=1):
         if bag_path.exists():
             bag_path.unlink()  # a bag of an earlier sweep in the same folder
         if graph:
-            run_as_graph(run, bag_path, ros_domain_id(ros_domain_id_base, run.index))
+            summary = run_as_graph(run, bag_path, ros_domain_id(ros_domain_id_base, run.index))
         else:
-            run_in_this_process(run, bag_path)
+            summary = run_in_this_process(run, bag_path)
         metrics = run_metrics(load_run(bag_path, with_nodes=False))
     except Exception as error:  # any failure is this run's row, not the sweep's end
         return failed_row(run, _message(error), time.perf_counter() - start,
                           run.bag if bag_path.exists() else None, worker)
     row.update(status=Status.OK.value, error=None, wall_time_s=time.perf_counter() - start,
-               bag=run.bag, worker=worker)
+               bag=run.bag, worker=worker,
+               **{key: summary[key] for key in SUMMARY_COLUMNS})
     row.update((key, value) for key, value in metrics.items() if key not in row)
     return row

@@ -6,6 +6,8 @@ A sweep file is YAML::
     scenario: reference           # a shipped scenario's name, or a path relative to this file
     duration_s: 600               # simulated time of every run, s ... or orbits: 1 (exactly one)
     control_period_s: 1.0         # s between two states / commands (default 1)
+    until_altitude_m: 250000      # stop a run below this mean perigee altitude, m (default 0: off)
+    record_period_s: 600          # s between two states a run's bag keeps (default 0: all)
     set: ["tether.elements=10"]   # overrides applied to every run, first
     grid:                         # the cartesian product of these overrides (in file order) ...
       tether.length_m: [5000, 10000, 20000]
@@ -34,7 +36,7 @@ from edt_sim_ros.analysis.metrics import METRIC_KEYS
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.scenarios import load, resolve
 from edt_validation.typed import WrongType, typed
-from edt_validation.validators import finite_positive, refusal, require
+from edt_validation.validators import finite_non_negative, finite_positive, refusal, require
 
 #: metrics drawn as bar charts when the sweep file has no ``plots`` key
 PLOTS = ("current_mean_a", "force_mean_n", "switch_on_fraction")
@@ -69,6 +71,8 @@ class SweepSpec:
     duration_s: float | None = None  # simulated time of every run, s; None: ``orbits``
     orbits: float | None = None  # run length in orbital periods; None: ``duration_s``
     control_period_s: float = 1.0  # s
+    until_altitude_m: float = 0.0  # m; 0: run the whole duration
+    record_period_s: float = 0.0  # s; 0: every state in the bag
     set: tuple = ()  # overrides applied to every run
     grid: tuple = ()  # GridAxis, ...: cartesian product
     runs: tuple = ()  # RunEntry, ...: a list instead of a grid
@@ -90,6 +94,8 @@ class RunSpec:
     control_period_s: float  # s
     bag: str  # bag file name, relative to the sweep's output folder
     grid_values: tuple = ()  # (key, value) pairs of the grid point, for the table's columns
+    until_altitude_m: float = 0.0  # m; 0: run the whole duration
+    record_period_s: float = 0.0  # s; 0: every state in the bag
 
 
 # --- small named validators: each returns the checked value or raises InputError -------------
@@ -119,6 +125,15 @@ def positive_number(source, key, value):
     except WrongType:
         raise _problem(source, key, value, finite_positive(None)) from None
     return require(value, finite_positive, key, InputError, source)
+
+
+def non_negative_number(source, key, value):
+    """A finite number >= 0 (as :func:`positive_number`)."""
+    try:
+        value = typed(value, float)
+    except WrongType:
+        raise _problem(source, key, value, finite_non_negative(None)) from None
+    return require(value, finite_non_negative, key, InputError, source)
 
 
 def string_list(source, key, value, non_empty=False):
@@ -231,6 +246,9 @@ def sweep_from_dict(tree, source="<sweep>", base_dir="."):
     for key in ("duration_s", "orbits", "control_period_s"):
         if key in tree:
             values[key] = positive_number(source, key, tree[key])
+    for key in ("until_altitude_m", "record_period_s"):
+        if key in tree:
+            values[key] = non_negative_number(source, key, tree[key])
     if "set" in tree:
         values["set"] = tuple(override(source, f"set[{i}]", item) for i, item in
                               enumerate(string_list(source, "set", tree["set"])))
@@ -360,5 +378,6 @@ def expand(spec):
             overrides=spec.set + tuple(overrides), controller=controller,
             duration_s=spec.duration_s, orbits=spec.orbits,
             control_period_s=spec.control_period_s, bag=f"bags/{index:03d}-{stem}.mcap",
-            grid_values=pairs))
+            grid_values=pairs, until_altitude_m=spec.until_altitude_m,
+            record_period_s=spec.record_period_s))
     return runs
