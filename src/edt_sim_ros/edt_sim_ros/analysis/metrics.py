@@ -50,6 +50,7 @@ import math
 import numpy as np
 
 from edt_sim_ros.analysis.orbits import orbit_windows
+from edt_sim_ros.core.orbit_record import libration_energy_s2
 from edt_sim_ros.core.scenario import Earth
 
 #: mu of the paper's G and M, m^3/s^2 (MODEL.md "Constants")
@@ -68,27 +69,6 @@ METRIC_KEYS = (
     "semi_major_axis_change_m", "deorbit_rate_m_per_orbit", "recorded_orbits",
     "perigee_altitude_change_m",
 )
-
-
-def libration_energy_s2(theta_rad, phi_rad, theta_dot_rad_s, phi_dot_rad_s, n_rad_s):
-    """H per unit inertia about the local vertical, 1/s^2 (MODEL.md "Libration energy").
-
-    H = 1/2 (theta_dot^2 cos^2 phi + phi_dot^2) + 1/2 n^2 sin^2 phi
-        + 3/2 n^2 (1 - cos^2 theta cos^2 phi); arrays or floats, element-wise.
-
-    Parameters
-    ----------
-    theta_rad, phi_rad : array_like
-        Pitch and roll, rad.
-    theta_dot_rad_s, phi_dot_rad_s : array_like
-        Their rates relative to LVLH, rad/s.
-    n_rad_s : array_like
-        Orbital rate, rad/s.
-    """
-    cp2 = np.cos(phi_rad) ** 2
-    n2 = np.square(n_rad_s)
-    return (0.5 * (np.square(theta_dot_rad_s) * cp2 + np.square(phi_dot_rad_s))
-            + 0.5 * n2 * np.sin(phi_rad) ** 2 + 1.5 * n2 * (1.0 - np.cos(theta_rad) ** 2 * cp2))
 
 
 def semi_major_axis_m(r_eci_m, v_eci_mps, mu_m3_s2=MU_M3_S2):

@@ -120,12 +120,29 @@ def _elements(r, v, mu, out):
     out[6] = r[0] * v[1] - r[1] * v[0]
 
 
-@kernel
-def _libration_energy(pitch, roll, pitch_rate, roll_rate, n):
-    cp2 = math.cos(roll) ** 2
-    n2 = n * n
-    return (0.5 * (pitch_rate * pitch_rate * cp2 + roll_rate * roll_rate)
-            + 0.5 * n2 * math.sin(roll) ** 2 + 1.5 * n2 * (1.0 - math.cos(pitch) ** 2 * cp2))
+def libration_energy_s2(theta_rad, phi_rad, theta_dot_rad_s, phi_dot_rad_s, n_rad_s):
+    """H per unit inertia about the local vertical, 1/s^2 (MODEL.md "Libration energy").
+
+    H = 1/2 (theta_dot^2 cos^2 phi + phi_dot^2) + 1/2 n^2 sin^2 phi
+        + 3/2 n^2 (1 - cos^2 theta cos^2 phi); floats or arrays (element-wise), and a kernel
+    (:func:`_libration_energy`) for the records.
+
+    Parameters
+    ----------
+    theta_rad, phi_rad : array_like
+        Pitch and roll, rad.
+    theta_dot_rad_s, phi_dot_rad_s : array_like
+        Their rates relative to LVLH, rad/s.
+    n_rad_s : array_like
+        Orbital rate, rad/s.
+    """
+    cp2 = np.cos(phi_rad) ** 2
+    n2 = n_rad_s * n_rad_s
+    return (0.5 * (theta_dot_rad_s * theta_dot_rad_s * cp2 + phi_dot_rad_s * phi_dot_rad_s)
+            + 0.5 * n2 * np.sin(phi_rad) ** 2 + 1.5 * n2 * (1.0 - np.cos(theta_rad) ** 2 * cp2))
+
+
+_libration_energy = kernel(libration_energy_s2)
 
 
 @kernel

@@ -19,7 +19,8 @@ from typing import NamedTuple
 import numpy as np
 
 from edt_controller_ros.state import ControllerState
-from edt_sim_ros.analysis.metrics import libration_energy_s2, orbital_rate_rad_s
+from edt_sim_ros.analysis.metrics import orbital_rate_rad_s
+from edt_sim_ros.core.orbit_record import libration_energy_s2
 from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.simulation import Simulation
 
@@ -50,7 +51,7 @@ def chord_libration(r_com_eci_m, v_com_eci_mps, r_main_eci_m, v_main_eci_mps, r_
     frame of G, which turns at n h_hat = r_G x v_G / |r_G|^2: de/dt - (n h_hat) x e. In LVLH
     components (r, a, h), e = (-cos phi cos theta, cos phi sin theta, sin phi) (MODEL.md
     "Libration angle"), so phi_dot = e_h' / cos phi and theta_dot = (cos theta e_a' +
-    sin theta e_r') / cos phi; H by :func:`~edt_sim_ros.analysis.metrics.libration_energy_s2`.
+    sin theta e_r') / cos phi; H by :func:`~edt_sim_ros.core.orbit_record.libration_energy_s2`.
 
     Parameters
     ----------
