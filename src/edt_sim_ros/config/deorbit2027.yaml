@@ -26,6 +26,12 @@ capture:
   mass_kg: 50.0
   speed_mps: 7800.0
   speed_frame: inertial
+integrator:
+  # the dumbbell's step for a mission-length run (the paper's scenarios keep 1 s): RK4 at 10 s
+  # is n dt = 0.011 rad of the orbit and 0.02 rad of the pitch libration per step; over 20
+  # orbits of this setting (always-on, tumbling from orbit ~10) the mean semi-major axis agrees
+  # with 1 s steps to 5 m of its 2.7 km decay (0.2 %), at a tenth of the cost
+  dumbbell_step_s: 10.0
 electro:
   enabled: true
   epoch: "2027-03-01T00:00:00Z"
