@@ -17,6 +17,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from conftest import EDT
+from edt_msgs_py.topics import CURRENT_CMD, LIBRATION, ORBIT
 from edt_sim_ros.core.orbit_record import ORBIT_FIELDS, AltitudeStop, OrbitAverager, OrbitRecord
 from edt_sim_ros.core.run import run as run_simulation
 from edt_sim_ros.core.simulation import Simulation
@@ -171,7 +172,7 @@ def test_the_bag_holds_each_orbit_as_the_loop_saw_it(tmp_path):
     run_simulation(sim, summary["sim_time_s"], 10.0, on_orbit=expected.append)
     assert summary["orbits_completed"] == len(expected) == 2
     with AnyReader([bag]) as reader:  # rosbags: its own CDR decoder and the bag's definition
-        connections = [c for c in reader.connections if c.topic == "/edt/orbit"]
+        connections = [c for c in reader.connections if c.topic == ORBIT.name]
         assert connections[0].msgtype == "std_msgs/msg/Float64MultiArray"
         decoded = [reader.deserialize(raw, c.msgtype)
                    for c, _, raw in reader.messages(connections=connections)]
@@ -196,16 +197,16 @@ def test_a_decimated_bag_keeps_every_record_period_the_same_states(tmp_path):
     run = dict(orbits=2.1, control_period_s=10.0)
     summary = run_in_process(scenario, "always_on", bag=full, **run)
     run_in_process(scenario, "always_on", bag=thin, record_period_s=60.0, **run)
-    every = _stamps_and_data(full, "/edt/libration")
-    kept = _stamps_and_data(thin, "/edt/libration")
+    every = _stamps_and_data(full, LIBRATION.name)
+    kept = _stamps_and_data(thin, LIBRATION.name)
     stamps = [stamp for stamp, _ in kept]
     assert stamps[0] == every[0][0] and stamps[-1] == every[-1][0]
     assert set(np.diff(stamps[:-1])) == {60 * 10**9}
     assert set(kept) <= set(every)  # the same bytes at the same stamps
-    commands = _stamps_and_data(thin, "/edt/current_cmd")
+    commands = _stamps_and_data(thin, CURRENT_CMD.name)
     assert [stamp for stamp, _ in commands] == stamps[:len(commands)]
     assert len(commands) >= len(stamps) - 1
-    assert _stamps_and_data(thin, "/edt/orbit") == _stamps_and_data(full, "/edt/orbit")
+    assert _stamps_and_data(thin, ORBIT.name) == _stamps_and_data(full, ORBIT.name)
     assert thin.stat().st_size < full.stat().st_size / 3
     analysis = analyze_bag(thin)
     assert analysis["recorded_orbits"] == summary["orbits_completed"] == 2
@@ -217,7 +218,6 @@ def test_the_orbit_bytes_are_rclpys_message_with_zero_padding():
     from rclpy.serialization import deserialize_message, serialize_message
 
     from edt_msgs_py import convert
-    from edt_msgs_py.topics import ORBIT
 
     values = [float(k) + 0.25 for k in range(len(ORBIT_FIELDS))]
     ours = convert.labelled_values_cdr(ORBIT_FIELDS, values)
