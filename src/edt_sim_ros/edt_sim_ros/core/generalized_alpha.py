@@ -63,7 +63,12 @@ STEPS = 3  # steps taken
 ITERATIONS = 4  # Newton iterations (force evaluations) done
 FACTORIZATIONS = 5  # Newton matrices assembled and factored
 HALVINGS = 6  # times a step was split because Newton did not converge
-_N_STATE = 7
+STEP_TOLERANCE_M = 7  # error control: local error allowed per step, m (0: fixed steps)
+MIN_STEP_S = 8  # error control: smallest step, s
+NEXT_STEP_S = 9  # error control: the step the controller proposes next, s (nan: none yet)
+ACC_LIKE_STEP_S = 10  # error control: the step abar_n belongs to, s (nan: none yet)
+REJECTIONS = 11  # error control: steps rejected (error above the tolerance, or Newton failed)
+_N_STATE = 12
 
 # A step whose Newton iteration does not converge is split in two, each half again if needed,
 # down to pieces of h / 2^MAX_HALVINGS (h/64: at h = 1 s the stiffest element mode of N = 10,
@@ -92,6 +97,21 @@ def parameters(spectral_radius):
     gamma = 0.5 - alpha_m + alpha_f
     beta = 0.25 * (1.0 - alpha_m + alpha_f) ** 2
     return alpha_m, alpha_f, gamma, beta
+
+
+def error_constant(spectral_radius):
+    """C of the local position error C h^3 (da/dt) of one step, with rho_inf.
+
+    On a motion of constant jerk, a = a_n + j (t - t_n), from exact q_n, v_n, a_n and
+    abar_n = a(t_n + Delta h) (Delta = alpha_m - alpha_f, :func:`start`), the scheme's
+    equations give q_(n+1) - q(t_n + h) = C j h^3 with
+    C = (1/2 - beta) Delta + beta (1 - alpha_f - alpha_m Delta) / (1 - alpha_m) - 1/6
+    (1/12 for rho_inf = 1, the trapezoidal rule's; 1/3 for rho_inf = 0); v_(n+1) is exact there.
+    """
+    alpha_m, alpha_f, _, beta = parameters(spectral_radius)
+    delta = alpha_m - alpha_f
+    return ((0.5 - beta) * delta + beta * (1.0 - alpha_f - alpha_m * delta) / (1.0 - alpha_m)
+            - 1.0 / 6.0)
 
 
 def amplification(omega_h, spectral_radius):
@@ -136,6 +156,7 @@ class Workspace(NamedTuple):
     tolerance_m: float  # Newton stops when the estimated position error is below this, m
     max_iterations: int  # Newton iterations allowed per step
     refactor_ratio: float  # refactor when the contraction theta exceeds this (0: every time)
+    error_constant: float  # C of the local error C h^3 (da/dt) (:func:`error_constant`)
     acc: np.ndarray  # (n, 3) a_n, m/s^2
     acc_like: np.ndarray  # (n, 3) abar_n, m/s^2
     end_pos: np.ndarray  # (n, 3) positions the last step ended in, m
@@ -186,8 +207,10 @@ def workspace(n_nodes, spectral_radius, tolerance_m, max_iterations,
     state[RESTART] = 1.0
     state[FACTOR_STEP_S] = math.nan
     state[ETA] = 1.0
+    state[NEXT_STEP_S] = math.nan
+    state[ACC_LIKE_STEP_S] = math.nan
     return Workspace(alpha_m, alpha_f, gamma, beta, float(tolerance_m), int(max_iterations),
-                     float(refactor_ratio), vectors(), vectors(), vectors(), vectors(),
+                     float(refactor_ratio), error_constant(spectral_radius), vectors(), vectors(), vectors(), vectors(),
                      vectors(), vectors(), vectors(), vectors(), vectors(), blocks(), blocks(),
                      blocks(), blocks(), blocks(), state)
 
@@ -196,6 +219,22 @@ def request_restart(ga):
     """Start the scheme afresh at the next step (the mass matrix or the state changed)."""
     ga.state[RESTART] = 1.0
     ga.state[FACTOR_STEP_S] = math.nan
+
+
+def set_step_control(ga, tolerance_m, min_step_s):
+    """Error-controlled steps (``tolerance_m`` > 0) or fixed ones (0) from the next step on.
+
+    Parameters
+    ----------
+    ga : Workspace
+    tolerance_m : float
+        Local position error allowed per step (:func:`local_error_m`), m; 0: fixed steps.
+    min_step_s : float
+        Smallest step the controller takes, s (a step there is kept whatever its error).
+    """
+    ga.state[STEP_TOLERANCE_M] = float(tolerance_m)
+    ga.state[MIN_STEP_S] = float(min_step_s)
+    ga.state[NEXT_STEP_S] = math.nan
 
 
 @kernel
@@ -236,6 +275,7 @@ def start(ga, mech, pos, vel, f_ext, h):
     solve_mass(mech, ga.force, ga.acc_like)
     ga.state[RESTART] = 0.0
     ga.state[ETA] = 1.0
+    ga.state[ACC_LIKE_STEP_S] = h
 
 
 @kernel
@@ -258,40 +298,19 @@ def predict(ga, pos, vel, h):
 
 
 @kernel
-def ga_step(ga, mech, pos, vel, f_ext, h, info):
-    """One generalized-alpha step of ``h`` seconds of the ANCF tether, in place.
-
-    Parameters
-    ----------
-    ga : Workspace
-    mech : mechanics.Mechanics
-        The ANCF tether.
-    pos, vel : ndarray, shape (n_nodes, 3)
-        Node positions (m) and velocities (m/s), ECI; advanced on success only.
-    f_ext : ndarray, shape (n_nodes, 3)
-        External generalised nodal force held over the step, N.
-    h : float
-        Step, s.
-    info : ndarray
-        On NEWTON_FAILED: ``info[INFO_ITERATIONS]`` the iterations done,
-        ``info[INFO_STRAIN]`` the last position increment, m.
-
-    Returns
-    -------
-    int
-        FINITE, or NEWTON_FAILED (state unchanged).
-    """
+def solve_step(ga, mech, pos, vel, f_ext, h, info):
+    """Newton's iteration of one step of ``h`` s from (``pos``, ``vel``): the solution into
+    ``ga.trial_pos``, ``trial_vel``, ``trial_acc``, the state and the scheme left as they were
+    (:func:`commit_step` takes the step).  Returns FINITE, or NEWTON_FAILED with ``info``."""
     state = ga.state
     n = pos.shape[0]
     if needs_start(ga, pos, vel):
         start(ga, mech, pos, vel, f_ext, h)
-    alpha_m, alpha_f, gamma, beta = ga.alpha_m, ga.alpha_f, ga.gamma, ga.beta
-    scale = (1.0 - alpha_f) / (1.0 - alpha_m)
-    c_q = beta * scale * h * h
-    c_v = gamma * scale * h
+    scale = (1.0 - ga.alpha_f) / (1.0 - ga.alpha_m)
+    c_q = ga.beta * scale * h * h
+    c_v = ga.gamma * scale * h
     if state[FACTOR_STEP_S] != h:
         state[FACTOR_STEP_S] = math.nan
-    acc, acc_like = ga.acc, ga.acc_like
     q, v, a = ga.trial_pos, ga.trial_vel, ga.trial_acc
     predict(ga, pos, vel, h)
     eta = max(state[ETA], _UNIT_ROUNDOFF) ** 0.8
@@ -345,8 +364,18 @@ def ga_step(ga, mech, pos, vel, f_ext, h, info):
     state[ETA] = eta
     if theta > ga.refactor_ratio or ga.refactor_ratio <= 0.0:
         state[FACTOR_STEP_S] = math.nan  # slow convergence: a fresh matrix for the next step
-    state[STEPS] += 1.0
-    for k in range(n):
+    return FINITE
+
+
+@kernel
+def commit_step(ga, pos, vel, h):
+    """Take the step :func:`solve_step` found: abar_(n+1), a_(n+1), q_(n+1), v_(n+1)."""
+    alpha_m, alpha_f = ga.alpha_m, ga.alpha_f
+    acc, acc_like = ga.acc, ga.acc_like
+    q, v, a = ga.trial_pos, ga.trial_vel, ga.trial_acc
+    ga.state[STEPS] += 1.0
+    ga.state[ACC_LIKE_STEP_S] = h
+    for k in range(pos.shape[0]):
         for j in range(3):
             acc_like[k, j] = (alpha_f * acc[k, j] - alpha_m * acc_like[k, j]
                               + (1.0 - alpha_f) * a[k, j]) / (1.0 - alpha_m)
@@ -355,18 +384,132 @@ def ga_step(ga, mech, pos, vel, f_ext, h, info):
             vel[k, j] = v[k, j]
             ga.end_pos[k, j] = q[k, j]
             ga.end_vel[k, j] = v[k, j]
+
+
+@kernel
+def ga_step(ga, mech, pos, vel, f_ext, h, info):
+    """One generalized-alpha step of ``h`` seconds of the ANCF tether, in place.
+
+    Parameters
+    ----------
+    ga : Workspace
+    mech : mechanics.Mechanics
+        The ANCF tether.
+    pos, vel : ndarray, shape (n_nodes, 3)
+        Node positions (m) and velocities (m/s), ECI; advanced on success only.
+    f_ext : ndarray, shape (n_nodes, 3)
+        External generalised nodal force held over the step, N.
+    h : float
+        Step, s.
+    info : ndarray
+        On NEWTON_FAILED: ``info[INFO_ITERATIONS]`` the iterations done,
+        ``info[INFO_STRAIN]`` the last position increment, m.
+
+    Returns
+    -------
+    int
+        FINITE, or NEWTON_FAILED (state unchanged).
+    """
+    status = solve_step(ga, mech, pos, vel, f_ext, h, info)
+    if status == FINITE:
+        commit_step(ga, pos, vel, h)
+    return status
+
+
+@kernel
+def local_error_m(ga, h):
+    """Estimated local position error of the step :func:`solve_step` just found, m.
+
+    |C| h^2 max_k |a_k,(n+1) - a_k,n|: the leading term C h^3 (da/dt) of the step's error
+    (:func:`error_constant`), with h (da/dt) estimated by the change of the acceleration over
+    the step (Zienkiewicz & Xie, Earthq. Eng. Struct. Dyn. 20 (1991) 871-887, for Newmark's
+    method), the largest over the nodes.
+    """
+    largest = 0.0
+    for k in range(ga.acc.shape[0]):
+        change = 0.0
+        for j in range(3):
+            change += (ga.trial_acc[k, j] - ga.acc[k, j]) ** 2
+        largest = max(largest, change)
+    return abs(ga.error_constant) * h * h * math.sqrt(largest)
+
+
+@kernel
+def _rescale_acc_like(ga, h):
+    """abar_n for a step of ``h`` after one of h_old: abar = a(t_n + Delta h) + O(h^2) gives
+    abar - a_n = Delta h (da/dt) + O(h^2), so a_n + (h / h_old)(abar_n - a_n) keeps the relation
+    start() establishes (Arnold & Bruls 2007, Sec. 3) across a change of the step."""
+    old = ga.state[ACC_LIKE_STEP_S]
+    if not (old > 0.0) or old == h:
+        return
+    ratio = h / old
+    for k in range(ga.acc.shape[0]):
+        for j in range(3):
+            ga.acc_like[k, j] = ga.acc[k, j] + ratio * (ga.acc_like[k, j] - ga.acc[k, j])
+    ga.state[ACC_LIKE_STEP_S] = h
+
+
+# Error control (:func:`_advance_controlled`): the next step is h (SAFETY tol / err)^(1/3),
+# within [SHRINK h, GROW h] (Hairer, Norsett & Wanner, Solving ODEs I, 2nd ed., Sec. II.4,
+# Eq. 4.13: facmin, facmax, fac; their usual values).  A step whose Newton iteration fails is
+# retried at SHRINK h.
+SAFETY = 0.9
+SHRINK = 0.2
+GROW = 2.0
+
+
+@kernel
+def _advance_controlled(ga, mech, pos, vel, f_ext, h, info):
+    """:func:`ga_advance` with error control: steps sized so that :func:`local_error_m` stays
+    within ``state[STEP_TOLERANCE_M]``, the last ones fitted to end at exactly ``h``."""
+    state = ga.state
+    tolerance = state[STEP_TOLERANCE_M]
+    smallest = min(state[MIN_STEP_S], h)
+    trial = state[NEXT_STEP_S]
+    if not (trial > 0.0) or trial > h:
+        trial = h
+    done = 0.0
+    while h - done > 1e-12 * h:
+        remaining = h - done
+        # equal steps to the end of the interval, none longer than the trial step
+        step = remaining / math.ceil(remaining / trial - 1e-9)
+        _rescale_acc_like(ga, step)  # (a start in solve_step sets abar for this step anew)
+        status = solve_step(ga, mech, pos, vel, f_ext, step, info)
+        floor = step <= smallest * (1.0 + 1e-9)
+        if status != FINITE:
+            if floor:
+                return NEWTON_FAILED
+            state[REJECTIONS] += 1.0
+            trial = max(smallest, SHRINK * step)
+            continue
+        error = local_error_m(ga, step)
+        factor = GROW if error == 0.0 else min(GROW, max(
+            SHRINK, SAFETY * (tolerance / error) ** (1.0 / 3.0)))
+        if error > tolerance and not floor:
+            state[REJECTIONS] += 1.0
+            trial = max(smallest, factor * step)
+            continue
+        commit_step(ga, pos, vel, step)
+        done += step
+        trial = max(smallest, factor * step)
+    state[NEXT_STEP_S] = trial
     return FINITE
 
 
 @kernel
 def ga_advance(ga, mech, pos, vel, f_ext, h, info):
-    """Advance by ``h`` seconds: one :func:`ga_step`, or halves of it where Newton fails.
+    """Advance by ``h`` seconds under the held force ``f_ext`` (N).
 
-    A piece that fails is split in two (down to h / 2^MAX_HALVINGS); after two halves succeed
-    the piece size doubles again.  Returns FINITE, or NEWTON_FAILED (``info`` from the last
-    attempt; the state is then the one at the start of the failed piece: the caller restores
-    the step's start, :func:`edt_sim_ros.core.stepping.take_step`).
+    Fixed steps (``state[STEP_TOLERANCE_M]`` = 0): one :func:`ga_step`, or halves of it where
+    Newton fails: a piece that fails is split in two (down to h / 2^MAX_HALVINGS); after two
+    halves succeed the piece size doubles again.  Error control (:func:`set_step_control`):
+    steps sized by the local error estimate (:func:`_advance_controlled`).  Returns FINITE, or
+    NEWTON_FAILED (``info`` from the last attempt; the state is then the one at the start of
+    the failed piece: the caller restores the step's start,
+    :func:`edt_sim_ros.core.stepping.take_step`).
     """
+    if ga.state[STEP_TOLERANCE_M] > 0.0:
+        return _advance_controlled(ga, mech, pos, vel, f_ext, h, info)
     pieces = 1 << MAX_HALVINGS
     done = 0
     level = 0

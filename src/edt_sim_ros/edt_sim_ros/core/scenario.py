@@ -18,6 +18,9 @@ FIELD_MODELS = ("linearised", "midpoints")
 DUMBBELL_LOADS = ("exact", "uniform")
 # integrator.method: names of stepping.METHODS (a test checks it)
 INTEGRATOR_METHODS = ("rk4", "generalized_alpha")
+# integrator.step_control: generalized_alpha's fixed steps, or error-controlled ones
+# (core/generalized_alpha.py, set_step_control)
+STEP_CONTROLS = ("fixed", "adaptive")
 # integrator.generalized_alpha_lorentz_force_at (core/coupling.py)
 GA_LORENTZ_FORCE_AT = ("predicted_end", "step_start")
 # A generalized-alpha step must resolve the orbit: at most this fraction of the circular orbital
@@ -132,6 +135,12 @@ class Integrator:
     #   evaluates the Lorentz force it holds over a step: predicted_end (the scheme's
     #   predictor of the step's end, where its equilibrium is written: second order) or
     #   step_start (RK4's rule, first order here: to compare; README measurement)
+    step_control: str = "fixed"  # generalized_alpha: fixed steps of the step above, or
+    #                              adaptive: steps within each one sized so the estimated local
+    #                              position error stays below step_tolerance_m (small through
+    #                              an impact, the whole step after)
+    step_tolerance_m: float = 0.01  # adaptive: local position error allowed per step, m
+    min_step_s: float = 1e-3  # adaptive: smallest step, s (kept whatever its error)
     max_newton_iterations: int = 20  # generalized_alpha: iterations per step before the run
     #                                  stops with "did not converge"
     max_strain: float = 0.05  # a step that strains an element (or the dumbbell's rod) beyond

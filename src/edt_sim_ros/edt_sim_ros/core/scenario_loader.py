@@ -30,7 +30,7 @@ from edt_sim_ros.core.scenario import (CAPTURE_NODES, CROSS_SECTIONS, DUMBBELL_L
                                        ATMOSPHERES,
                                        GA_MAX_STEP_ORBIT_FRACTION, INTEGRATOR_METHODS,
                                        GA_LORENTZ_FORCE_AT, MIN_ALTITUDE_M, MODELS, SPEED_FRAMES,
-                                       Scenario)
+                                       STEP_CONTROLS, Scenario)
 from edt_validation.typed import WrongType, typed
 from edt_validation.validators import (at_least, fraction, non_negative, one_line, one_of,
                                        positive, refusal, shown, within)
@@ -92,6 +92,9 @@ VALIDATORS = {
     "integrator.spectral_radius": within(0.0, 1.0),
     "integrator.newton_tolerance_m": within(1e-8, 1.0),  # ECI round-off near 7000 km: ~1e-9 m
     "integrator.generalized_alpha_lorentz_force_at": one_of(GA_LORENTZ_FORCE_AT),
+    "integrator.step_control": one_of(STEP_CONTROLS),
+    "integrator.step_tolerance_m": within(1e-8, 100.0),
+    "integrator.min_step_s": within(1e-6, 1.0),
     "integrator.max_newton_iterations": within(2, 1000),
     "integrator.max_strain": at_least(1e-6, "inf turns the bound off"),
     "integrator.constraint_rate_rad_s": non_negative,
@@ -378,6 +381,16 @@ def step_resolves_orbit(scenario):
             "generalized_alpha: the step must resolve the orbit")
 
 
+def step_control_needs_generalized_alpha(scenario):
+    """None unless the ANCF asks for error-controlled steps with RK4 (which has none here)."""
+    integrator = scenario.integrator
+    if (scenario.model != "ancf" or integrator.step_control == "fixed"
+            or integrator.method == "generalized_alpha"):
+        return None
+    return (f"integrator.step_control = {integrator.step_control} needs integrator.method = "
+            "generalized_alpha (RK4 takes fixed steps within its stability limit)")
+
+
 def epoch_inside_field_model(scenario):
     """None when electro.epoch lies inside the span of field.model's IGRF generation."""
     year = _epoch_year(scenario.electro.epoch)
@@ -412,7 +425,8 @@ CONSISTENCY_CHECKS = ((epoch_inside_field_model, {"electro", "field"}),
                       (perigee_above_karman, {"orbit", "earth", "electro"}),
                       (sub_above_surface, {"orbit", "tether"}),
                       (step_within_stability, {"model", "tether", "integrator"}),
-                      (step_resolves_orbit, {"model", "integrator", "orbit", "earth"}))
+                      (step_resolves_orbit, {"model", "integrator", "orbit", "earth"}),
+                      (step_control_needs_generalized_alpha, {"model", "integrator"}))
 
 
 def _check_consistency(scenario, layers):

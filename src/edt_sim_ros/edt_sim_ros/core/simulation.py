@@ -198,6 +198,9 @@ class Simulation:
                                 integrator.spectral_radius, integrator.newton_tolerance_m,
                                 integrator.max_newton_iterations,
                                 atmosphere=build_atmosphere(scenario))
+        if self.integrator_method == "generalized_alpha" and integrator.step_control == "adaptive":
+            ga.set_step_control(self._stepper.ga, integrator.step_tolerance_m,
+                                integrator.min_step_s)
         self.electro_enabled = scenario.electro.enabled
         self._force_at_end = integrator.generalized_alpha_lorentz_force_at == "predicted_end"
         self._coupling = cp.coupling(n_nodes)
@@ -413,11 +416,12 @@ class Simulation:
     def newton_statistics(self):
         """Generalized-alpha's counts so far: ``steps``, ``iterations`` (force evaluations of
         Newton), ``factorizations`` (Newton matrices assembled and factored), ``halvings``
-        (steps split because Newton did not converge); zeros with RK4."""
+        (steps split because Newton did not converge), ``rejections`` (steps the error control
+        rejected and retried smaller); zeros with RK4."""
         state = self._stepper.ga.state
         return {"steps": int(state[ga.STEPS]), "iterations": int(state[ga.ITERATIONS]),
                 "factorizations": int(state[ga.FACTORIZATIONS]),
-                "halvings": int(state[ga.HALVINGS])}
+                "halvings": int(state[ga.HALVINGS]), "rejections": int(state[ga.REJECTIONS])}
 
     def _integrate(self, interval_s):
         steps = max(1, math.ceil(interval_s / self.max_step_s - 1e-9))
