@@ -87,16 +87,17 @@ def test_through_the_capture_the_controlled_step_follows_rk4_and_converges_with_
     sampled every 5 s through the capture transient (the tether snapping taut and slack), must
     fall as the tolerance does: measured 2026-12-18 0.83 m at 1e-2 m, 0.16 m at 1e-3, 0.020 m
     at 1e-4 (then RK4's own error: 0.0094 m at 1e-5), about tol^(2/3) as a second-order local
-    error h^3 ~ tol implies.  Stated bounds: 0.3 m at 1e-3 m, at least 3 times less per decade
-    of tolerance.  (With the Lorentz force, held over the whole 1 s step as at a fixed step,
-    the distance levels off near 0.1 m: 1.1, 0.29, 0.11, 0.057 m.)"""
+    error h^3 ~ tol implies.  Stated bounds: 0.9 m at 1e-2 m and 0.18 m at 1e-3 m, at least 3
+    times less per decade of tolerance (without rescaling abar to a new step: 1.02 and 0.21 m).
+    (With the Lorentz force, held over the whole 1 s step as at a fixed step, the distance
+    levels off near 0.1 m: 1.1, 0.29, 0.11, 0.057 m.)"""
     _, reference = _sub_satellite_track(MECHANICS)
     errors = []
     for tolerance in (1e-2, 1e-3, 1e-4):
         _, track = _sub_satellite_track(
             MECHANICS + ADAPTIVE + [f"integrator.step_tolerance_m={tolerance}"])
         errors.append(np.max(np.linalg.norm(track[:, :3] - reference[:, :3], axis=1)))
-    assert errors[1] < 0.3
+    assert errors[0] < 0.9 and errors[1] < 0.18
     assert errors[0] / errors[1] > 3.0
     assert errors[1] / errors[2] > 3.0
 

@@ -36,6 +36,12 @@ interior nodes move by more than an element in the first iterates) is split into
 to h / 2^MAX_HALVINGS (:func:`ga_advance`); only then does it return NEWTON_FAILED, the state
 left as it was.
 
+Error control (:func:`set_step_control`, ``integrator.step_control: adaptive``): the step
+given to :func:`ga_advance` is covered by steps sized so that the estimated local position
+error :func:`local_error_m` stays within a tolerance (rejected and retried smaller when not,
+grown up to the whole step after), the last ones fitted to end at exactly its end
+(:func:`_advance_controlled`; docs/model.md "Error-controlled steps").
+
 The scheme starts (a_n = M^-1 (F + f_ext), abar_n from :func:`start`) at the first step
 and whenever the state given to a step is not the one the previous step ended in (a capture's
 impulse, a caller's kick) or :func:`request_restart` was called (a capture changes the mass

@@ -27,7 +27,11 @@ first floor(u m + c) steps; c, the rounding owed, carries to the next interval: 
 sigma-delta modulation). Cutting a step instead would change the step length, and
 generalized-alpha's algorithmic acceleration belongs to the step length it was made with
 (measured: pieces of u and 1 - u of a 1 s step made the ANCF of Case 1 blow up, an element
-strained beyond 5 %, within 730 s). With RK4 on the ANCF (steps of milliseconds) this is PWM
+strained beyond 5 %, within 730 s). Error-controlled generalized-alpha
+(``integrator.step_control: adaptive``) keeps this grid: its variable steps subdivide each
+whole step of ``max_step_s`` (:func:`edt_sim_ros.core.generalized_alpha.ga_advance`), so the
+pulses are whole steps of ``max_step_s`` and the closed time is the integral of u to within
+one of them. With RK4 on the ANCF (steps of milliseconds) this is PWM
 within the control period; with 1 s steps (generalized-alpha, the dumbbell) and a 1 s control
 period the pulses are whole periods, at a mean rate u per period. Pulses of 1 s are ~450 times
 shorter than the ANCF's first string mode (~450 s) and ~3000 times shorter than the pitch
@@ -147,7 +151,8 @@ def max_step_s(scenario):
     angular frequency with the consistent mass is sqrt(12 E / rho) / l_e, an upper bound of the
     assembled tether's (end masses only lower it), with Kelvin-Voigt damping alpha.
     ANCF with generalized_alpha: ``integrator.generalized_alpha_step_s`` (no stability limit;
-    the README's accuracy study).  Dumbbell: ``integrator.dumbbell_step_s``.
+    the README's accuracy study; with ``integrator.step_control: adaptive`` the whole step that
+    the error-controlled steps subdivide).  Dumbbell: ``integrator.dumbbell_step_s``.
     """
     integrator = scenario.integrator
     if integrator.step_s > 0:
