@@ -32,6 +32,7 @@ MODULES = (
     "loop",
     "closed_loop",
     "generalized_alpha",
+    "deorbit",  # issue 18's deorbit targets, projected from orbits at three altitudes (~1 min)
     "bag_chunks",
     "foxglove_view",
     "soak",  # last: twenty orbits through the graph (~7-11 min)

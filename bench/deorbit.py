@@ -1,0 +1,122 @@
+"""Benchmark of issue 18's deorbit targets: Case 1 from 450 to 250 km, in-process, always-on.
+
+The setting is ``src/edt_sim_ros/config/deorbit2027.yaml`` with the debris captured at the
+main satellite (the study's), IRI + MSIS + J2 + IGRF-14 at F10.7 = 150, the ``always_on`` law
+in the loop at a 10 s control period (:class:`~edt_sim_ros.loop.protocol.ClosedLoop` with the
+in-process transport, as ``./edt simulate --controller`` runs it).  Targets: the dumbbell's
+deorbit in <= 2 minutes, the ANCF's (generalized-alpha with error control,
+``integrator.step_control: adaptive``) in <= 15 minutes.
+
+What is measured and what is projected:
+
+* measured: for each model, :data:`ORBITS` orbits from each start altitude of
+  :data:`START_ALTITUDES_KM`, the wall time per orbit and the decay of the orbit-mean semi-major
+  axis per orbit (the loop's per-orbit records, :mod:`edt_sim_ros.core.orbit_record`: the
+  difference of the first and last orbit's means over the orbits between them);
+* projected: the orbits of the deorbit, the integral of da / (decay per orbit) from 450 to
+  250 km with the decay interpolated linearly in altitude between the measured starts, times
+  the median wall time per orbit;
+* measured again, when the projection is under :data:`WHOLE_RUN_LIMIT_S`: the whole deorbit,
+  ``until_altitude_m = 250 km`` (the loop's stop at the end of the first orbit whose mean
+  perigee is below it), its wall time and its deorbit time.
+
+Run from the repository root: ``python -m bench.deorbit`` (or through ``python -m bench.run``).
+"""
+
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+from bench.common import Target
+from edt_sim_ros.core.simulation import Simulation
+from edt_sim_ros.loop.in_process import InProcessTransport, law_from_spec
+from edt_sim_ros.loop.protocol import ClosedLoop
+from edt_sim_ros.loop.settings import LoopSettings
+from edt_sim_ros.scenarios import load
+
+SCENARIO = str(Path(__file__).resolve().parent.parent / "src" / "edt_sim_ros" / "config"
+               / "deorbit2027.yaml")
+SETTING = ["capture.node=main"]
+MODELS = (("dumbbell", ["model=dumbbell"], 2.0),
+          ("ANCF", ["model=ancf", "integrator.method=generalized_alpha",
+                    "integrator.step_control=adaptive"], 15.0))
+CONTROLLER = "always_on"
+CONTROL_PERIOD_S = 10.0
+START_KM, END_KM = 450.0, 250.0
+START_ALTITUDES_KM = (450.0, 350.0, 260.0)  # measured starts (260: the sub stays above 250)
+ORBITS = 3  # per start: two orbit-to-orbit decays after the capture's orbit
+WHOLE_RUN_LIMIT_S = 180.0  # run the whole deorbit when it is projected to take less
+
+
+def _run(overrides, altitude_km, orbits=None, until_altitude_m=0.0):
+    """The closed loop from ``altitude_km``: (wall s, orbits simulated, records, summary)."""
+    scenario = load(SCENARIO, SETTING + overrides + [f"orbit.altitude_m={altitude_km * 1e3!r}"])
+    sim = Simulation(scenario)
+    duration_s = (orbits or 10_000) * sim.orbital_period_s  # a horizon when stopping at altitude
+    settings = LoopSettings(duration_s=duration_s, control_period_s=CONTROL_PERIOD_S,
+                            until_altitude_m=until_altitude_m)
+    loop = ClosedLoop(sim, InProcessTransport(law_from_spec(CONTROLLER)), settings)
+    start = time.perf_counter()
+    summary = loop.run()
+    wall_s = time.perf_counter() - start
+    if summary["error"] is not None:
+        raise RuntimeError(f"{overrides} from {altitude_km:g} km: {summary['error']}")
+    return wall_s, sim.time_s / sim.orbital_period_s, loop.orbits.records, summary
+
+
+def _decay_per_orbit_m(records):
+    a = [record.semi_major_axis_m for record in records]
+    return (a[0] - a[-1]) / (len(a) - 1)
+
+
+def _projected_orbits(altitudes_km, decays_m):
+    """Orbits from START_KM to END_KM: the integral of dh / decay(h), decay linear in h."""
+    order = np.argsort(altitudes_km)
+    grid_km = np.linspace(END_KM, START_KM, 401)
+    decay_m = np.interp(grid_km, np.asarray(altitudes_km)[order], np.asarray(decays_m)[order])
+    return float(np.trapezoid(1e3 / decay_m, grid_km))
+
+
+def run():
+    targets = []
+    print(f"Setting: {Path(SCENARIO).name} with {', '.join(SETTING)}, {CONTROLLER} at a "
+          f"{CONTROL_PERIOD_S:g} s control period, in-process; {ORBITS} orbits from each start.")
+    print()
+    print("| model | start km | wall s/orbit (measured) | decay m/orbit (measured) |")
+    print("|---|---|---|---|")
+    projections = []
+    for name, overrides, limit_min in MODELS:
+        _run(overrides, START_KM, orbits=0.01)  # compile and load the grids: not timed
+        walls, decays = [], []
+        for altitude_km in START_ALTITUDES_KM:
+            wall_s, orbits, records, _ = _run(overrides, altitude_km, orbits=ORBITS)
+            walls.append(wall_s / orbits)
+            decays.append(_decay_per_orbit_m(records))
+            print(f"| {name} | {altitude_km:g} | {walls[-1]:.3f} | {decays[-1]:.1f} |")
+        orbits = _projected_orbits(START_ALTITUDES_KM, decays)
+        projections.append((name, overrides, limit_min, orbits, statistics.median(walls)))
+    print()
+    for name, overrides, limit_min, orbits, wall_per_orbit_s in projections:
+        projected_s = orbits * wall_per_orbit_s
+        print(f"- {name}: projected {orbits:.0f} orbits from {START_KM:g} to {END_KM:g} km, "
+              f"{wall_per_orbit_s:.3f} s per orbit: {projected_s / 60:.1f} min (projected)")
+        if projected_s < WHOLE_RUN_LIMIT_S:
+            wall_s, _, records, summary = _run(overrides, START_KM,
+                                               until_altitude_m=END_KM * 1e3)
+            print(f"- {name}: whole deorbit run: {summary['stop_reason']} after "
+                  f"{len(records)} orbits, deorbit time {summary['deorbit_time_s'] / 86400:.2f} "
+                  f"days, {wall_s / 60:.2f} min wall (measured)")
+            targets.append(Target(f"{name} deorbit {START_KM:g} -> {END_KM:g} km (measured)",
+                                  wall_s / 60, "min", limit_min))
+        else:
+            targets.append(Target(f"{name} deorbit {START_KM:g} -> {END_KM:g} km (projected "
+                                  "from the measured orbits)", projected_s / 60, "min",
+                                  limit_min))
+    return targets
+
+
+if __name__ == "__main__":
+    for target in run():
+        print(f"- {target.line()}")
