@@ -27,7 +27,7 @@ from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.scenario import (CAPTURE_NODES, DUMBBELL_LOADS, FIELD_MODELS,
                                        GA_LORENTZ_FORCE_AT, GA_MAX_STEP_ORBIT_FRACTION,
                                        INTEGRATOR_METHODS, MIN_ALTITUDE_M, MODELS, SPEED_FRAMES,
-                                       Scenario)
+                                       STEP_CONTROLS, Scenario)
 from edt_sim_ros.core.scenario_loader import (INFINITE_ALLOWED, ancf_stable_step_s,
                                               load_scenario, orbital_period_s)
 
@@ -69,7 +69,8 @@ POSITIVE_ONLY = [
     "tether.elements", "tether.gauss_points", "main.mass_kg", "sub.mass_kg", "orbit.altitude_m",
     "integrator.stability_fraction", "integrator.dumbbell_step_s",
     "integrator.generalized_alpha_step_s", "integrator.newton_tolerance_m",
-    "integrator.max_newton_iterations", "integrator.max_strain", "capture.mass_kg",
+    "integrator.max_newton_iterations", "integrator.max_strain", "integrator.step_tolerance_m",
+    "integrator.min_step_s", "capture.mass_kg",
     "electro.conductivity_s_m", "electro.electron_density_m3", "electro.ion_mass_kg",
     "electro.oml_steps"]
 NON_NEGATIVE = [
@@ -79,6 +80,7 @@ NON_NEGATIVE = [
 # The text keys that take one of a few words, and epochs inside IGRF-13
 CHOICES = {"model": MODELS, "integrator.method": INTEGRATOR_METHODS,
            "integrator.generalized_alpha_lorentz_force_at": GA_LORENTZ_FORCE_AT,
+           "integrator.step_control": STEP_CONTROLS,
            "capture.node": CAPTURE_NODES, "capture.speed_frame": SPEED_FRAMES,
            "electro.field_model": FIELD_MODELS, "electro.dumbbell_load": DUMBBELL_LOADS,
            "electro.epoch": ("2024-01-01T00:00:00Z", "2016-07-01T12:30:00+02:00",

@@ -137,9 +137,6 @@ def test_advance_ends_on_time_and_the_pwm_closes_the_integral_of_u_through_the_c
 @pytest.mark.parametrize("override, message", [
     ("integrator.step_control=variable", "--set integrator.step_control=variable: integrator."
      "step_control = 'variable': must be one of fixed, adaptive"),
-    ("integrator.method=rk4", "--set integrator.method=rk4: integrator.step_control = adaptive "
-     "needs integrator.method = generalized_alpha (RK4 takes fixed steps within its stability "
-     "limit)"),
     ("integrator.step_tolerance_m=0", "--set integrator.step_tolerance_m=0: integrator."
      "step_tolerance_m = 0.0: must be in [1e-08, 100]"),
     ("integrator.min_step_s=2", "--set integrator.min_step_s=2: integrator.min_step_s = 2.0: "
@@ -151,7 +148,12 @@ def test_bad_step_control_keys_are_one_line(override, message):
     assert str(error.value) == message
 
 
-def test_the_dumbbell_ignores_the_step_control_as_it_ignores_the_method():
-    sim = Simulation(load("case1", ADAPTIVE + ["model=dumbbell"]))
-    sim.advance(10.0)
-    assert sim.integrator_method == "rk4" and sim.newton_statistics()["steps"] == 0
+@pytest.mark.parametrize("override", ["model=dumbbell", "integrator.method=rk4"])
+def test_rk4_ignores_the_step_control_as_it_ignores_the_other_generalized_alpha_keys(override):
+    """As integrator.spectral_radius and newton_tolerance_m: the key belongs to generalized_alpha;
+    the run is RK4's at its automatic step, bit for bit."""
+    sims = [Simulation(load("case1", MECHANICS + extra + [override])) for extra in ([], ADAPTIVE)]
+    for sim in sims:
+        sim.advance(10.0)
+    assert sims[1].integrator_method == "rk4" and sims[1].newton_statistics()["steps"] == 0
+    np.testing.assert_array_equal(sims[1].pos_eci, sims[0].pos_eci)

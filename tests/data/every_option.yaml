@@ -49,6 +49,9 @@ integrator:
   generalized_alpha_lorentz_force_at: step_start
   spectral_radius: 0.3
   newton_tolerance_m: 1.0e-7
+  step_control: adaptive
+  step_tolerance_m: 0.005
+  min_step_s: 0.002
   max_newton_iterations: 15
   max_strain: 0.08
   constraint_rate_rad_s: 0.02

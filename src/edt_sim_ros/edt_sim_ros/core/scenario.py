@@ -135,10 +135,10 @@ class Integrator:
     #   evaluates the Lorentz force it holds over a step: predicted_end (the scheme's
     #   predictor of the step's end, where its equilibrium is written: second order) or
     #   step_start (RK4's rule, first order here: to compare; README measurement)
-    step_control: str = "fixed"  # generalized_alpha: fixed steps of the step above, or
-    #                              adaptive: steps within each one sized so the estimated local
-    #                              position error stays below step_tolerance_m (small through
-    #                              an impact, the whole step after)
+    step_control: str = "fixed"  # generalized_alpha (RK4 and the dumbbell ignore it): fixed
+    #                              steps of the step above, or adaptive: steps within each one
+    #                              sized so the estimated local position error stays below
+    #                              step_tolerance_m (small through an impact, whole ones after)
     step_tolerance_m: float = 0.01  # adaptive: local position error allowed per step, m
     min_step_s: float = 1e-3  # adaptive: smallest step, s (kept whatever its error)
     max_newton_iterations: int = 20  # generalized_alpha: iterations per step before the run

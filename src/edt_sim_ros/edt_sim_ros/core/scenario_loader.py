@@ -381,16 +381,6 @@ def step_resolves_orbit(scenario):
             "generalized_alpha: the step must resolve the orbit")
 
 
-def step_control_needs_generalized_alpha(scenario):
-    """None unless the ANCF asks for error-controlled steps with RK4 (which has none here)."""
-    integrator = scenario.integrator
-    if (scenario.model != "ancf" or integrator.step_control == "fixed"
-            or integrator.method == "generalized_alpha"):
-        return None
-    return (f"integrator.step_control = {integrator.step_control} needs integrator.method = "
-            "generalized_alpha (RK4 takes fixed steps within its stability limit)")
-
-
 def epoch_inside_field_model(scenario):
     """None when electro.epoch lies inside the span of field.model's IGRF generation."""
     year = _epoch_year(scenario.electro.epoch)
@@ -425,8 +415,7 @@ CONSISTENCY_CHECKS = ((epoch_inside_field_model, {"electro", "field"}),
                       (perigee_above_karman, {"orbit", "earth", "electro"}),
                       (sub_above_surface, {"orbit", "tether"}),
                       (step_within_stability, {"model", "tether", "integrator"}),
-                      (step_resolves_orbit, {"model", "integrator", "orbit", "earth"}),
-                      (step_control_needs_generalized_alpha, {"model", "integrator"}))
+                      (step_resolves_orbit, {"model", "integrator", "orbit", "earth"}))
 
 
 def _check_consistency(scenario, layers):
