@@ -13,9 +13,11 @@ What is measured and what is projected:
   :data:`START_ALTITUDES_KM`, the wall time per orbit and the decay of the orbit-mean semi-major
   axis per orbit (the loop's per-orbit records, :mod:`edt_sim_ros.core.orbit_record`: the
   difference of the first and last orbit's means over the orbits between them);
-* projected: the orbits of the deorbit, the integral of da / (decay per orbit) from 450 to
-  250 km with the decay interpolated linearly in altitude between the measured starts, times
-  the median wall time per orbit;
+* projected: the orbits of the deorbit, the integral of dh / (decay per orbit) from the first
+  orbit's mean perigee altitude h (the loop's stop criterion; about 9 km below the 450 km start
+  at i = 51.6 deg, J2 making the mean orbit slightly eccentric) down to 250 km, the decay of a
+  standing for the perigee's (the mean eccentricity changes little), interpolated linearly in h
+  between the measured starts' first-orbit perigees, times the median wall time per orbit;
 * measured again, when the projection is under :data:`WHOLE_RUN_LIMIT_S`: the whole deorbit,
   ``until_altitude_m = 250 km`` (the loop's stop at the end of the first orbit whose mean
   perigee is below it), its wall time and its deorbit time.
@@ -72,9 +74,10 @@ def _decay_per_orbit_m(records):
 
 
 def _projected_orbits(altitudes_km, decays_m):
-    """Orbits from START_KM to END_KM: the integral of dh / decay(h), decay linear in h."""
+    """Orbits from the first of ``altitudes_km`` down to END_KM: the integral of dh / decay(h),
+    decay linear in h between the points (constant beyond them)."""
     order = np.argsort(altitudes_km)
-    grid_km = np.linspace(END_KM, START_KM, 401)
+    grid_km = np.linspace(END_KM, altitudes_km[0], 401)
     decay_m = np.interp(grid_km, np.asarray(altitudes_km)[order], np.asarray(decays_m)[order])
     return float(np.trapezoid(1e3 / decay_m, grid_km))
 
@@ -84,23 +87,27 @@ def run():
     print(f"Setting: {Path(SCENARIO).name} with {', '.join(SETTING)}, {CONTROLLER} at a "
           f"{CONTROL_PERIOD_S:g} s control period, in-process; {ORBITS} orbits from each start.")
     print()
-    print("| model | start km | wall s/orbit (measured) | decay m/orbit (measured) |")
-    print("|---|---|---|---|")
+    print("| model | start km | first orbit's mean perigee km | wall s/orbit (measured) | "
+          "decay m/orbit (measured) |")
+    print("|---|---|---|---|---|")
     projections = []
     for name, overrides, limit_min in MODELS:
         _run(overrides, START_KM, orbits=0.01)  # compile and load the grids: not timed
-        walls, decays = [], []
+        walls, perigees_km, decays = [], [], []
         for altitude_km in START_ALTITUDES_KM:
             wall_s, orbits, records, _ = _run(overrides, altitude_km, orbits=ORBITS)
             walls.append(wall_s / orbits)
+            perigees_km.append(records[0].perigee_altitude_m / 1e3)
             decays.append(_decay_per_orbit_m(records))
-            print(f"| {name} | {altitude_km:g} | {walls[-1]:.3f} | {decays[-1]:.1f} |")
-        orbits = _projected_orbits(START_ALTITUDES_KM, decays)
+            print(f"| {name} | {altitude_km:g} | {perigees_km[-1]:.1f} | {walls[-1]:.3f} | "
+                  f"{decays[-1]:.1f} |")
+        orbits = _projected_orbits(perigees_km, decays)
         projections.append((name, overrides, limit_min, orbits, statistics.median(walls)))
     print()
     for name, overrides, limit_min, orbits, wall_per_orbit_s in projections:
         projected_s = orbits * wall_per_orbit_s
-        print(f"- {name}: projected {orbits:.0f} orbits from {START_KM:g} to {END_KM:g} km, "
+        print(f"- {name}: projected {orbits:.0f} orbits from {START_KM:g} km to a mean perigee "
+              f"of {END_KM:g} km, "
               f"{wall_per_orbit_s:.3f} s per orbit: {projected_s / 60:.1f} min (projected)")
         if projected_s < WHOLE_RUN_LIMIT_S:
             wall_s, _, records, summary = _run(overrides, START_KM,

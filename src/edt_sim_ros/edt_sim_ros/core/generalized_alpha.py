@@ -216,9 +216,9 @@ def workspace(n_nodes, spectral_radius, tolerance_m, max_iterations,
     state[NEXT_STEP_S] = math.nan
     state[ACC_LIKE_STEP_S] = math.nan
     return Workspace(alpha_m, alpha_f, gamma, beta, float(tolerance_m), int(max_iterations),
-                     float(refactor_ratio), error_constant(spectral_radius), vectors(), vectors(), vectors(), vectors(),
-                     vectors(), vectors(), vectors(), vectors(), vectors(), blocks(), blocks(),
-                     blocks(), blocks(), blocks(), state)
+                     float(refactor_ratio), error_constant(spectral_radius), vectors(),
+                     vectors(), vectors(), vectors(), vectors(), vectors(), vectors(), vectors(),
+                     vectors(), blocks(), blocks(), blocks(), blocks(), blocks(), state)
 
 
 def request_restart(ga):
