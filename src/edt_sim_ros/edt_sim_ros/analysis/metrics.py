@@ -50,6 +50,7 @@ import math
 import numpy as np
 
 from edt_sim_ros.analysis.orbits import orbit_windows
+from edt_sim_ros.core.orbit_record import libration_energy_s2
 from edt_sim_ros.core.scenario import Earth
 
 #: mu of the paper's G and M, m^3/s^2 (MODEL.md "Constants")
@@ -65,29 +66,9 @@ METRIC_KEYS = (
     "switch_on_fraction", "altitude_change_m", "sim_time_s", "real_time_factor",
     "missed_commands", "orbital_period_s", "orbits", "partial_orbit_fraction",
     "libration_energy_per_orbit", "angle_from_vertical_max_deg_per_orbit",
-    "semi_major_axis_change_m", "deorbit_rate_m_per_orbit",
+    "semi_major_axis_change_m", "deorbit_rate_m_per_orbit", "recorded_orbits",
+    "perigee_altitude_change_m",
 )
-
-
-def libration_energy_s2(theta_rad, phi_rad, theta_dot_rad_s, phi_dot_rad_s, n_rad_s):
-    """H per unit inertia about the local vertical, 1/s^2 (MODEL.md "Libration energy").
-
-    H = 1/2 (theta_dot^2 cos^2 phi + phi_dot^2) + 1/2 n^2 sin^2 phi
-        + 3/2 n^2 (1 - cos^2 theta cos^2 phi); arrays or floats, element-wise.
-
-    Parameters
-    ----------
-    theta_rad, phi_rad : array_like
-        Pitch and roll, rad.
-    theta_dot_rad_s, phi_dot_rad_s : array_like
-        Their rates relative to LVLH, rad/s.
-    n_rad_s : array_like
-        Orbital rate, rad/s.
-    """
-    cp2 = np.cos(phi_rad) ** 2
-    n2 = np.square(n_rad_s)
-    return (0.5 * (np.square(theta_dot_rad_s) * cp2 + np.square(phi_dot_rad_s))
-            + 0.5 * n2 * np.sin(phi_rad) ** 2 + 1.5 * n2 * (1.0 - np.cos(theta_rad) ** 2 * cp2))
 
 
 def semi_major_axis_m(r_eci_m, v_eci_mps, mu_m3_s2=MU_M3_S2):
@@ -184,7 +165,10 @@ def metrics(series, settle_threshold_deg=SETTLE_THRESHOLD_DEG, mu_m3_s2=MU_M3_S2
         ``partial_orbit_fraction`` (the orbit in progress at the end, left out of the lists);
         ``libration_energy_per_orbit`` (1/s^2), ``angle_from_vertical_max_deg_per_orbit``
         (deg), ``semi_major_axis_change_m`` (m, None with fewer than two complete orbits) and
-        ``deorbit_rate_m_per_orbit`` (m per orbit, None likewise): the module docstring.
+        ``deorbit_rate_m_per_orbit`` (m per orbit, None likewise): the module docstring;
+        ``recorded_orbits`` (the sim's ``/edt/orbit`` records in the bag) and
+        ``perigee_altitude_change_m`` (the last record's mean perigee altitude minus the first's,
+        m; None with fewer than two records).
 
     Raises
     ------
@@ -230,6 +214,12 @@ def metrics(series, settle_threshold_deg=SETTLE_THRESHOLD_DEG, mu_m3_s2=MU_M3_S2
         "angle_from_vertical_max_deg_per_orbit": list(result["libration_amplitude_deg_per_orbit"]),
         "semi_major_axis_change_m": change,
         "deorbit_rate_m_per_orbit": None if change is None else -change / (len(masks) - 1),
+    })
+    records = series.orbit_records
+    result.update({
+        "recorded_orbits": len(records),
+        "perigee_altitude_change_m": (records[-1].perigee_altitude_m - records[0].perigee_altitude_m
+                                      if len(records) >= 2 else None),
     })
     for key, value in result.items():  # JSON has no NaN: a non-finite number is "unknown"
         if isinstance(value, float) and not math.isfinite(value):
