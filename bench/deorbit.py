@@ -11,8 +11,13 @@ What is measured and what is projected:
 
 * measured: for each model, :data:`ORBITS` orbits from each start altitude of
   :data:`START_ALTITUDES_KM`, the wall time per orbit and the decay of the orbit-mean semi-major
-  axis per orbit (the loop's per-orbit records, :mod:`edt_sim_ros.core.orbit_record`: the
-  difference of the first and last orbit's means over the orbits between them);
+  axis per orbit from orbit :data:`SETTLED_FROM` on (the loop's per-orbit records,
+  :mod:`edt_sim_ros.core.orbit_record`).  Always-on, the libration grows until the tether
+  tumbles (from orbit ~5 here) and then decays the orbit more slowly: from a fresh start the
+  first three orbits give 160 m/orbit at 450 km, orbits 10-20 99 m/orbit.  The projection from
+  orbits 10-20 (1,386 orbits, the dumbbell) is 13 % under the whole dumbbell deorbit measured
+  with 1 s steps (1,593 orbits, 101.4 days; the commit that set deorbit2027's 10 s dumbbell
+  step), the one from the first three orbits 46 % under (857);
 * projected: the orbits of the deorbit, the integral of dh / (decay per orbit) from the first
   orbit's mean perigee altitude h (the loop's stop criterion; about 9 km below the 450 km start
   at i = 51.6 deg, J2 making the mean orbit slightly eccentric) down to 250 km, the decay of a
@@ -48,7 +53,8 @@ CONTROLLER = "always_on"
 CONTROL_PERIOD_S = 10.0
 START_KM, END_KM = 450.0, 250.0
 START_ALTITUDES_KM = (450.0, 350.0, 260.0)  # measured starts (260: the sub stays above 250)
-ORBITS = 3  # per start: two orbit-to-orbit decays after the capture's orbit
+ORBITS = 20  # per start
+SETTLED_FROM = 10  # the decay from this orbit on (tumbling), the orbits before it settle
 WHOLE_RUN_LIMIT_S = 180.0  # run the whole deorbit when it is projected to take less
 
 
@@ -85,7 +91,8 @@ def _projected_orbits(altitudes_km, decays_m):
 def run():
     targets = []
     print(f"Setting: {Path(SCENARIO).name} with {', '.join(SETTING)}, {CONTROLLER} at a "
-          f"{CONTROL_PERIOD_S:g} s control period, in-process; {ORBITS} orbits from each start.")
+          f"{CONTROL_PERIOD_S:g} s control period, in-process; {ORBITS} orbits from each start, "
+          f"the decay from orbit {SETTLED_FROM} on.")
     print()
     print("| model | start km | first orbit's mean perigee km | wall s/orbit (measured) | "
           "decay m/orbit (measured) |")
@@ -98,7 +105,7 @@ def run():
             wall_s, orbits, records, _ = _run(overrides, altitude_km, orbits=ORBITS)
             walls.append(wall_s / orbits)
             perigees_km.append(records[0].perigee_altitude_m / 1e3)
-            decays.append(_decay_per_orbit_m(records))
+            decays.append(_decay_per_orbit_m(records[SETTLED_FROM - 1:]))
             print(f"| {name} | {altitude_km:g} | {perigees_km[-1]:.1f} | {walls[-1]:.3f} | "
                   f"{decays[-1]:.1f} |")
         orbits = _projected_orbits(perigees_km, decays)
