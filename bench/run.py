@@ -32,7 +32,7 @@ MODULES = (
     "loop",
     "closed_loop",
     "generalized_alpha",
-    "deorbit",  # issue 18's deorbit targets, projected from orbits at three altitudes (~1 min)
+    "deorbit",  # issue 18's deorbit targets, projected from 20 orbits at three altitudes (~4 min)
     "bag_chunks",
     "foxglove_view",
     "soak",  # last: twenty orbits through the graph (~7-11 min)
