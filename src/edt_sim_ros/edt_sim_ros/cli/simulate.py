@@ -94,7 +94,8 @@ def run(args):
 
                 summary = run_simulation(sim, duration, args.sample_s, on_sample)
         else:
-            summary = run_simulation(sim, duration, args.sample_s, show_progress)
+            summary = run_simulation(sim, duration, args.sample_s,
+                                     show_progress if progress.enabled else None)
     finally:
         progress.close()
     print_summary(dataclasses.asdict(summary), args.json)

@@ -72,6 +72,7 @@ def angular_momentum(mech, pos, vel):
     return np.cross(pos, momentum).sum(axis=0)
 
 
+@kernel
 def total_energy(mech, pos, vel):
     """Kinetic + strain + gravitational energy, J (the potential the forces derive from)."""
     return kinetic_energy(mech, vel) + potential_energy(mech, pos)
@@ -96,6 +97,12 @@ def libration_angles(mech, pos, vel):
     r_c = np.empty(3)
     v_c = np.empty(3)
     _center_of_mass(mech, pos, vel, r_c, v_c)
+    return _libration_angles(pos, r_c, v_c)
+
+
+@kernel
+def _libration_angles(pos, r_c, v_c):
+    """:func:`libration_angles` given the centre of mass's position and velocity."""
     line = _unit(pos[-1] - pos[0])
     radial = _unit(pos[0].copy())
     along = _unit(np.cross(np.cross(r_c, v_c), radial))
@@ -106,6 +113,23 @@ def libration_angles(mech, pos, vel):
     in_plane = math.atan2(np.dot(line, along), down)
     out_of_plane = math.asin(min(1.0, max(-1.0, np.dot(line, normal))))
     return angle, in_plane, out_of_plane
+
+
+@kernel
+def center_of_mass_and_libration(mech, pos, vel, r_c, v_c):
+    """The centre of mass into ``r_c`` (m) and ``v_c`` (m/s), and the libration angles
+    (:func:`libration_angles`) of one state in one call."""
+    _center_of_mass(mech, pos, vel, r_c, v_c)
+    return _libration_angles(pos, r_c, v_c)
+
+
+@kernel
+def moment_about_center_of_mass(mech, pos, vel, force, moment):
+    """:func:`moment_about` the centre of mass of ``pos``, ``vel`` into ``moment`` (3,), N m."""
+    r_c = np.empty(3)
+    v_c = np.empty(3)
+    _center_of_mass(mech, pos, vel, r_c, v_c)
+    moment[:] = moment_about(pos, r_c, force)
 
 
 @kernel

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from edt_sim_ros.core.errors import SimulationError
+from edt_sim_ros.core.jit import kernel
 
 TRACE_COLUMNS = (
     "t_s", "libration_rad", "libration_in_plane_rad", "libration_out_of_plane_rad", "energy_j",
@@ -53,26 +54,44 @@ def sample_row(sim, libration_angles=None):
     ``libration_angles``: the state's ``sim.libration_angles()`` when the caller has them
     already (the closed loop's sample), else they are computed here.
     """
+    paper, in_plane, out_of_plane = (sim.libration_angles() if libration_angles is None
+                                     else libration_angles)
     row = np.empty(len(TRACE_COLUMNS))
-    row[0] = sim.time_s
-    row[1:4] = sim.libration_angles() if libration_angles is None else libration_angles
-    row[4] = sim.energy_j()
-    row[5:8] = sim.pos_eci[0]
-    row[8:11] = sim.vel_eci[0]
-    row[11:14] = sim.pos_eci[-1]
-    row[14:17] = sim.vel_eci[-1]
-    row[17] = sim.current_a
-    row[18] = sim.current_available_a
-    row[19:22] = sim.applied_total_force_eci
-    row[22] = 1.0 if sim.switch_closed else 0.0
+    _fill_row(row, sim.time_s, paper, in_plane, out_of_plane, sim.energy_j(), sim.pos_eci,
+              sim.vel_eci, sim.current_a, sim.current_available_a, sim.applied_force_eci,
+              1.0 if sim.switch_closed else 0.0)
     return row
 
 
-def _check_finite(row):
-    bad = np.flatnonzero(~np.isfinite(row))
-    if bad.size:
-        raise SimulationError(f"{TRACE_COLUMNS[bad[0]]} turned non-finite at t = {row[0]:.6g} s "
-                              "(the state diverged); the run stops before writing it")
+@kernel
+def _fill_row(row, t_s, paper, in_plane, out_of_plane, energy_j, pos, vel, current_a,
+              current_available_a, applied_force, switch):
+    """:func:`sample_row`'s columns into ``row`` (one kernel call: numpy's per-call cost on
+    the row's pieces was most of a dumbbell step); the force is the sum of the nodal forces."""
+    row[0], row[1], row[2], row[3], row[4] = t_s, paper, in_plane, out_of_plane, energy_j
+    last = pos.shape[0] - 1
+    for j in range(3):
+        row[5 + j] = pos[0, j]
+        row[8 + j] = vel[0, j]
+        row[11 + j] = pos[last, j]
+        row[14 + j] = vel[last, j]
+        row[19 + j] = 0.0
+    row[17], row[18], row[22] = current_a, current_available_a, switch
+    for k in range(pos.shape[0]):
+        for j in range(3):
+            row[19 + j] += applied_force[k, j]
+
+
+@kernel
+def _track(row, extremes):
+    """The index of the first non-finite entry of ``row``, or -1 after raising ``extremes`` to
+    |row[1:4]| (the libration angles)."""
+    for i in range(row.shape[0]):
+        if not math.isfinite(row[i]):
+            return i
+    for j in range(3):
+        extremes[j] = max(extremes[j], abs(row[1 + j]))
+    return -1
 
 
 class RunTracker:
@@ -95,8 +114,10 @@ class RunTracker:
         ``libration_angles``: as :func:`sample_row`'s.
         """
         row = sample_row(sim, libration_angles)
-        _check_finite(row)
-        self._extremes = np.maximum(self._extremes, np.abs(row[1:4]))
+        bad = _track(row, self._extremes)
+        if bad >= 0:
+            raise SimulationError(f"{TRACE_COLUMNS[bad]} turned non-finite at t = {row[0]:.6g} s "
+                                  "(the state diverged); the run stops before writing it")
         return row
 
     def summary(self, sim):

@@ -46,19 +46,23 @@ from edt_sim_ros.core import coupling as cp
 from edt_sim_ros.core import generalized_alpha as ga
 from edt_sim_ros.core import guards
 from edt_sim_ros.core.capture import apply_capture, debris_velocity
-from edt_sim_ros.core.diagnostics import (angular_momentum, center_of_mass, libration_angles,
-                                          linear_momentum, moment_about, tensions, total_energy)
+from edt_sim_ros.core.diagnostics import (angular_momentum, center_of_mass,
+                                          center_of_mass_and_libration, libration_angles,
+                                          linear_momentum, moment_about_center_of_mass, tensions,
+                                          total_energy)
 from edt_sim_ros.core.electrodynamics import build_electrodynamics, closed_circuit_force
 from edt_sim_ros.core.electrodynamics import workspace as ed_workspace
 from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.frames import gmst_rad, parse_epoch
 from edt_sim_ros.core.initial_state import initial_state
+from edt_sim_ros.core.jit import entry_point
 from edt_sim_ros.core.mechanics import build_ancf, build_dumbbell, j2_factor
-from edt_sim_ros.core.oml import raise_for_status
+from edt_sim_ros.core.oml import OmlStatus, raise_for_status
 from edt_sim_ros.core.scenario_loader import ancf_stable_step_s
 from edt_sim_ros.core.stepping import propagate, stepper
 
 _TIME_TOLERANCE_S = 1e-9
+_OML_OK = OmlStatus.OK.value
 
 
 class ClosedLorentz(NamedTuple):
@@ -205,6 +209,8 @@ class Simulation:
         self._closed_now = self._switch_fraction > 0.0  # the switch of the steps to come
         self._pwm_residue_steps = 0.0  # closed steps owed by the PWM's rounding, in [0, 1)
         self.electrodynamics = None
+        self._entries = {}  # kernel -> its compiled function for this simulation's arguments
+        self._entries_state = (None, None, None)  # the public arrays they were typed with
         if self.electro_enabled:
             self.electrodynamics = build_electro(scenario, self.mechanics)
             self._ed_work = ed_workspace(n_nodes)
@@ -212,6 +218,24 @@ class Simulation:
                                      self._ed_work, self._coupling)
             raise_for_status(status, "t = 0 s")
             cp.refresh_applied(self._coupling, self.switch_closed)
+
+    def _call(self, func, *args):
+        """``func(*args)`` through its compiled function for this simulation's arguments
+        (:func:`~edt_sim_ros.core.jit.entry_point`: typed once, not on every call).
+
+        The records passed are this simulation's own, built once; the public arrays a user might
+        replace (:attr:`pos_eci`, :attr:`vel_eci`, :attr:`nodal_force_eci`) retype every kernel
+        when one of them is replaced.
+        """
+        entries, typed = self._entries, self._entries_state
+        if not (self.pos_eci is typed[0] and self.vel_eci is typed[1]
+                and self.nodal_force_eci is typed[2]):
+            entries.clear()
+            self._entries_state = (self.pos_eci, self.vel_eci, self.nodal_force_eci)
+        entry = entries.get(func)
+        if entry is None:
+            entry = entries[func] = entry_point(func, args)
+        return entry(*args)
 
     # --- electrodynamics ------------------------------------------------------------------
     @property
@@ -262,7 +286,7 @@ class Simulation:
     def _set_switch(self, closed):
         """The switch of the steps to come (the pieces of a PWM period); the applied force."""
         self._closed_now = closed
-        cp.refresh_applied(self._coupling, closed)
+        self._call(cp.refresh_applied, self._coupling, closed)
 
     @property
     def current_available_a(self):
@@ -320,10 +344,12 @@ class Simulation:
         moment = np.zeros(3)
         if self.electro_enabled:
             nodal = np.zeros_like(self.pos_eci)
-            status, *_ = closed_circuit_force(self.electrodynamics, self.pos_eci, self.vel_eci,
-                                              self.time_s, self._ed_work, nodal, total)
-            raise_for_status(status, f"t = {self.time_s:g} s")
-            moment = moment_about(self.pos_eci, self.center_of_mass()[0], nodal)
+            status = self._call(closed_circuit_force, self.electrodynamics, self.pos_eci,
+                                self.vel_eci, self.time_s, self._ed_work, nodal, total)[0]
+            if status != _OML_OK:  # format the message only for a failure
+                raise_for_status(status, f"t = {self.time_s:g} s")
+            self._call(moment_about_center_of_mass, self.mechanics, self.pos_eci, self.vel_eci,
+                       nodal, moment)
         return ClosedLorentz(total, moment)
 
     @property
@@ -424,14 +450,14 @@ class Simulation:
         dt = interval_s / steps
         self._stepper.clock[0] = self.time_s
         if self.electro_enabled:
-            done, status = cp.propagate_electrodynamic(
-                self._stepper, self.mechanics, self.electrodynamics, self.pos_eci, self.vel_eci,
-                self.nodal_force_eci, self.time_s, dt, steps,
+            done, status = self._call(
+                cp.propagate_electrodynamic, self._stepper, self.mechanics, self.electrodynamics,
+                self.pos_eci, self.vel_eci, self.nodal_force_eci, self.time_s, dt, steps,
                 self.scenario.electro.update_period_s, self._closed_now, self._ed_work,
                 self._coupling, self._force_at_end)
         else:
-            done, status = propagate(self._stepper, self.mechanics, self.pos_eci, self.vel_eci,
-                                     self.nodal_force_eci, dt, steps)
+            done, status = self._call(propagate, self._stepper, self.mechanics, self.pos_eci,
+                                      self.vel_eci, self.nodal_force_eci, dt, steps)
         self.steps += done
         if status == guards.FINITE:
             self.time_s += interval_s
@@ -465,10 +491,18 @@ class Simulation:
     # --- diagnostics of the present state -------------------------------------------------
     def libration_angles(self):
         """(paper angle, in-plane, out-of-plane), rad."""
-        return libration_angles(self.mechanics, self.pos_eci, self.vel_eci)
+        return self._call(libration_angles, self.mechanics, self.pos_eci, self.vel_eci)
 
     def energy_j(self):
-        return total_energy(self.mechanics, self.pos_eci, self.vel_eci)
+        return self._call(total_energy, self.mechanics, self.pos_eci, self.vel_eci)
+
+    def center_of_mass_and_libration(self):
+        """``(r_com, v_com, (paper angle, in-plane, out-of-plane))`` of the present state, m,
+        m/s, rad, in one kernel call (:meth:`center_of_mass`, :meth:`libration_angles`)."""
+        r_com, v_com = np.empty(3), np.empty(3)
+        angles = self._call(center_of_mass_and_libration, self.mechanics, self.pos_eci,
+                            self.vel_eci, r_com, v_com)
+        return r_com, v_com, angles
 
     def angular_momentum(self):
         return angular_momentum(self.mechanics, self.pos_eci, self.vel_eci)

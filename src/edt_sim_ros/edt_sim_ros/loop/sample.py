@@ -81,8 +81,7 @@ def sample_of(sim, switch_fraction):
     SimulationError
         The closed-circuit evaluation failed (the OML solve).
     """
-    paper, in_plane, out_of_plane = sim.libration_angles()
-    r_com, v_com = sim.center_of_mass()
+    r_com, v_com, (paper, in_plane, out_of_plane) = sim.center_of_mass_and_libration()
     lorentz = sim.closed_lorentz_now_eci()  # one closed-circuit evaluation per state
     return Sample(
         stamp_ns=seconds_to_ns(sim.time_s), r_nodes_eci_m=_frozen(sim.pos_eci.copy()),
