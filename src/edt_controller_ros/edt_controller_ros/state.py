@@ -6,10 +6,13 @@ from dataclasses import dataclass
 import numpy as np
 
 
+_FLOAT64 = np.dtype(np.float64)
+
+
 def _frozen_array(value, shape, what):
     arr = value  # a read-only float64 array that owns its data (a sample's) is shared as it is
-    if not (type(arr) is np.ndarray and arr.dtype == np.float64 and not arr.flags.writeable
-            and arr.flags.owndata):
+    if not (type(arr) is np.ndarray and arr.dtype is _FLOAT64 and arr.base is None
+            and not arr.flags.writeable):
         arr = np.array(value, dtype=np.float64)  # a copy: the state owns its data
         arr.setflags(write=False)
     if arr.ndim != len(shape) or (shape[0] is not None and arr.shape[0] != shape[0]) \
@@ -59,17 +62,22 @@ class ControllerState:
     current_a: float = math.nan
 
     def __post_init__(self):
-        nodes = _frozen_array(self.r_nodes_eci_m, (None, 3), "r_nodes_eci_m")
+        # a field is set again only when it changes (a copy, a conversion): the in-process loop
+        # builds one state per control period from values that already have the right types
+        fields = self.__dict__
+        nodes = _frozen_array(fields["r_nodes_eci_m"], (None, 3), "r_nodes_eci_m")
         if nodes.shape[0] < 2:
             raise ValueError(f"r_nodes_eci_m needs at least the two end nodes, got {nodes.shape}")
-        object.__setattr__(self, "r_nodes_eci_m", nodes)
+        fields["r_nodes_eci_m"] = nodes
         for name in ("r_com_eci_m", "v_com_eci_mps", "f_lorentz_closed_eci_n",
                      "tau_lorentz_closed_eci_nm"):
-            object.__setattr__(self, name, _frozen_array(getattr(self, name), (3,), name))
+            fields[name] = _frozen_array(fields[name], (3,), name)
         for name in ("time_s", "libration_in_plane_rad", "libration_out_of_plane_rad",
                      "libration_rad", "current_a"):
-            object.__setattr__(self, name, float(getattr(self, name)))
-        object.__setattr__(self, "stamp_ns", int(self.stamp_ns))
+            if type(fields[name]) is not float:
+                fields[name] = float(fields[name])
+        if type(fields["stamp_ns"]) is not int:
+            fields["stamp_ns"] = int(fields["stamp_ns"])
 
     @property
     def r_main_eci_m(self):

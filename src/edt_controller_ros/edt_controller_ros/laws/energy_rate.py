@@ -53,11 +53,10 @@ of its start value and fell to 0.89 of it in 6 orbits. The inertia is a property
 import math
 from typing import NamedTuple
 
-import numpy as np
-
-from edt_controller_ros.laws.libration import (LibrationRate, libration_hamiltonian,
-                                               libration_power, lvlh_axes, mean_line_direction,
-                                               orbital_rate_vector, pitch_roll, pitch_roll_rates)
+from edt_controller_ros.jit import kernel
+from edt_controller_ros.laws.libration import (LibrationRate, components, dot,
+                                               libration_hamiltonian, pitch_roll_lvlh,
+                                               pitch_roll_rates_lvlh)
 from edt_validation.validators import finite_non_negative, refusal, require
 
 _TIME_TOLERANCE_S = 1e-9  # one nanosecond: the resolution of the stamps
@@ -92,31 +91,39 @@ class LibrationEstimate(NamedTuple):
     held_power_w: float  #: sigma + |tau_perp|^2 dt / (2 I), W; = sigma without an inertia
 
 
-def estimate_libration(state, omega_rel_eci, period_s=0.0, inertia_kg_m2=math.inf):
-    """:class:`LibrationEstimate` of ``state`` given its libration rate omega_rel (rad/s, ECI).
+def estimate_libration(view, omega_lvlh, tau_eci_nm, period_s=0.0, inertia_kg_m2=math.inf):
+    """:class:`LibrationEstimate` of a state given its libration rate omega_rel.
 
     Parameters
     ----------
-    state : ControllerState
-    omega_rel_eci : ndarray (3,)
-        Angular velocity of the tether relative to LVLH, rad/s, ECI.
+    view : LvlhView
+        The state in its LVLH frame (:func:`~edt_controller_ros.laws.libration.lvlh_view`).
+    omega_lvlh : tuple of float
+        Angular velocity of the tether relative to LVLH, rad/s, LVLH components.
+    tau_eci_nm : ndarray (3,)
+        The closed-circuit moment about G, N m, ECI.
     period_s : float
         Control period the switch will be held for, s (for ``held_power_w``).
     inertia_kg_m2 : float
         Moment of inertia about G normal to the line, kg m^2; inf: no held-period term.
     """
-    axes = lvlh_axes(state.r_com_eci_m, state.v_com_eci_mps)
-    e = mean_line_direction(state.r_nodes_eci_m - state.r_com_eci_m)
-    theta, phi = pitch_roll(e, axes)
-    theta_dot, phi_dot = pitch_roll_rates(omega_rel_eci, theta, phi, axes)
-    n = float(np.linalg.norm(orbital_rate_vector(state.r_com_eci_m, state.v_com_eci_mps)))
-    tau = state.tau_lorentz_closed_eci_nm
-    power = libration_power(tau, omega_rel_eci)
-    tau_perp = tau - np.dot(tau, e) * e
-    held = power + float(np.dot(tau_perp, tau_perp)) * period_s / (2.0 * inertia_kg_m2)
-    return LibrationEstimate(theta, phi, theta_dot, phi_dot, n,
-                             libration_hamiltonian(theta, phi, theta_dot, phi_dot, n), power,
-                             held)
+    return LibrationEstimate(*_estimate(view.axes, view.n_rad_s, view.line(), omega_lvlh,
+                                        tau_eci_nm, float(period_s), float(inertia_kg_m2)))
+
+
+@kernel
+def _estimate(axes, n, e, omega, tau_eci, period_s, inertia_kg_m2):
+    """The fields of :class:`LibrationEstimate` from LVLH ``axes``, the orbital rate ``n``, the
+    unit line ``e`` and omega_rel (LVLH components), and the moment ``tau_eci`` (ECI)."""
+    theta, phi = pitch_roll_lvlh(e)
+    theta_dot, phi_dot = pitch_roll_rates_lvlh(omega, theta, phi)
+    tau = components(tau_eci, axes)
+    power = dot(tau, omega)
+    along = dot(tau, e)
+    tau_perp = (tau[0] - along * e[0], tau[1] - along * e[1], tau[2] - along * e[2])
+    held = power + dot(tau_perp, tau_perp) * period_s / (2.0 * inertia_kg_m2)
+    return (theta, phi, theta_dot, phi_dot, n,
+            libration_hamiltonian(theta, phi, theta_dot, phi_dot, n), power, held)
 
 
 class EnergyRateLaw:
@@ -175,14 +182,16 @@ class EnergyRateLaw:
         return estimate.held_power_w < 0.0 or estimate.energy_s2 < self.energy_floor_s2
 
     def command(self, state):
-        omega_rel = self._rate.update(state)
+        omega_rel = self._rate.update(state)  # ECI; the estimate takes its LVLH components
         period_s = 0.0 if self._prev_time_s is None else state.time_s - self._prev_time_s
         self._prev_time_s = state.time_s
         if omega_rel is None:
             self._closed, self._changed_s, self.last_estimate = False, -math.inf, None
             return False
         inertia = math.inf if self.inertia_kg_m2 is None else self.inertia_kg_m2
-        self.last_estimate = estimate_libration(state, omega_rel, period_s, inertia)
+        self.last_estimate = estimate_libration(self._rate.view, self._rate.omega_lvlh,
+                                                state.tau_lorentz_closed_eci_nm, period_s,
+                                                inertia)
         want = self.wanted(self.last_estimate)
         if want != self._closed and (state.time_s - self._changed_s
                                      >= self.dwell_s - _TIME_TOLERANCE_S):
