@@ -341,7 +341,17 @@ class LibrationRate:
         if prev is None or not view.time_s > prev.time_s \
                 or prev.rho_lvlh_m.shape != view.rho_lvlh_m.shape:
             return None
-        w_r, w_a, w_h = self.omega_lvlh = _mean_rotation_rate(
-            prev.rho_lvlh_m, view.rho_lvlh_m, view.time_s - prev.time_s)
-        r_hat, a_hat, h_hat = view.axes
-        return np.array([w_r * r_hat[j] + w_a * a_hat[j] + w_h * h_hat[j] for j in range(3)])
+        self.omega_lvlh, omega_eci = _relative_rate(prev.rho_lvlh_m, view.rho_lvlh_m,
+                                                    view.time_s - prev.time_s, view.axes)
+        return np.array(omega_eci)
+
+
+@kernel
+def _relative_rate(rho_prev_lvlh_m, rho_now_lvlh_m, dt_s, axes):
+    """omega_rel in LVLH components (:func:`mean_rotation_rate` of the LVLH positions) and in
+    ECI (turned back with the present ``axes``), 3-tuples, rad/s."""
+    w = _mean_rotation_rate(rho_prev_lvlh_m, rho_now_lvlh_m, dt_s)
+    r_hat, a_hat, h_hat = axes
+    return w, (w[0] * r_hat[0] + w[1] * a_hat[0] + w[2] * h_hat[0],
+               w[0] * r_hat[1] + w[1] * a_hat[1] + w[2] * h_hat[1],
+               w[0] * r_hat[2] + w[1] * a_hat[2] + w[2] * h_hat[2])
