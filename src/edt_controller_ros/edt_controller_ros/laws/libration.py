@@ -31,6 +31,16 @@ straight line turning rigidly by an angle da about an axis normal to it, omega =
 exact to a relative (da)^2/12 (~1e-7 at the orbital rate and dt = 1 s). Its component along the
 line is not observable and not used by the power (the moment of the nodal forces of a straight
 tether is normal to it).
+
+Kernels
+-------
+The helpers are numba kernels of 3-tuples of floats, called once per control period: numpy on
+3-vectors cost most of a period (``np.cross`` ~10 us, ``eigh`` ~10 us; issue 15). The public
+functions take and return arrays as before and call the same kernels. :class:`LibrationRate`
+keeps each state's :class:`LvlhView` (its positions about G in LVLH components, their second
+moment, the chord), so a law reads the line and the rates without a second pass. The line's
+principal axis is a power iteration from the chord (a tether's lateral spread is far below its
+length, so it converges in a few steps), with numpy's ``eigh`` behind it.
 """
 
 import math
