@@ -425,9 +425,9 @@ def test_bad_input_is_named():
 def test_kernel_allocates_nothing_per_call_or_per_element():
     """Oracle: numba's runtime allocation counter (NUMBA_NRT_STATS=1, in a fresh process).
 
-    A call from Python only wraps its array arguments (23, some inside the two records; issue
+    A call from Python only wraps its array arguments (24, some inside the two records; issue
     18 added the workspace's plasma density per element, IRI scratch and IRI clock, and the
-    record's IRI grid and axes); any
+    record's IRI grid and axes, then the OML warm start's slope); any
     scratch array inside the kernels would add allocations per call or per element.  Counted
     for 20 and 200 elements, both field models, and for 1 and 50 calls.
     """
@@ -456,4 +456,4 @@ print(*counts)
     done = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True,
                           check=True, timeout=300)
     counts = [float(word) for word in done.stdout.split()]
-    assert len(set(counts)) == 1 and counts[0] <= 23
+    assert len(set(counts)) == 1 and counts[0] <= 24

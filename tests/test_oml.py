@@ -13,7 +13,7 @@ from edt_sim_ros.cli import oml as oml_cli
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.core.oml import (
     DEFAULT_STEPS, ELECTRON_MASS_KG, ELEMENTARY_CHARGE_C, ION_MASS_O_PLUS_KG, OmlStatus,
-    raise_for_status, solve_oml, solve_straight_tether)
+    raise_for_status, solve_oml, solve_oml_profile, solve_straight_tether)
 
 # Reference system of MODEL.md with a typical LEO motional field.
 DIAMETER_M = 5e-4
@@ -228,6 +228,50 @@ def test_warm_start_gives_the_cold_solution(guess_factor):
     assert warm[0] == OmlStatus.OK
     np.testing.assert_allclose(warm[1:], cold[1:], rtol=1e-7)
     np.testing.assert_allclose(warm_arrays["i_node"], cold_arrays["i_node"], rtol=1e-7)
+
+
+@pytest.mark.parametrize("density_m3, cathode_drop_v, emitter_impedance_ohm", [
+    (DENSITY_M3, 50.0, 100.0),  # smooth F, dF/dPhi(0) of order 1
+    (20.0 * DENSITY_M3, 0.0, 0.0),  # ideal emitter, l = L/L* ~ 18: F jumps at the root
+], ids=["smooth", "jump"])
+@pytest.mark.parametrize("slope", [math.nan, 0.0, 1.0, 12.0, 1e9])
+@pytest.mark.parametrize("guess_factor", [1.0 + 1e-6, 1.06, 0.5])
+def test_warm_start_slope_memory_gives_the_cold_solution(density_m3, cathode_drop_v,
+                                                          emitter_impedance_ohm, slope,
+                                                          guess_factor):
+    """Oracle: the cold-start solution without the slope memory; whatever slope the memory
+    holds (none, below the bound dF/dPhi(0) >= 1, right, far too large), the warm solve must
+    reach the same root within the solver tolerance, and leave a positive finite slope.
+
+    Where F jumps at the root, the ends of the final bracket differ by an ion-collecting
+    tail (solve_oml's Notes: the mean current low by up to 7e-4 at l = 16), so which end a
+    solve keeps moves the currents by up to that much and s_B by tens of metres, with or
+    without the memory: there Phi(0) is compared at the solver's tolerance and the currents
+    at 1e-3, s_B not at all."""
+    lengths = np.full(N_ELEM, LENGTH_M / N_ELEM)
+    field = np.full(N_ELEM, FIELD_V_M)
+    density = np.full(N_ELEM, density_m3)
+    resistance = 4.0 / (SIGMA_S_M * math.pi * DIAMETER_M ** 2)
+
+    def solve(guess_v, memory=None):
+        arrays = [np.empty(N_ELEM), np.empty(N_ELEM), np.empty(N_ELEM + 1), np.empty(N_ELEM + 1)]
+        result = solve_oml_profile(field, lengths, density, DIAMETER_M, resistance,
+                                   ION_MASS_O_PLUS_KG, cathode_drop_v, emitter_impedance_ohm,
+                                   DEFAULT_STEPS, guess_v, *arrays, memory)
+        return result, arrays[2]
+
+    cold, cold_nodes = solve(math.nan)
+    memory = np.array([slope])
+    warm, warm_nodes = solve(guess_factor * cold[1], memory)
+    assert warm[0] == OmlStatus.OK
+    emf_v = FIELD_V_M * LENGTH_M
+    assert warm[1] == pytest.approx(cold[1], abs=2e-9 * emf_v)
+    rtol = 1e-7 if emitter_impedance_ohm else 1e-3
+    np.testing.assert_allclose([warm[2], warm[4]], [cold[2], cold[4]], rtol=rtol)
+    np.testing.assert_allclose(warm_nodes, cold_nodes, rtol=rtol)
+    if emitter_impedance_ohm:
+        assert warm[3] == pytest.approx(cold[3], rel=1e-7)
+    assert 0.0 < memory[0] < math.inf
 
 
 def test_saturated_tether_reaches_the_short_circuit_current():

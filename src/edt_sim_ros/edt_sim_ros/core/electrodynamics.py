@@ -153,6 +153,8 @@ class Workspace(NamedTuple):
     phi_node_v: np.ndarray  # (n_elem + 1,) tether minus plasma potential at the nodes, V
     field_scratch: np.ndarray  # (4, 3) linearised field: r_c, B(r_c), shifted point, B there
     warm_start: np.ndarray  # (4,) [t_1 s, Phi_1 V, t_2 s, Phi_2 V] of the last two solves
+    guess_slope: np.ndarray  # (1,) |F(guess)| / |Phi(0) - guess| of the last warm solve, V/V
+    #                          (oml.solve_oml_profile; nan: none)
 
 
 def workspace(n_nodes):
@@ -175,7 +177,7 @@ def workspace(n_nodes):
         i_mean_a=np.zeros(n_elem),
         i_first_a=np.zeros(n_elem), i_node_a=np.zeros(n_elem + 1),
         phi_node_v=np.zeros(n_elem + 1), field_scratch=np.zeros((4, 3)),
-        warm_start=np.full(4, math.nan))
+        warm_start=np.full(4, math.nan), guess_slope=np.full(1, math.nan))
 
 
 def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
@@ -466,7 +468,7 @@ def closed_circuit_force(ed, pos_eci, vel_eci, t_s, work, force_eci, total_force
         work.em_v_m, work.length_m, work.density_m3, ed.collection_width_m, ed.resistance_ohm_m,
         ed.ion_mass_kg, ed.cathode_drop_v, ed.emitter_impedance_ohm, ed.oml_steps,
         _anode_guess(work.warm_start, t_s), work.i_mean_a, work.i_first_a, work.i_node_a,
-        work.phi_node_v)
+        work.phi_node_v, work.guess_slope)
     n = pos_eci.shape[0]
     for k in range(n):
         for j in range(3):

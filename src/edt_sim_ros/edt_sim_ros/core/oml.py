@@ -133,7 +133,8 @@ def _no_current(i_mean_a, i_first_a, i_node_a, phi_node_v):
 @kernel
 def solve_oml_profile(em_v_m, length_m, density_m3, collection_width_m, resistance_ohm_m,
                       ion_mass_kg, cathode_drop_v, emitter_impedance_ohm, steps,
-                      anode_potential_guess_v, i_mean_a, i_first_a, i_node_a, phi_node_v):
+                      anode_potential_guess_v, i_mean_a, i_first_a, i_node_a, phi_node_v,
+                      guess_slope=None):
     """:func:`solve_oml` with a plasma density per element and any cross-section.
 
     The OML equations with the perimeter p of the section and its area A (issue 18, tape
@@ -157,6 +158,17 @@ def solve_oml_profile(em_v_m, length_m, density_m3, collection_width_m, resistan
         As :func:`solve_oml`.
     i_mean_a, i_first_a, i_node_a, phi_node_v
         Out, as :func:`solve_oml`.
+    guess_slope : float64[1] or None
+        In and out, a warm start's memory (None: :func:`solve_oml`'s bracketing): the secant
+        slope |F(guess)| / |Phi(0) - guess| of the previous warm solve (nan: none), replaced
+        by this one's.  The bracketing steps become F(x) / slope, doubled at each step,
+        instead of F(x): a secant step with the previous solve's slope.  Since dF/dPhi(0) >= 1
+        the slope is taken no smaller than 1, so the doubling reaches the bound of
+        :func:`solve_oml`'s Notes and the search is as safe; it starts at the scale of the
+        guess's error where dF/dPhi(0) >> 1 (a dense plasma: about 12 at N_e = 2e11 m^-3 on
+        Case 1's 10 km, 1 mm tether) or where F jumps at the root (an ideal emitter on a
+        long tether, l = L/L* > 4: ~100 V over 1e-6 V of Phi(0) at N_e = 1.4e12 m^-3),
+        where a step of F(x) lands that factor beyond the root and Brent has to come back.
 
     Returns
     -------
@@ -187,8 +199,13 @@ def solve_oml_profile(em_v_m, length_m, density_m3, collection_width_m, resistan
                            collection_width_m, ion_ratio, g, i_mean_a, i_first_a,
                            i_node_a, phi_node_v)
     fb = phi + cathode_drop_v + emitter_impedance_ohm * cur
+    guess_f = fb
     a, fa = b, fb
+    warm = not math.isnan(anode_potential_guess_v)
     factor = 1.0
+    if guess_slope is not None:
+        if warm and guess_slope[0] > 1.0:  # nan compares false: none
+            factor = 1.0 / guess_slope[0]
     for expansion in range(_MAX_EXPAND + 1):
         if not math.isfinite(fb):
             return OmlStatus.NON_FINITE.value, 0.0, 0.0, 0.0, 0.0
@@ -254,6 +271,9 @@ def solve_oml_profile(em_v_m, length_m, density_m3, collection_width_m, resistan
             return OmlStatus.NON_FINITE.value, 0.0, 0.0, 0.0, 0.0
     if not converged:
         return OmlStatus.NOT_CONVERGED.value, 0.0, 0.0, 0.0, 0.0
+    if guess_slope is not None:
+        if warm and b != anode_potential_guess_v:
+            guess_slope[0] = abs(guess_f / (b - anode_potential_guess_v))
     if last != b:
         cur, phi, s_b = _shoot(b, em_v_m, length_m, steps_per_m, density_m3,
                                collection_width_m, ion_ratio, g, i_mean_a, i_first_a,
