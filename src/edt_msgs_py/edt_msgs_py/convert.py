@@ -19,7 +19,7 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import Log
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Joy
-from std_msgs.msg import Bool, Float64, String
+from std_msgs.msg import Bool, Float64, Float64MultiArray, MultiArrayDimension, String
 from visualization_msgs.msg import Marker
 
 from edt_msgs_py.frames import COM_FRAME, ECI_FRAME, LVLH_FRAME
@@ -204,6 +204,38 @@ def current_from_tether_current(msg):
     return msg.vector.x
 
 
+def labelled_values(names, values):
+    """A ``std_msgs/Float64MultiArray`` of ``values`` whose one dimension's label names them
+    (comma-separated, in order): a record any reader can decode without our code
+    (``/edt/orbit``)."""
+    names = tuple(names)
+    data = [float(v) for v in values]
+    if len(names) != len(data) or any("," in name for name in names):
+        raise ValueError(f"{len(names)} names without commas for {len(data)} values expected")
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label=",".join(names), size=len(data),
+                                          stride=len(data))]
+    msg.data = data
+    return msg
+
+
+def values_from_labelled(msg):
+    """``{name: value}`` of a :func:`labelled_values` message.
+
+    Raises
+    ------
+    ValueError
+        If its layout does not name every value once.
+    """
+    if len(msg.layout.dim) != 1:
+        raise ValueError(f"a labelled record has one dimension, got {len(msg.layout.dim)}")
+    names = msg.layout.dim[0].label.split(",")
+    data = list(msg.data)
+    if len(names) != len(data) or len(set(names)) != len(names):
+        raise ValueError(f"the label names {len(names)} fields for {len(data)} values")
+    return dict(zip(names, data))
+
+
 def text(value):
     """``std_msgs/msg/String`` holding ``value`` (e.g. the scenario YAML of ``/edt/scenario``)."""
     return String(data=str(value))
@@ -366,6 +398,27 @@ def stamped_libration_from_vector3_stamped_cdr(data):
     """
     stamp_ns, _, values = _stamped_doubles_cdr(data, 3, "libration Vector3Stamped", LVLH_FRAME)
     return stamp_ns, LibrationAngles(*values.tolist())
+
+
+def labelled_values_cdr(names, values):
+    """The CDR bytes of :func:`labelled_values`'s message, written directly with zero padding.
+
+    rclpy's serializer leaves the alignment padding after a string uninitialised, so two
+    serializations of one ``Float64MultiArray`` can differ in those bytes: these are the same
+    message (any reader decodes the same values; tests/test_orbit_record.py) with the same bytes
+    every time, so a bag is reproducible bit for bit.
+    """
+    msg = labelled_values(names, values)  # checks the names and values
+    label = msg.layout.dim[0].label.encode() + b"\0"
+    out = bytearray(_CDR_LE)
+    body = bytearray(struct.pack("<I", 1))  # one dimension
+    body += struct.pack("<I", len(label)) + label
+    body += bytes(_align(len(body), 4) - len(body))
+    body += struct.pack("<III", len(msg.data), len(msg.data), 0)  # size, stride, data_offset
+    body += struct.pack("<I", len(msg.data))
+    body += bytes(_align(len(body), 8) - len(body))
+    body += struct.pack(f"<{len(msg.data)}d", *msg.data)
+    return bytes(out + body)
 
 
 def float64_from_cdr(data):

@@ -27,6 +27,11 @@ The protocol (lockstep)
 - Exactly one controller: a second publisher of commands stops the run (its nodes named).
 - Free-run applies the latest command received, whatever its stamp.
 
+After every step the loop feeds an :class:`~edt_sim_ros.core.orbit_record.OrbitAverager`;
+the record of each orbit that ends goes to the transport (the graph: ``/edt/orbit``) and the
+recorder, and with ``settings.until_altitude_m`` the run stops at the end of the first orbit
+whose mean perigee altitude is below it (``stop_reason`` "altitude", ``deorbit_time_s``).
+
 The circuit is open until the first command.  A run that stops on an error (the state turned
 non-finite, a lost or second controller) still returns its summary, with the message in
 ``error``; the recorder gets the message (a bag: an ERROR on ``/rosout``).
@@ -39,6 +44,10 @@ Status and pictures
 - The transport and the recorder are told which states carry the tether marker: one every
   ``settings.marker_period_s`` of simulated time (deterministic: a bag holds the same markers
   however fast the run went; 0 = none).
+- The recorder keeps one state every ``settings.record_period_s`` of simulated time (0: every
+  one; the first and the last always) and the commands received while a kept state is the
+  present one: a deorbit's bag of states every few minutes stays small.  The transport gets
+  every state.
 """
 
 import dataclasses
@@ -48,6 +57,7 @@ from typing import NamedTuple, Protocol
 
 from edt_msgs_py.values import CURRENT_CMD_NAME, seconds_to_ns
 from edt_sim_ros.core.errors import SimulationError
+from edt_sim_ros.core.orbit_record import AltitudeStop, OrbitAverager
 from edt_sim_ros.core.run import RunTracker
 from edt_sim_ros.loop.sample import sample_of
 from edt_sim_ros.loop.status import WALL_PARTS, status_of
@@ -95,6 +105,10 @@ class Transport(Protocol):
     def send(self, sample, with_marker):
         """Deliver one state (``with_marker``: this state carries the tether marker)."""
 
+    def send_orbit(self, record):
+        """Deliver the :class:`~edt_sim_ros.core.orbit_record.OrbitRecord` of an orbit that
+        ended in the step just taken (after that step's state)."""
+
     def receive(self, wait_s):
         """The :class:`Answer` and :class:`Malformed` items (oldest first) that arrived within
         ``wait_s`` s of wall clock (returns as soon as there are some)."""
@@ -108,6 +122,10 @@ class Recorder(Protocol):
 
     def state(self, sample, with_marker):
         """Keep one state (after the transport had it)."""
+
+    def orbit(self, record, stamp_ns):
+        """Keep an orbit's :class:`~edt_sim_ros.core.orbit_record.OrbitRecord`, learnt at the
+        state stamped ``stamp_ns`` (the first state after the orbit's end)."""
 
     def command(self, item, stamp_ns):
         """Keep an :class:`Answer` or :class:`Malformed` received while the state stamped
@@ -142,6 +160,9 @@ class ClosedLoop:
         self.sim, self.transport, self.settings = sim, transport, settings
         self.recorder, self.report = recorder, report
         self.tracker = RunTracker(sim)
+        self.orbits = OrbitAverager(sim)
+        self.altitude_stop = AltitudeStop(settings.until_altitude_m)
+        self.stop_reason = "duration"
         self.command = 0.0  # the switch fraction; open until a controller says otherwise
         self.commands = 0  # applied
         self.late = 0  # dropped: late, early, duplicate or malformed
@@ -156,7 +177,11 @@ class ClosedLoop:
         self._drop_warned = -math.inf  # wall clock of the last warning about a dropped command
         self._marker_period_ns = seconds_to_ns(settings.marker_period_s)
         self._next_marker_ns = -math.inf  # the first state has a marker (if any)
+        self._record_period_ns = seconds_to_ns(settings.record_period_s)
+        self._next_record_ns = -math.inf  # the first state is recorded
+        self._recorded = False  # whether the recorder kept the present state
         self._start_wall = None
+        self._end_s = math.inf  # the simulated time the run ends at (set by run)
 
     @property
     def stamp_ns(self):
@@ -174,7 +199,11 @@ class ClosedLoop:
         self.transport.send(sample, with_marker)
         sent = time.perf_counter()
         self.wall["ros"] += sent - start
-        if self.recorder is not None:  # while the controller works on the state
+        self._recorded = (self.recorder is not None
+                          and (sample.stamp_ns >= self._next_record_ns or self.sim.time_s >=
+                               self._end_s - _TIME_EPS_S))  # the last state: always
+        if self._recorded:  # while the controller works on the state
+            self._next_record_ns = sample.stamp_ns + self._record_period_ns
             self.recorder.state(sample, with_marker)
             self.wall["recording"] += time.perf_counter() - sent
 
@@ -183,7 +212,7 @@ class ClosedLoop:
         start = time.perf_counter()
         received = self.transport.receive(wait_s)
         self.wall["ros"] += time.perf_counter() - start
-        if self.recorder is not None:
+        if self._recorded:
             for item in received:
                 self.recorder.command(item, self.stamp_ns)
         return received
@@ -278,10 +307,30 @@ class ClosedLoop:
             f"controller lost at t = {self.sim.time_s:g} s: no publisher of "
             f"{CURRENT_CMD_NAME} came back within {s.connect_timeout_s:g} s")
 
+    def take_orbit(self):
+        """After a step: the record of an orbit that ended in it (if one did) to the transport
+        and the recorder; True when it ends the run (``settings.until_altitude_m``)."""
+        sample = self.sample
+        record = self.orbits.add(self.sim, sample.libration_angles,
+                                 (sample.r_com_eci_m, sample.v_com_eci_mps))
+        if record is None:
+            return False
+        self.transport.send_orbit(record)
+        if self.recorder is not None:
+            self.recorder.orbit(record, sample.stamp_ns)
+        if self.altitude_stop.reached(record):
+            self.stop_reason = "altitude"
+            if self.recorder is not None and not self._recorded:  # the last state: always
+                self.recorder.state(sample, self._with_marker)
+            return True
+        return False
+
     def summary(self):
         """The summary dict of the run so far (the keys of :meth:`run`)."""
         wall = time.monotonic() - self._start_wall
-        summary = dataclasses.asdict(self.tracker.summary(self.sim))
+        summary = dataclasses.asdict(self.tracker.summary(
+            self.sim, len(self.orbits.records), self.stop_reason,
+            self.altitude_stop.deorbit_time_s))
         summary.update(commands=self.commands, late_commands=self.late,
                        missed_commands=self.missed, controller_lost=self.controller_lost,
                        error=self.error,
@@ -296,7 +345,8 @@ class ClosedLoop:
                          self.settings.lockstep, final)
 
     def run(self):
-        """Run ``settings.duration_s`` of simulated time; the summary dict.
+        """Run ``settings.duration_s`` of simulated time (or until the mean perigee falls below
+        ``settings.until_altitude_m``); the summary dict.
 
         A run stopped by a SimulationError on the way (non-finite state, lost or second
         controller) returns its summary too, with the message in ``error`` (else None).
@@ -304,7 +354,8 @@ class ClosedLoop:
         Returns
         -------
         dict
-            The :class:`~edt_sim_ros.core.run.RunSummary` fields, then ``commands`` (applied),
+            The :class:`~edt_sim_ros.core.run.RunSummary` fields (``stop_reason``: "duration",
+            "altitude" or "error"), then ``commands`` (applied),
             ``late_commands`` (dropped), ``missed_commands``, ``controller_lost``, ``error``,
             ``switch_on_fraction`` (the time mean of u), ``real_time_factor``, ``wall_time_s``
             and ``wall_<part>_s`` for each of :data:`~edt_sim_ros.loop.status.WALL_PARTS`.
@@ -319,7 +370,7 @@ class ClosedLoop:
             raise SimulationError(
                 f"no controller connected within {s.connect_timeout_s:g} s "
                 "(lockstep needs one: start a controller, or set lockstep:=false)")
-        end = self.sim.time_s + s.duration_s
+        end = self._end_s = self.sim.time_s + s.duration_s
         start_wall = self._start_wall = time.monotonic()
         progress = StatusLine(enabled=s.progress)
         next_status = start_wall if self.report is not None else math.inf
@@ -347,6 +398,8 @@ class ClosedLoop:
                 self.publish(switch_applied=u)
                 # while the controller works on the state
                 self.tracker.sample(self.sim, self.sample.libration_angles)
+                if self.take_orbit():
+                    break
                 if time.monotonic() >= next_status:
                     next_status = time.monotonic() + s.status_period_s
                     self.report(self.status(self.summary()))
@@ -355,6 +408,7 @@ class ClosedLoop:
                                                 time.monotonic() - start_wall))
         except SimulationError as error:
             self.error = str(error)
+            self.stop_reason = "error"
             if self.recorder is not None:
                 self.recorder.error(self.error, seconds_to_ns(self.sim.time_s))
         progress.close()
