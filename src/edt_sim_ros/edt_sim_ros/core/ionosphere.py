@@ -155,7 +155,11 @@ def geodetic(x_m, y_m, z_m):
     """Geodetic latitude (deg), longitude (deg) and altitude above WGS-84 (km) of an ECEF point.
 
     Bowring's iteration on the parametric latitude (Bowring, Survey Review 23 (1976) 323-327),
-    three passes: below 1e-9 deg and 1 mm from the surface to GEO.
+    three passes: below 1e-9 deg and 1 mm from the surface to GEO.  Each pass is
+    tan(phi) = (z + e'^2 b sin^3 beta) / (p - e^2 a cos^3 beta), then
+    tan(beta) = (1 - f) tan(phi); the sines and cosines come from normalising those two
+    ratios, so the passes need no trigonometric function (two arctangents in all, for the
+    latitude and the longitude).
 
     Parameters
     ----------
@@ -164,21 +168,30 @@ def geodetic(x_m, y_m, z_m):
     """
     p = math.sqrt(x_m * x_m + y_m * y_m)
     lon = math.atan2(y_m, x_m)
-    beta = math.atan2(z_m, (1.0 - WGS84_F) * p)
-    lat = 0.0
+    # beta0 = atan2(z, (1 - f) p)
+    ty = z_m
+    tx = (1.0 - WGS84_F) * p
+    norm = math.sqrt(tx * tx + ty * ty)
+    sb = ty / norm
+    cb = tx / norm
+    num = 0.0
+    den = 1.0
     for _ in range(3):
-        sb = math.sin(beta)
-        cb = math.cos(beta)
-        lat = math.atan2(z_m + _WGS84_EP2 * _WGS84_B_M * sb * sb * sb,
-                         p - _WGS84_E2 * WGS84_A_M * cb * cb * cb)
-        beta = math.atan2((1.0 - WGS84_F) * math.sin(lat), math.cos(lat))
-    sl = math.sin(lat)
+        num = z_m + _WGS84_EP2 * _WGS84_B_M * sb * sb * sb
+        den = p - _WGS84_E2 * WGS84_A_M * cb * cb * cb
+        ty = (1.0 - WGS84_F) * num  # tan(beta) = (1 - f) tan(phi), phi = atan2(num, den)
+        norm = math.sqrt(ty * ty + den * den)
+        sb = ty / norm
+        cb = den / norm
+    norm = math.sqrt(num * num + den * den)
+    sl = num / norm
+    cl = den / norm
     n = WGS84_A_M / math.sqrt(1.0 - _WGS84_E2 * sl * sl)
-    if abs(lat) < 0.25 * math.pi:
-        alt = p / math.cos(lat) - n
+    if abs(sl) < math.sqrt(0.5):  # |latitude| < 45 deg
+        alt = p / cl - n
     else:
         alt = z_m / sl - n * (1.0 - _WGS84_E2)
-    return math.degrees(lat), math.degrees(lon), alt * 1e-3
+    return math.degrees(math.atan2(num, den)), math.degrees(lon), alt * 1e-3
 
 
 @kernel
