@@ -169,25 +169,31 @@ def _msis_density(atm, x_ecef, y_ecef, z_ecef, ut_h):
 
 
 @kernel
-def density(atm, x_eci, y_eci, z_eci, t_s):
-    """Neutral mass density at an ECI point (m) and time since the epoch (s), kg/m^3."""
+def _density(atm, x_eci, y_eci, z_eci, cos_theta, sin_theta, ut_h):
+    """:func:`density` with the Earth's rotation angle's cosine and sine and the UT (h) given
+    (:func:`drag_forces` computes them once for all its points)."""
     if atm.model == EXPONENTIAL:
         height = math.sqrt(x_eci * x_eci + y_eci * y_eci + z_eci * z_eci) - atm.earth_radius_m
         return atm.reference_density_kg_m3 * math.exp(
             -(height - atm.reference_altitude_m) / atm.scale_height_m)
     if atm.model == MSIS:
-        theta = atm.gmst_epoch_rad + atm.earth_rotation_rad_s * t_s
-        c = math.cos(theta)
-        s = math.sin(theta)
-        return _msis_density(atm, c * x_eci + s * y_eci, c * y_eci - s * x_eci, z_eci,
-                             atm.epoch_ut_h + t_s / 3600.0)
+        return _msis_density(atm, cos_theta * x_eci + sin_theta * y_eci,
+                             cos_theta * y_eci - sin_theta * x_eci, z_eci, ut_h)
     return 0.0
 
 
 @kernel
-def _body_drag(atm, pos, vel, k, drag_area_m2, t_s, out):
+def density(atm, x_eci, y_eci, z_eci, t_s):
+    """Neutral mass density at an ECI point (m) and time since the epoch (s), kg/m^3."""
+    theta = atm.gmst_epoch_rad + atm.earth_rotation_rad_s * t_s
+    return _density(atm, x_eci, y_eci, z_eci, math.cos(theta), math.sin(theta),
+                    atm.epoch_ut_h + t_s / 3600.0)
+
+
+@kernel
+def _body_drag(atm, pos, vel, k, drag_area_m2, cos_theta, sin_theta, ut_h, out):
     """Add -1/2 rho C_D A |v_rel| v_rel of node k to out[k] (module docstring)."""
-    rho = density(atm, pos[k, 0], pos[k, 1], pos[k, 2], t_s)
+    rho = _density(atm, pos[k, 0], pos[k, 1], pos[k, 2], cos_theta, sin_theta, ut_h)
     vx = vel[k, 0] + atm.earth_rotation_rad_s * pos[k, 1]
     vy = vel[k, 1] - atm.earth_rotation_rad_s * pos[k, 0]
     vz = vel[k, 2]
@@ -219,8 +225,12 @@ def drag_forces(atm, pos, vel, t_s, out):
             out[k, j] = 0.0
     if atm.model == NONE:
         return
-    _body_drag(atm, pos, vel, 0, atm.body_drag_area_m2[0], t_s, out)
-    _body_drag(atm, pos, vel, n - 1, atm.body_drag_area_m2[1], t_s, out)
+    theta = atm.gmst_epoch_rad + atm.earth_rotation_rad_s * t_s
+    cos_theta = math.cos(theta)
+    sin_theta = math.sin(theta)
+    ut_h = atm.epoch_ut_h + t_s / 3600.0
+    _body_drag(atm, pos, vel, 0, atm.body_drag_area_m2[0], cos_theta, sin_theta, ut_h, out)
+    _body_drag(atm, pos, vel, n - 1, atm.body_drag_area_m2[1], cos_theta, sin_theta, ut_h, out)
     if atm.tether_drag_width_m == 0.0:
         return
     omega = atm.earth_rotation_rad_s
@@ -242,7 +252,7 @@ def drag_forces(atm, pos, vel, t_s, out):
         nx = vx - along * tx
         ny = vy - along * ty
         nz = vz - along * tz
-        rho = density(atm, mx, my, mz, t_s)
+        rho = _density(atm, mx, my, mz, cos_theta, sin_theta, ut_h)
         half = -0.25 * rho * atm.tether_drag_width_m * length * math.sqrt(
             nx * nx + ny * ny + nz * nz)
         out[e, 0] += half * nx
