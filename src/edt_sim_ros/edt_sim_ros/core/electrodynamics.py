@@ -431,7 +431,9 @@ def closed_circuit_force(ed, pos_eci, vel_eci, t_s, work, force_eci, total_force
     The solve is warm-started from ``work.warm_start``: the anode potentials of the last two
     successful calls extrapolated linearly in time (one call per RK4 step moves Phi(0) smoothly
     along the orbit, so the first shot is usually within the solver's tolerance).  A failure or
-    no current resets it to a cold start.
+    no current resets it to a cold start.  ``work.guess_slope`` carries the secant slope of
+    the last warm solve, which scales the first bracketing step (``guess_slope`` of
+    :func:`edt_sim_ros.core.oml.solve_oml_profile`).
 
     Parameters
     ----------

@@ -323,9 +323,9 @@ def electron_density(grid, lat_deg, lon_deg, alt_km, ut_h, scratch):
             w_ab = ct[a] * cl[b]
             for c in range(4):
                 w = w_ab * co[c]
-                row = par[ti[a], li[b], oi[c]]
+                i, j, m = ti[a], li[b], oi[c]  # indexed in full: no view per corner
                 for k in range(11):
-                    scratch[k] += w * row[k]
+                    scratch[k] += w * par[i, j, m, k]
     scratch[_NM_F1] = 0.0
     scratch[_HM_F1] = 0.0
     scratch[_B_F1_BOT] = 0.0
@@ -335,10 +335,10 @@ def electron_density(grid, lat_deg, lon_deg, alt_km, ut_h, scratch):
             w_ab = wa * (wl if b == 1 else 1.0 - wl)
             for c in range(2):
                 w = w_ab * (wo if c == 1 else 1.0 - wo)
-                row = par[ti[a + 1], li[b + 1], oi[c + 1]]
-                scratch[_NM_F1] += w * row[_NM_F1]
-                scratch[_HM_F1] += w * row[_HM_F1]
-                scratch[_B_F1_BOT] += w * row[_B_F1_BOT]
+                i, j, m = ti[a + 1], li[b + 1], oi[c + 1]
+                scratch[_NM_F1] += w * par[i, j, m, _NM_F1]
+                scratch[_HM_F1] += w * par[i, j, m, _HM_F1]
+                scratch[_B_F1_BOT] += w * par[i, j, m, _B_F1_BOT]
     for k in (_NM_F2, _NM_F1, _NM_E):
         scratch[k] = math.exp(scratch[k])
     return _profile(scratch, alt_km)
