@@ -84,7 +84,7 @@ def build_ancf(mu, point_mass, length_m, elements, axial_stiffness, axial_dampin
 
 
 def j2_factor(mu, j2, radius_m):
-    """(3/2) J2 mu R^2, m^5/s^2, the factor of the J2 acceleration (:func:`_gravity_accel`).
+    """(3/2) J2 mu R^2, m^5/s^2, the factor of the J2 acceleration (:func:`_j2_accel`).
 
     Parameters
     ----------
@@ -174,33 +174,22 @@ def mass_times(mech, x, out):
 
 
 @kernel
-def _gravity_accel(mu, j2_factor, x, y, z):
-    """Gravity acceleration at (x, y, z) (m, ECI), m/s^2: the point mass, -mu r/|r|^3
-    (MODEL.md), plus the J2 term when ``j2_factor`` is not 0 (Curtis, Orbital Mechanics for
-    Engineering Students, 3rd ed., eq. 12.30; -grad of U = (j2_factor / 3) (3 z^2/r^2 - 1) / r^3):
+def _j2_accel(j2_factor, x, y, z):
+    """J2 acceleration at (x, y, z) (m, ECI), m/s^2 (Curtis, Orbital Mechanics for Engineering
+    Students, 3rd ed., eq. 12.30; -grad of U = (j2_factor / 3) (3 z^2/r^2 - 1) / r^3):
 
-        a_J2 = j2_factor / r^4 (x/r (5 z^2/r^2 - 1), y/r (5 z^2/r^2 - 1), z/r (5 z^2/r^2 - 3)).
-
-    One square root and one division for both terms (1/r^2 = r/r^3, 1/r^5 = r/r^6): J2 adds
-    a few multiplications to the point mass's cost.
+        a = j2_factor / r^4 (x/r (5 z^2/r^2 - 1), y/r (5 z^2/r^2 - 1), z/r (5 z^2/r^2 - 3)).
     """
     r2 = x * x + y * y + z * z
     r = math.sqrt(r2)
-    inv_r3 = 1.0 / (r2 * r)
-    s = -mu * inv_r3
-    if j2_factor == 0.0:
-        return s * x, s * y, s * z
-    inv_r2 = inv_r3 * r
-    s_j2 = j2_factor * inv_r3 * inv_r3 * r
-    q = 5.0 * z * z * inv_r2
-    s_xy = s + s_j2 * (q - 1.0)
-    return s_xy * x, s_xy * y, (s + s_j2 * (q - 3.0)) * z
+    s = j2_factor / (r2 * r2 * r)
+    q = 5.0 * z * z / r2
+    return s * x * (q - 1.0), s * y * (q - 1.0), s * z * (q - 3.0)
 
 
 @kernel
 def _j2_potential(j2_factor, x, y, z):
-    """J2's potential energy per unit mass at (x, y, z) (m, ECI), J/kg (see
-    :func:`_gravity_accel`)."""
+    """J2's potential energy per unit mass at (x, y, z) (m, ECI), J/kg (see :func:`_j2_accel`)."""
     r2 = x * x + y * y + z * z
     return j2_factor / 3.0 * (3.0 * z * z / r2 - 1.0) / (r2 * math.sqrt(r2))
 
@@ -208,14 +197,19 @@ def _j2_potential(j2_factor, x, y, z):
 @kernel
 def _add_point_gravity(mech, pos, force):
     """Point-mass gravity -mu m r/|r|^3 on every node that carries a point mass (MODEL.md),
-    with J2 when ``mech.j2_factor`` is not 0 (:func:`_gravity_accel`)."""
+    plus m times the J2 acceleration when ``mech.j2_factor`` is not 0 (:func:`_j2_accel`)."""
     for k in range(pos.shape[0]):
         m = mech.point_mass[k]
         if m != 0.0:
-            ax, ay, az = _gravity_accel(mech.mu, mech.j2_factor, pos[k, 0], pos[k, 1], pos[k, 2])
-            force[k, 0] += m * ax
-            force[k, 1] += m * ay
-            force[k, 2] += m * az
+            r2 = pos[k, 0] ** 2 + pos[k, 1] ** 2 + pos[k, 2] ** 2
+            s = mech.mu * m / (r2 * math.sqrt(r2))
+            for j in range(3):
+                force[k, j] -= s * pos[k, j]
+            if mech.j2_factor != 0.0:
+                ax, ay, az = _j2_accel(mech.j2_factor, pos[k, 0], pos[k, 1], pos[k, 2])
+                force[k, 0] += m * ax
+                force[k, 1] += m * ay
+                force[k, 2] += m * az
 
 
 @kernel
@@ -244,8 +238,8 @@ def ancf_forces(mech, pos, vel, f_ext, force):
 
     force = f_ext + axial (+T_e r' on node e, -T_e r' on node e+1) + gravity (Gauss quadrature
     of -(l_e/2) Int mu rho A N^T r/|r|^3 dxi on each element, -mu m r/|r|^3 on point masses),
-    with the J2 acceleration in the same quadrature when ``mech.j2_factor`` is not 0
-    (:func:`_gravity_accel`).
+    with the J2 acceleration (:func:`_j2_accel`) in the same quadrature when
+    ``mech.j2_factor`` is not 0.
     """
     n = pos.shape[0]
     for k in range(n):
@@ -253,7 +247,7 @@ def ancf_forces(mech, pos, vel, f_ext, force):
             force[k, j] = f_ext[k, j]
     _add_point_gravity(mech, pos, force)
     inv_l = 1.0 / mech.element_length
-    half_mass = mech.line_density * 0.5 * mech.element_length
+    gravity_scale = mech.mu * mech.line_density * 0.5 * mech.element_length
     for e in range(n - 1):
         tension = axial_force(mech, pos, vel, e) * inv_l
         for j in range(3):
@@ -263,18 +257,26 @@ def ancf_forces(mech, pos, vel, f_ext, force):
         for q in range(mech.gauss_xi.shape[0]):
             n1 = 0.5 * (1.0 - mech.gauss_xi[q])
             n2 = 0.5 * (1.0 + mech.gauss_xi[q])
-            ax, ay, az = _gravity_accel(mech.mu, mech.j2_factor,
-                                        n1 * pos[e, 0] + n2 * pos[e + 1, 0],
-                                        n1 * pos[e, 1] + n2 * pos[e + 1, 1],
-                                        n1 * pos[e, 2] + n2 * pos[e + 1, 2])
-            w1 = half_mass * mech.gauss_w[q] * n1
-            w2 = half_mass * mech.gauss_w[q] * n2
-            force[e, 0] += w1 * ax
-            force[e, 1] += w1 * ay
-            force[e, 2] += w1 * az
-            force[e + 1, 0] += w2 * ax
-            force[e + 1, 1] += w2 * ay
-            force[e + 1, 2] += w2 * az
+            x = n1 * pos[e, 0] + n2 * pos[e + 1, 0]
+            y = n1 * pos[e, 1] + n2 * pos[e + 1, 1]
+            z = n1 * pos[e, 2] + n2 * pos[e + 1, 2]
+            r2 = x * x + y * y + z * z
+            s = gravity_scale * mech.gauss_w[q] / (r2 * math.sqrt(r2))
+            force[e, 0] -= s * n1 * x
+            force[e, 1] -= s * n1 * y
+            force[e, 2] -= s * n1 * z
+            force[e + 1, 0] -= s * n2 * x
+            force[e + 1, 1] -= s * n2 * y
+            force[e + 1, 2] -= s * n2 * z
+            if mech.j2_factor != 0.0:
+                ax, ay, az = _j2_accel(mech.j2_factor, x, y, z)
+                weight = mech.line_density * 0.5 * mech.element_length * mech.gauss_w[q]
+                force[e, 0] += weight * n1 * ax
+                force[e, 1] += weight * n1 * ay
+                force[e, 2] += weight * n1 * az
+                force[e + 1, 0] += weight * n2 * ax
+                force[e + 1, 1] += weight * n2 * ay
+                force[e + 1, 2] += weight * n2 * az
 
 
 @kernel
