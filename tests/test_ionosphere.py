@@ -27,13 +27,18 @@ TOLERANCE = 0.02  # issue 18
 
 
 @pytest.fixture(scope="module")
-def grids(tmp_path_factory):
+def iri_cache(tmp_path_factory):
+    """The cache folder that ``grids`` starts empty and writes its grids to."""
+    return tmp_path_factory.mktemp("iri_cache")
+
+
+@pytest.fixture(scope="module")
+def grids(iri_cache):
     """Two random (date, F10.7) pairs and their grids, computed afresh (not from a cache)."""
     rng = np.random.default_rng(18)
-    cache = tmp_path_factory.mktemp("iri_cache")
     pairs = []
     with pytest.MonkeyPatch.context() as patch:
-        patch.setenv("EDT_CACHE_DIR", str(cache))
+        patch.setenv("EDT_CACHE_DIR", str(iri_cache))
         for _ in range(2):
             day = datetime(int(rng.integers(2015, 2030)), int(rng.integers(1, 13)),
                            int(rng.integers(1, 29)), tzinfo=UTC)
@@ -81,14 +86,19 @@ def test_geodetic_inverts_the_exact_forward_formula():
         assert got[2] == pytest.approx(alt_km, abs=1e-6)  # 1 mm
 
 
-def test_the_cache_gives_the_grid_back(grids, tmp_path, monkeypatch):
-    day, f107, grid = grids[0]
-    monkeypatch.setenv("EDT_CACHE_DIR", str(tmp_path))
-    first = ionosphere.build_iri_grid(day, f107)
-    assert np.array_equal(first.parameters, grid.parameters, equal_nan=True)
-    assert list(tmp_path.iterdir())  # written
-    again = ionosphere.build_iri_grid(day, f107)
-    assert np.array_equal(again.parameters, grid.parameters, equal_nan=True)
+def test_the_cache_gives_the_grid_back(grids, iri_cache, monkeypatch):
+    """The grids computed afresh were written to the empty cache folder; read back from it (with
+    PyIRI out of reach, so nothing is computed again) they are the same, NaNs included."""
+    assert len(list(iri_cache.glob("*.npy"))) == len(grids)  # written, one file per grid
+    monkeypatch.setenv("EDT_CACHE_DIR", str(iri_cache))
+
+    def no_pyiri(*args):
+        raise AssertionError("PyIRI called: the grid was not read from the cache")
+
+    monkeypatch.setattr(ionosphere, "_run_pyiri", no_pyiri)
+    for day, f107, grid in grids:
+        again = ionosphere.build_iri_grid(day, f107)
+        assert np.array_equal(again.parameters, grid.parameters, equal_nan=True)
 
 
 @pytest.mark.parametrize("model", ["ancf", "dumbbell"])
