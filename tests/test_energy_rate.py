@@ -41,6 +41,14 @@ def masses_kg(sim):
     return np.asarray(sim.mechanics.point_mass, dtype=float)
 
 
+def cross(a, b):
+    """a x b of two 3-vectors, or row by row of two (N, 3) arrays: np.cross's formula without
+    its per-call overhead (ten times the arithmetic; called at every state of four 3-orbit runs)."""
+    a0, a1, a2 = a.T
+    b0, b1, b2 = b.T
+    return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)).T
+
+
 def libration_truth(pos, vel, masses):
     """Pitch, roll, their rates relative to LVLH, n and H of the line main -> sub.
 
@@ -52,17 +60,17 @@ def libration_truth(pos, vel, masses):
     """
     r_g = masses @ pos / masses.sum()
     v_g = masses @ vel / masses.sum()
-    h = np.cross(r_g, v_g)
+    h = cross(r_g, v_g)
     r_hat = r_g / np.linalg.norm(r_g)
     h_hat = h / np.linalg.norm(h)
-    frame = np.column_stack((r_hat, np.cross(h_hat, r_hat), h_hat))
+    frame = np.column_stack((r_hat, cross(h_hat, r_hat), h_hat))
     omega_lvlh = h / np.dot(r_g, r_g)
     d, d_dot = pos[-1] - pos[0], vel[-1] - vel[0]
     length = np.linalg.norm(d)
     e = d / length
     e_dot = (d_dot - np.dot(e, d_dot) * e) / length
     c = frame.T @ e  # LVLH components of e and of its rate seen in LVLH
-    c_dot = frame.T @ (e_dot - np.cross(omega_lvlh, e))
+    c_dot = frame.T @ (e_dot - cross(omega_lvlh, e))
     theta = math.atan2(c[1], -c[0])
     theta_dot = (-c[0] * c_dot[1] + c[1] * c_dot[0]) / (c[0] ** 2 + c[1] ** 2)
     phi = math.asin(c[2])
@@ -80,8 +88,8 @@ def pitch_moment(truth, pos, nodal_force):
     theta, phi = truth["theta"], truth["phi"]
     de_dtheta = truth["frame"] @ np.array([math.cos(phi) * math.sin(theta),
                                            math.cos(phi) * math.cos(theta), 0.0])
-    tau = np.cross(pos - truth["r_g"], nodal_force).sum(axis=0)
-    return float(np.dot(tau, np.cross(truth["e"], de_dtheta)))
+    tau = cross(pos - truth["r_g"], nodal_force).sum(axis=0)
+    return float(np.dot(tau, cross(truth["e"], de_dtheta)))
 
 
 class Recorder:
