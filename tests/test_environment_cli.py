@@ -33,6 +33,7 @@ def _ppigrf_ned(epoch, coeff_fn):
     return np.array([north.item(), east.item(), -up.item()])
 
 
+@pytest.mark.slow  # a PyIRI call per date: 5-15 s
 @pytest.mark.parametrize("when", [datetime(2012, 3, 4, 5, 0, tzinfo=UTC),
                                   datetime(2024, 9, 1, 18, 30, tzinfo=UTC)])
 def test_point_query_matches_ppigrf_pyiri_and_pymsis(when):
@@ -54,6 +55,7 @@ def test_point_query_matches_ppigrf_pyiri_and_pymsis(when):
     assert result["electron_density_constant_m3"] == 1e11
 
 
+@pytest.mark.slow  # ./edt environment: a PyIRI call
 def test_json_has_the_documented_keys():
     done = subprocess.run([EDT, "environment", "--date", "2024-09-01", "--lat-deg", "10",
                            "--lon-deg", "20", "--altitude-km", "400", "--json"],
@@ -80,6 +82,7 @@ def test_bad_input_is_one_line_and_exit_2(arguments, words):
     assert words in done.stderr
 
 
+@pytest.mark.slow  # two PyIRI calls, one through ./edt environment
 def test_a_date_inside_igrf14_only_gives_igrf14_and_no_igrf13():
     """2027 (the deorbit study's epoch): IGRF-13's span ended in 2025, IGRF-14's holds it."""
     when = datetime(2027, 1, 1, tzinfo=UTC)

@@ -54,6 +54,7 @@ def _pyiri(day, f107, lat, lon, alt_km, ut_h):
     return np.array([edp[i, i, i] for i in range(lat.size)])
 
 
+@pytest.mark.slow  # the grids: two PyIRI runs of 10-20 s
 @pytest.mark.parametrize("low_km, high_km", [(250.0, 1000.0), (1000.0, 2000.0)])
 def test_electron_density_matches_pyiri_within_2_percent(grids, low_km, high_km):
     rng = np.random.default_rng(int(low_km))
@@ -86,6 +87,7 @@ def test_geodetic_inverts_the_exact_forward_formula():
         assert got[2] == pytest.approx(alt_km, abs=1e-6)  # 1 mm
 
 
+@pytest.mark.slow  # the grids
 def test_the_cache_gives_the_grid_back(grids, iri_cache, monkeypatch):
     """The grids computed afresh were written to the empty cache folder; read back from it (with
     PyIRI out of reach, so nothing is computed again) they are the same, NaNs included."""

@@ -125,6 +125,7 @@ def chord_energy(run):
     return 0.5 * np.sum(e_dot * e_dot, axis=1) + 0.5 * n2 * e_h ** 2 + 1.5 * n2 * (1 - e_r ** 2)
 
 
+@pytest.mark.slow  # two runs of five orbits
 @pytest.mark.parametrize("model", ["dumbbell", "ancf"])
 def test_h_falls_from_each_orbit_to_the_next_after_the_capture(model):
     """Case 1 captured at the main satellite, five orbits: the orbit-mean H falls every orbit
