@@ -31,6 +31,7 @@ PKG = REPO / "src" / "edt_controller_ros"
 ROS_MODULES = {"rclpy", "edt_msgs_py", "std_msgs", "geometry_msgs", "nav_msgs", "rosgraph_msgs",
                "sensor_msgs", "rcl_interfaces",
                "visualization_msgs", "builtin_interfaces"}
+HANG_S = 60.0  # bound on a wait for a node or an answer (a hang guard)
 DOMAIN_ID = 71  # this file's ROS_DOMAIN_ID (71..79 are reserved for the controller tests)
 
 MU = 6.673e-11 * 5.979e24  # MODEL.md constants, m^3/s^2
@@ -453,9 +454,11 @@ def test_on_off_node_answers_each_state_exactly_once(monkeypatch):
                 executor.spin_once(timeout_sec=0.02)
             return predicate()
 
+        # hang guards only (the waits end on the event): generous, a loaded 2-core machine may
+        # take tens of seconds to start a Python process that imports rclpy
         connected = spin_until(lambda: all(p.get_subscription_count() >= 1 for p in pubs.values())
-                               and node.count_publishers(CURRENT_CMD.name) >= 1, 8.0)
-        assert connected, "the on_off node did not connect within 8 s"
+                               and node.count_publishers(CURRENT_CMD.name) >= 1, HANG_S)
+        assert connected, f"the on_off node did not connect within {HANG_S} s"
 
         def publish_state(ns, force, order=None):
             stamp = convert.stamp_from_ns(ns)
@@ -476,12 +479,12 @@ def test_on_off_node_answers_each_state_exactly_once(monkeypatch):
                    COM.name, TETHER_NODES.name]
         for k, (ns, force, _) in enumerate(states):
             publish_state(ns, force, reverse if k % 2 else None)
-            assert spin_until(lambda: len(commands) == k + 1, 5.0), f"no answer to state {k}"
+            assert spin_until(lambda: len(commands) == k + 1, HANG_S), f"no answer to state {k}"
         publish_state(*states[-1][:2])  # the last state again: no second answer
         spin_until(lambda: len(commands) > len(states), 0.5)
         publish_state(500_000_000, (0.0, -0.2, 0.0))  # older than answered: a new run, answered
         publish_state(5_000_000_000, (0.0, -1.0, 0.0))
-        assert spin_until(lambda: len(commands) > len(states) + 1, 5.0)
+        assert spin_until(lambda: len(commands) > len(states) + 1, HANG_S)
         spin_until(lambda: False, 0.2)  # anything extra would arrive now
         # each command carries the stamp of the state it answers
         assert commands == [(ns, closed) for ns, _, closed in states] + [
