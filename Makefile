@@ -25,13 +25,19 @@ $(BUILD_STAMP): $(VENV_STAMP) $(SOURCES)
 	  --install-base install
 	touch $@
 
+# Two pytest-xdist workers (this machine and CI have 2 cores); --dist loadgroup runs all graph
+# tests on one worker one after the other and keeps each other file on one worker
+# (tests/conftest.py). TEST_WORKERS=0 runs the suite in one process.
+TEST_WORKERS ?= 2
+PYTEST := python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
+
 test: build
-	$(ENV) python -m pytest -q tests
+	$(ENV) $(PYTEST) tests
 
 # A developer's quick subset: the suite without the graph tests (ROS nodes and processes) and
 # the long simulations (pytest markers "graph" and "slow", tests/conftest.py)
 test-fast: build
-	$(ENV) python -m pytest -q -m "not graph and not slow" tests
+	$(ENV) $(PYTEST) -m "not graph and not slow" tests
 
 # Case 1 captured at the main satellite (the reading that does not tumble), the law that removes
 # libration energy (libration_modulator at the report's setting: the angle from the vertical

@@ -2,6 +2,7 @@
 
 import dataclasses
 import importlib.util
+import os
 import time
 from pathlib import Path
 
@@ -29,6 +30,32 @@ def pytest_collection_modifyitems(items):
     for item in items:
         if item.path.name in SLOW_MODULES:
             item.add_marker(pytest.mark.slow)
+        # `make test` runs two pytest-xdist workers with --dist loadgroup: a work unit is a group
+        # of tests that one worker runs in order. Every graph test is in one group, so the graph
+        # tests run one after the other as in a serial run (no two at once can meet in a
+        # ROS_DOMAIN_ID, whatever ids a new test file picks); every other test file is a group
+        # of its own, so a module fixture runs once, not once per worker.
+        group = "graph" if item.get_closest_marker("graph") else item.path.name
+        item.add_marker(pytest.mark.xdist_group(group))
+
+
+def pytest_sessionstart(session):
+    """In a pytest-xdist worker: its own default ROS_DOMAIN_ID (1, 2, ...; the tests' own ids
+    are from 61 up), so a process started with the inherited environment (no domain of its
+    own) can meet no process of the other worker. In the controller of a run with workers,
+    before they start: the sim's kernels compiled into numba's cache, once. The graph group
+    starts at once, and on a cold cache (CI) each sim process it starts would otherwise
+    compile them itself, for minutes on a loaded machine, inside the tests' timeouts; in a
+    serial run the in-process tests before the graph files compile them."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER")  # "gw0", "gw1", ...: set in a worker only
+    if worker:
+        os.environ["ROS_DOMAIN_ID"] = str(1 + int(worker.removeprefix("gw")))
+    elif getattr(session.config.option, "numprocesses", None):
+        for overrides in (["model=dumbbell"], ["model=ancf"],
+                          ["model=ancf", "integrator.method=generalized_alpha"]):
+            sim = Simulation(load("reference", overrides))
+            sim.switch_closed = True
+            sim.advance(2.0)
 
 
 # The shipped scenarios couple the Lorentz force (electro.enabled: true); a test whose oracle is
