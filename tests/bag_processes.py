@@ -21,7 +21,9 @@ from rclpy.signals import SignalHandlerOptions
 import edt_sim_ros
 from edt_msgs_py.topics import TETHER_NODES, resolved
 
-TIMEOUT_S = 20.0  # bound on every wait
+#: bound on every wait (each returns as soon as its event came): a hang guard, generous for a
+#: loaded CI machine where a sim's start and DDS discovery take tens of seconds
+TIMEOUT_S = 60.0
 
 
 def ros_env(domain_id, tmp_path):

@@ -23,7 +23,9 @@ pytestmark = pytest.mark.graph
 SCENARIO_TOPIC = SCENARIO.name  # the sim's latched topic
 LATCHED = SCENARIO.qos  # TRANSIENT_LOCAL
 SCENARIO_YAML = "model: dumbbell\ntether:\n  length_m: 5000.0\n"
-RECORD_S = 6.0  # the recorder's wall-clock duration (discovery takes about a second)
+#: the recorder's wall-clock duration: discovery takes about a second on a quiet machine and
+#: several on a loaded one (CI), and the recorder must have matched the publisher within it
+RECORD_S = 20.0
 
 
 def test_record_keeps_a_latched_message_published_before_it_started_and_play_relatches(
@@ -54,11 +56,12 @@ def test_record_keeps_a_latched_message_published_before_it_started_and_play_rel
     with ros_node("latched_subscriber", 184) as (node, executor):
         node.create_subscription(String, SCENARIO_TOPIC, lambda m: received.append(m.data),
                                  LATCHED)
-        args = ["play", bag, "--rate", "0", "--wait-for-subscribers-s", "3",
-                "--ack-timeout-s", "3"]
+        # both bounds end as soon as the subscriber matched / acknowledged: generous for CI
+        args = ["play", bag, "--rate", "0", "--wait-for-subscribers-s", "30",
+                "--ack-timeout-s", "30"]
         with killed_at_exit(start_edt(args, 184, tmp_path)) as proc:
             wait_until(lambda: proc.poll() is not None, "play to end", executor)
             stdout, stderr = proc.communicate(timeout=TIMEOUT_S)
-            wait_until(lambda: received, "the replayed scenario", executor, timeout_s=2.0)
+            wait_until(lambda: received, "the replayed scenario", executor)
     assert proc.returncode == 0, stderr
     assert received == [SCENARIO_YAML]

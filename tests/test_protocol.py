@@ -604,7 +604,8 @@ def test_parameter_services_answer_during_a_run(tmp_path):
     bag = tmp_path / "params.mcap"
     run = subprocess.Popen([EDT, "run", "reference", "--controller", "on_off", "--set", FAST[0],
                             "--duration-s", "1e6", "--bag", str(bag)], env=env_of(165),
-                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                           start_new_session=True)  # its own process group: see finally
     context = Context()
     rclpy.init(context=context, domain_id=165, signal_handler_options=SignalHandlerOptions.NO)
     try:
@@ -632,7 +633,12 @@ def test_parameter_services_answer_during_a_run(tmp_path):
     finally:
         context.try_shutdown()
         run.send_signal(signal.SIGINT)
-        run.wait(timeout=15)
+        try:
+            run.wait(timeout=60)  # a hang guard: the stop itself is test_stopping's
+        except subprocess.TimeoutExpired:  # never leave the run of 1e6 s (and its nodes) behind
+            os.killpg(run.pid, signal.SIGKILL)
+            run.wait()
+            raise
 
 
 @pytest.mark.graph
