@@ -34,7 +34,7 @@ from edt_sim_ros.nodes import play as play_node
 from edt_sim_ros.nodes import record as record_node
 
 N = 20  # messages per topic
-TIMEOUT_S = 60.0  # bound on every wait of a graph test (each ends at its event: a hang guard for CI)
+TIMEOUT_S = 60.0  # bound on every wait of a graph test (each ends at its event: a hang guard)
 QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                  reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
