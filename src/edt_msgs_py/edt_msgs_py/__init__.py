@@ -26,8 +26,9 @@ _HOMES = {
                      "VISUALIZATION_QOS"), "qos"),
     **dict.fromkeys(("ALL_TOPICS", "CLOCK", "COM", "CONTROLLER_STATE_TOPICS", "CURRENT",
                      "CURRENT_CMD", "DIAGNOSTICS", "LIBRATION", "LIBRATION_ANGLE",
-                     "LORENTZ_FORCE", "LORENTZ_TORQUE", "ORBIT", "ROSOUT", "SCENARIO", "SIM_LATCHED",
-                     "SIM_LOG", "SIM_OPTIONAL", "SIM_PER_ORBIT", "SIM_PUBLISHES", "SIM_STATUS", "SIM_SUBSCRIBES",
+                     "LORENTZ_FORCE", "LORENTZ_TORQUE", "ORBIT", "ROSOUT", "SCENARIO",
+                     "SIM_LATCHED", "SIM_LOG", "SIM_OPTIONAL", "SIM_PER_ORBIT", "SIM_PUBLISHES",
+                     "SIM_STATUS", "SIM_SUBSCRIBES",
                      "SWITCH_STATE", "TETHER_CURRENT", "TETHER_MARKER", "TETHER_NODES",
                      "Direction", "Topic", "resolved", "topic_by_name"), "topics"),
 }
