@@ -25,7 +25,7 @@ from rosbags.highlevel import AnyReader
 from bag_processes import killed_at_exit, ros_env, ros_node, wait_until
 from conftest import SWITCHING_LAW_FILE, switching_law
 from test_closed_loop import commands_of, states_by_topic
-from edt_msgs_py.topics import (DIAGNOSTICS, SCENARIO, SIM_PUBLISHES, TETHER_MARKER,
+from edt_msgs_py.topics import (CLOCK, DIAGNOSTICS, SCENARIO, SIM_PUBLISHES, TETHER_MARKER,
                                 TETHER_NODES, resolved)
 from edt_sim_ros import launcher
 from edt_sim_ros.bag import BagReader
@@ -97,7 +97,9 @@ def test_two_namespaced_graphs_share_one_domain_and_record_their_own_runs(tmp_pa
         assert graph_states[TETHER_MARKER.name] == local_states[TETHER_MARKER.name]
         with BagReader(graph_bag) as reader:
             assert reader.metadata["graph"]["namespace"] == "/" + ns.lstrip("/")
-            assert set(reader.topics) == set(local_states)  # the contract's names, no prefix
+            graph_topics = set(reader.topics)
+        with BagReader(local_bag) as reader:
+            assert graph_topics == set(reader.topics)  # the contract's names, no prefix
     switched = {ns: [closed for _, closed in commands_of(tmp_path / f"{law}.mcap")]
                 for ns, (_, law, _, _) in GRAPHS.items()}
     assert switched["run_a"][:9] != switched["/fleet/run_b"]  # each its own law's switching
@@ -141,7 +143,12 @@ def test_record_of_a_namespaced_graph_keeps_the_contract_names_and_its_clock(tmp
     assert set(got) == {t.name for t in topics}  # the contract's names, no /run_c prefix
     for topic in SIM_PUBLISHES:
         bits = [b for _, b in got[topic.name]]
-        assert bits == [b for _, b in own[topic.name]], topic.name  # every state of the run
+        expected = [b for _, b in own[topic.name]]
+        if topic is CLOCK:  # KEEP_LAST 1 (CLOCK_QOS): a slow reader may miss a tick, not reorder
+            ticks = iter(expected)
+            assert all(tick in ticks for tick in bits) and bits[-1] == expected[-1]
+            continue
+        assert bits == expected, topic.name  # every state of the run (KEEP_LAST 100)
     # on run_c's clock (/run_c/clock): log times are sim times, not wall times, nor 0 (no clock)
     assert all(0 < t <= duration_s * 10**9 for topic in SIM_PUBLISHES
                for t, _ in got[topic.name][1:])
@@ -163,8 +170,11 @@ def test_namespace_option_is_checked_and_resolves_the_contract_names():
 # --- a running sim in the standard tools --------------------------------------------------------
 
 SIM_DOMAIN = 222
-SIM_DURATION_S = 40
-SIM_RTF = 10.0  # free-run at 10x: about 4 s of wall clock, several diagnostics
+#: free-run at (at most) 10x: about 20 s of wall clock, a window in which the observer must
+#: discover the sim's parameter services and have them answer (the services go with the node
+#: at the end of the run; at 40 s of sim time a loaded CI machine missed that window)
+SIM_DURATION_S = 200
+SIM_RTF = 10.0
 
 
 @pytest.fixture(scope="module")
