@@ -1,10 +1,7 @@
 """Drag (environment.atmosphere; core/atmosphere.py).
 
 Oracles: King-Hele's decay of a circular orbit in an exponential, co-rotating atmosphere
-(King-Hele, Satellite Orbits in an Atmosphere, Blackie 1987, ch. 4: for e = 0 the orbit stays
-circular and da/dt = -F delta sqrt(mu a) rho(a), delta = C_D A / m, F = (1 - omega_E a cos i
-/ v)^2 the atmosphere's rotation factor; with sqrt(a) held at a_0 over the decay,
-exp((a - a_0)/H) = 1 - F delta sqrt(mu a_0) rho(a_0) t / H); the drag formulas themselves
+(tests/oracles.py, :func:`king_hele_circular_decay_m`); the drag formulas themselves
 at a chosen state (-1/2 rho C_D A |v_rel| v_rel on a body; the cross-flow on a cylinder); and
 pymsis called directly for the MSIS grid.
 """
@@ -20,6 +17,7 @@ from edt_sim_ros.core import atmosphere as atm
 from edt_sim_ros.core.ionosphere import geodetic
 from edt_sim_ros.core.simulation import Simulation, build_atmosphere
 from edt_sim_ros.scenarios import load
+from oracles import king_hele_circular_decay_m
 
 RHO0, H0, SCALE = 1e-9, 450e3, 60e3  # a dense test atmosphere: ~0.5 km of decay per orbit
 SPHERE = ["model=dumbbell", "electro.enabled=false", "environment.atmosphere=exponential",
@@ -46,9 +44,8 @@ def test_sphere_decays_as_king_hele():
     for orbit in range(1, 4):
         sim.advance(period)
         t = orbit * period
-        closed = a0 + SCALE * math.log(1.0 - factor * delta * math.sqrt(mu * a0) * rho_a0 * t
-                                       / SCALE)
-        assert _semi_major_axis(sim) - a0 == pytest.approx(closed - a0, rel=3e-3)  # 8.6e-4
+        closed = king_hele_circular_decay_m(a0, t, mu, rho_a0, SCALE, delta, factor)
+        assert _semi_major_axis(sim) - a0 == pytest.approx(closed, rel=3e-3)  # 8.6e-4
     assert a0 - _semi_major_axis(sim) > 1000.0  # the decay the test measures
 
 
