@@ -27,7 +27,8 @@ from oracles import king_hele_circular_decay_m
 
 RHO0, H0, SCALE = 1e-9, 450e3, 60e3  # a dense exponential test atmosphere (as test_atmosphere)
 SPHERE = ["electro.enabled=false", "environment.atmosphere=exponential",
-          f"environment.exponential_density_kg_m3={RHO0}", f"environment.exponential_altitude_m={H0}",
+          f"environment.exponential_density_kg_m3={RHO0}",
+          f"environment.exponential_altitude_m={H0}",
           f"environment.exponential_scale_height_m={SCALE}", "tether.drag_coefficient=0",
           "sub.drag_area_m2=0", "main.drag_area_m2=10", "main.drag_coefficient=2.2"]
 CASE1_AT_MAIN = ["model=dumbbell", "capture.node=main"]
@@ -97,9 +98,10 @@ def test_semi_major_axis_change_is_gauss_with_the_runs_own_force(case1_run):
     pt = np.einsum("ij,ij->i", run["v"], run["tidal"])
     tidal_power = 0.5 * (pt[:-1] + pt[1:])
     a_pred, a_lorentz = a_sim[0], a_sim[0]
+    m = run["mass_kg"]
     for k in range(dt.size):
-        a_pred += dt[k] * 2 * a_pred ** 2 / mu * (lorentz_power[k] + tidal_power[k]) / run["mass_kg"]
-        a_lorentz += dt[k] * 2 * a_lorentz ** 2 / mu * lorentz_power[k] / run["mass_kg"]
+        a_pred += dt[k] * 2 * a_pred ** 2 / mu * (lorentz_power[k] + tidal_power[k]) / m
+        a_lorentz += dt[k] * 2 * a_lorentz ** 2 / mu * lorentz_power[k] / m
     change = a_sim[-1] - a_sim[0]
     assert change < -1000.0  # the decay the test measures (~335 m per orbit)
     assert a_pred - a_sim[0] == pytest.approx(change, rel=1e-5)  # measured 1e-7
