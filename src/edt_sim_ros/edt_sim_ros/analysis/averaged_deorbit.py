@@ -57,12 +57,13 @@ from scipy.integrate import solve_ivp
 from edt_sim_ros.core import atmosphere as atm
 from edt_sim_ros.core.electrodynamics import closed_circuit_force, workspace
 from edt_sim_ros.core.errors import InputError
+from edt_sim_ros.core.frames import gmst_rad, parse_epoch
 from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.oml import OmlStatus
 from edt_sim_ros.core.simulation import build_atmosphere, build_electro, build_mechanics
 
-__all__ = ["DeorbitCurve", "RateTable", "deorbit_curve", "psi_at_start", "rate_m_s", "rate_table",
-           "start_semi_major_axis_m", "system_masses"]
+__all__ = ["DeorbitCurve", "RateTable", "deorbit_curve", "psi_at_start", "psi_of", "rate_m_s",
+           "rate_table", "start_semi_major_axis_m", "system_masses"]
 
 #: the simulator's grids repeat one day of universal time, s
 DAY_S = 86400.0
@@ -118,12 +119,19 @@ def _noon_right_ascension(gmst_epoch_rad, omega_rad_s, epoch_ut_h, t_s):
     return gmst_epoch_rad + omega_rad_s * t_s + (12.0 - ut_h) * math.pi / 12.0
 
 
+def psi_of(scenario, raan_rad, t_s):
+    """psi of an orbit plane of right ascension of the node ``raan_rad`` at time ``t_s``: the
+    RAAN minus the right ascension of local noon in the simulator's frozen-day environment, rad
+    in [0, 2 pi)."""
+    epoch = parse_epoch(scenario.electro.epoch, "electro.epoch")
+    ut_h = epoch.hour + epoch.minute / 60.0 + (epoch.second + epoch.microsecond * 1e-6) / 3600.0
+    noon = _noon_right_ascension(gmst_rad(epoch), scenario.earth.rotation_rate_rad_s, ut_h, t_s)
+    return (raan_rad - noon) % (2 * math.pi)
+
+
 def psi_at_start(scenario):
-    """psi of the scenario's orbit at t = 0: its RAAN minus the right ascension of local noon in
-    the simulator's frozen-day environment, rad in [0, 2 pi)."""
-    ed = _electrodynamics(scenario)
-    return (scenario.orbit.raan_rad - _noon_right_ascension(
-        ed.gmst_epoch_rad, scenario.earth.rotation_rate_rad_s, ed.epoch_ut_h, 0.0)) % (2 * math.pi)
+    """psi of the scenario's orbit at t = 0, rad (:func:`psi_of`)."""
+    return psi_of(scenario, scenario.orbit.raan_rad, 0.0)
 
 
 @kernel

@@ -1,6 +1,6 @@
 """Reproduce the paper's studies and write the claims report.
 
-  ./edt reproduce [--section 4.1|4.2|4.3|price|all] [--workers N] [--scheduler ADDRESS]
+  ./edt reproduce [--section 4.1|4.2|4.3|price|deorbit|all] [--workers N] [--scheduler ADDRESS]
                   [--report-dir DIR] [--run-dir DIR] [--quick] [--report-only]
 
 Runs the sweeps of each section (edt_sim_ros.reproduce.studies) on a local Dask cluster of N
@@ -12,18 +12,26 @@ laws one after the other in this process (edt_sim_ros.reproduce.price) and keeps
 --run-dir/price/rows.jsonl.  --quick runs a few hundred seconds of a
 4-element tether: a smoke test of the pipeline whose report says so.  --report-only runs
 nothing and rewrites the report from the tables and bags of an earlier run.  Prints the claims.
+
+Section deorbit (issue 18, beyond the paper) is run only when named, not by "all": its deorbits
+from 450 to 250 km run as Dask tasks (edt_sim_ros.reproduce.deorbit), keep their rows in
+--run-dir/deorbit/rows.jsonl and write --report-dir/DEORBIT.md (REPORT.md is left alone); it
+prints each run's check against the orbit-averaged model.
 """
 
 import sys
 
 from edt_sim_ros.cli.options import whole_number
 from edt_sim_ros.reproduce import SECTIONS, reproduce
+from edt_sim_ros.reproduce.studies import OWN_REPORT_SECTIONS
 from edt_sim_ros.reproduce.report import DEFAULT_REPORT_DIR, DEFAULT_RUN_ROOT
 
 
 def add_arguments(parser):
-    parser.add_argument("--section", choices=SECTIONS + ("all",), default="all",
-                        help="which section of the paper (default all)")
+    parser.add_argument("--section", choices=SECTIONS + OWN_REPORT_SECTIONS + ("all",),
+                        default="all",
+                        help="which section (default all: the paper's and price; deorbit only "
+                             "when named, to DEORBIT.md)")
     parser.add_argument("--workers", type=whole_number(0, 1024), default=2, metavar="N",
                         help="local Dask workers, one thread each (default 2; 0: serially)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
@@ -44,6 +52,19 @@ def run(args):
     sections = SECTIONS if args.section == "all" else (args.section,)
     command = "./edt reproduce " + " ".join(sys.argv[2:]) if len(sys.argv) > 2 else \
         "./edt reproduce"
+    if args.section == "deorbit":
+        from edt_sim_ros.reproduce.deorbit import run_section
+
+        path, rows, checks = run_section(args.run_dir, args.report_dir, workers=args.workers,
+                                         scheduler=args.scheduler, quick=args.quick,
+                                         report_only=args.report_only, command=command.strip())
+        for row, check in zip(rows, checks):
+            verdict = ("no complete orbits: " + str(row.get("error")) if check is None else
+                       f"{100 * check.difference:+.1f} % ({check.judged_on}): "
+                       f"{'holds' if check.holds else 'does not hold'}")
+            print(f"{row['label']}: {verdict}")
+        print(f"report: {path}")
+        return 0
     path, claims = reproduce(sections, args.run_dir, args.report_dir, workers=args.workers,
                              scheduler=args.scheduler, quick=args.quick, command=command.strip(),
                              report_only=args.report_only)

@@ -16,7 +16,9 @@ cost.
   sub, speed inertial or relative to the node), uncontrolled, in the dumbbell; then each case
   under the reading that keeps the tether from tumbling (main, inertial; the readings study
   shows it is the only one) with every law, six orbits, ANCF (Figure 12);
-* price: no sweep (:mod:`edt_sim_ros.reproduce.price` runs its laws through one driver).
+* price: no sweep (:mod:`edt_sim_ros.reproduce.price` runs its laws through one driver);
+* deorbit: no sweep either (:mod:`edt_sim_ros.reproduce.deorbit` runs its deorbits as Dask
+  tasks of the closed loop with per-orbit records, no bags).
 """
 
 from edt_controller_ros.laws import LAWS
@@ -24,6 +26,9 @@ from edt_controller_ros.laws import LAWS
 #: The sections, in report order ("price": the price of a quiet tether, beyond the paper,
 #: :mod:`edt_sim_ros.reproduce.price`; it runs through its own driver, not a sweep).
 SECTIONS = ("4.1", "4.2", "4.3", "price")
+#: Sections with a report file of their own, run only when named (not by "all", not in
+#: REPORT.md): the deorbit study of issue 18 (:mod:`edt_sim_ros.reproduce.deorbit`, DEORBIT.md).
+OWN_REPORT_SECTIONS = ("deorbit",)
 #: The laws compared in Section 4.3, in the order of the report's tables. ``libration_damper``
 #: is ``energy_rate`` with its default options (tests/test_energy_rate.py: they decide the same
 #: at every state), so it is left out here; the price section runs both, energy_rate with a

@@ -1,0 +1,79 @@
+"""The deorbit section of the reproduction (reproduce/deorbit.py).
+
+Oracles: a linear descent, whose crossing of a level linear interpolation finds exactly; the
+averaged model's deorbit time under a constant rate, (h0 - h_stop) / (u c) with u the time mean
+of the switch fraction; and a quick run of the section end to end (its report and its rows).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from edt_sim_ros.analysis import averaged_deorbit as ad
+from edt_sim_ros.core.orbit_record import ORBIT_FIELDS
+from edt_sim_ros.reproduce import deorbit as d
+from edt_sim_ros.scenarios import load
+
+
+def test_crossing_time_of_a_linear_descent():
+    t = np.array([0.0, 700.0, 1500.0, 5000.0, 5200.0])
+    h = 300e3 - 0.02 * t
+    assert d.crossing_time_s(t, h, 250e3 + 0.02 * 1800.0) == pytest.approx(1700.0, rel=1e-12)
+    assert d.crossing_time_s(t, h, 300e3) == 0.0
+    assert math.isnan(d.crossing_time_s(t, h, 100e3))
+
+
+def _records(mid_s, height_m, fraction, radius_m, span_s):
+    rows = []
+    for k, (t, h, u, s) in enumerate(zip(mid_s, height_m, fraction, span_s)):
+        values = dict.fromkeys(ORBIT_FIELDS, 0.0)
+        values.update(orbit=k + 1, t_start_s=t - s / 2, t_end_s=t + s / 2,
+                      semi_major_axis_m=radius_m + h, switch_on_fraction=u)
+        rows.append([values[name] for name in ORBIT_FIELDS])
+    return rows
+
+
+def test_check_against_a_constant_rate():
+    scenario = load(d.SCENARIO, d.SETTINGS)
+    radius = scenario.earth.equatorial_radius_m
+    rate = 0.05  # m/s of a - R_E at u = 1, everywhere
+    altitudes = np.array([240e3, 460e3])
+    table = ad.RateTable(altitudes, np.array([0.0]), np.full((2, 1), -rate), np.zeros((2, 1)),
+                         np.ones((2, 1)), np.zeros(2))
+    span = np.array([5000.0, 6000.0, 5000.0])  # unequal orbits: u is a time mean
+    fraction = np.array([0.2, 0.6, 0.2])
+    u = float(np.dot(fraction, span) / span.sum())
+    mid = np.array([2500.0, 8000.0, 13500.0])
+    height = 440e3 - u * rate * (mid - mid[0])
+    run_days = 40.0
+    row = {"records": _records(mid, height, fraction, radius, span),
+           "summary": {"deorbit_time_s": run_days * d.DAY_S}}
+    check = d.check_run(row, table, scenario)
+    expected_days = (mid[0] + (440e3 - d.STOP_ALTITUDE_M) / (u * rate)) / d.DAY_S
+    assert check.mean_switch_fraction == pytest.approx(u, rel=1e-12)
+    assert check.model_deorbit_days == pytest.approx(expected_days, rel=1e-6)
+    assert check.difference == pytest.approx((expected_days - run_days) / run_days, rel=1e-6)
+    assert check.judged_on == "deorbit time"
+    assert check.model_drop_km == pytest.approx(check.run_drop_km, rel=1e-6)
+    # no deorbit in the horizon: judged on the drop, which here agrees
+    row["summary"] = {"deorbit_time_s": None}
+    check = d.check_run(row, table, scenario)
+    assert check.judged_on == "altitude drop over the horizon"
+    assert abs(check.difference) < 1e-6 and check.holds
+
+
+@pytest.mark.slow
+def test_quick_section_writes_its_report(tmp_path):
+    path, rows, checks = d.run_section(tmp_path / "runs", tmp_path / "report", workers=0,
+                                       quick=True, command="pytest")
+    text = path.read_text()
+    assert path.name == "DEORBIT.md" and "quick smoke run" in text
+    assert (tmp_path / "report" / d.FIGURE_DIR / "deorbit.png").stat().st_size > 0
+    assert len(rows) == 2 and all(row["error"] is None for row in rows)
+    assert all(len(row["records"]) >= 2 for row in rows)
+    assert all(check is not None and math.isfinite(check.difference) for check in checks)
+    assert (tmp_path / "runs" / "deorbit" / d.ROWS_FILE).is_file()
+    again, _, _ = d.run_section(tmp_path / "runs", tmp_path / "report", quick=True,
+                                report_only=True, command="pytest --report-only")
+    assert again.read_text().count("|") == text.count("|")
