@@ -1,8 +1,8 @@
 """The deorbit section of the reproduction (reproduce/deorbit.py).
 
-Oracles: a linear descent, whose crossing of a level linear interpolation finds exactly; the
-averaged model's deorbit time under a constant rate, (h0 - h_stop) / (u c) with u the time mean
-of the switch fraction; and a quick run of the section end to end (its report and its rows).
+Oracles: the averaged model's deorbit time under a constant rate, (h0 - h_stop) / (u c) with u
+the time mean of the switch fraction and h_stop the stop plus the run's a e; and a quick run of
+the section end to end (its report and its rows).
 """
 
 import math
@@ -16,12 +16,7 @@ from edt_sim_ros.reproduce import deorbit as d
 from edt_sim_ros.scenarios import load
 
 
-def test_crossing_time_of_a_linear_descent():
-    t = np.array([0.0, 700.0, 1500.0, 5000.0, 5200.0])
-    h = 300e3 - 0.02 * t
-    assert d.crossing_time_s(t, h, 250e3 + 0.02 * 1800.0) == pytest.approx(1700.0, rel=1e-12)
-    assert d.crossing_time_s(t, h, 300e3) == 0.0
-    assert math.isnan(d.crossing_time_s(t, h, 100e3))
+ECCENTRICITY = 1.2e-3  # J2's and the circular start's (~8 km of a e at 450 km)
 
 
 def _records(mid_s, height_m, fraction, radius_m, span_s):
@@ -29,7 +24,8 @@ def _records(mid_s, height_m, fraction, radius_m, span_s):
     for k, (t, h, u, s) in enumerate(zip(mid_s, height_m, fraction, span_s)):
         values = dict.fromkeys(ORBIT_FIELDS, 0.0)
         values.update(orbit=k + 1, t_start_s=t - s / 2, t_end_s=t + s / 2,
-                      semi_major_axis_m=radius_m + h, switch_on_fraction=u)
+                      semi_major_axis_m=radius_m + h, switch_on_fraction=u,
+                      eccentricity=ECCENTRICITY)
         rows.append([values[name] for name in ORBIT_FIELDS])
     return rows
 
@@ -50,7 +46,8 @@ def test_check_against_a_constant_rate():
     row = {"records": _records(mid, height, fraction, radius, span),
            "summary": {"deorbit_time_s": run_days * d.DAY_S}}
     check = d.check_run(row, table, scenario)
-    expected_days = (mid[0] + (440e3 - d.STOP_ALTITUDE_M) / (u * rate)) / d.DAY_S
+    stop = d.STOP_ALTITUDE_M + (radius + height[-1]) * ECCENTRICITY
+    expected_days = (mid[0] + (440e3 - stop) / (u * rate)) / d.DAY_S
     assert check.mean_switch_fraction == pytest.approx(u, rel=1e-12)
     assert check.model_deorbit_days == pytest.approx(expected_days, rel=1e-6)
     assert check.difference == pytest.approx((expected_days - run_days) / run_days, rel=1e-6)

@@ -207,20 +207,6 @@ def read_rows(run_root):
     return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
 
 
-def crossing_time_s(t_s, values, level):
-    """First time ``values`` (sampled at ``t_s``) fall to ``level``, by linear interpolation
-    between the samples around it; nan if they never do."""
-    t_s, values = np.asarray(t_s, float), np.asarray(values, float)
-    below = np.flatnonzero(values <= level)
-    if below.size == 0:
-        return math.nan
-    k = below[0]
-    if k == 0:
-        return float(t_s[0])
-    w = (values[k - 1] - level) / (values[k - 1] - values[k])
-    return float(t_s[k - 1] + w * (t_s[k] - t_s[k - 1]))
-
-
 def records_array(row):
     """The row's records as a dict of arrays keyed by :data:`ORBIT_FIELDS`."""
     a = np.array(row["records"], float).reshape(-1, len(ORBIT_FIELDS))
@@ -232,8 +218,8 @@ class Check(NamedTuple):
 
     mean_switch_fraction: float  #: u of the run (time mean over its orbits)
     run_deorbit_days: float  #: the run's deorbit_time_s (mean perigee at 250 km), days (nan)
-    run_a_crossing_days: float  #: when the run's mean a - R_E crossed 250 km, days (nan)
-    model_deorbit_days: float  #: the averaged model's time to a - R_E = 250 km, days
+    model_deorbit_days: float  #: the averaged model's time to a - R_E = 250 km + (a e of the
+    #                            run's last orbit): its perigee at 250 km, days
     run_drop_km: float  #: a - R_E lost from the first orbit's middle to the last's, km
     model_drop_km: float  #: the averaged model's drop over the same time, km
     run_rate_m_day: float  #: the run's mean decay rate over its orbits, m/day
@@ -258,7 +244,10 @@ def check_run(row, table, scenario):
     span = rec["t_end_s"] - rec["t_start_s"]
     u = float(np.dot(rec["switch_on_fraction"], span) / span.sum())
     psi0 = ad.psi_of(scenario, float(rec["raan_rad"][0]), float(mid[0]))
-    curve = ad.deorbit_curve(table, u, float(height[0]), STOP_ALTITUDE_M, psi0)
+    # the run stops on its mean perigee a (1 - e): the circular model on the a at which the run's
+    # last orbit has its perigee at the stop (e is J2's and the initial state's, not the force's)
+    below_km = float(rec["semi_major_axis_m"][-1] * rec["eccentricity"][-1] / 1e3)
+    curve = ad.deorbit_curve(table, u, float(height[0]), STOP_ALTITUDE_M + 1e3 * below_km, psi0)
     model_days = (mid[0] + curve.deorbit_time_s) / DAY_S
     elapsed = mid[-1] - mid[0]
     model_height = float(np.interp(elapsed, curve.t_s, curve.altitude_m))
@@ -272,11 +261,10 @@ def check_run(row, table, scenario):
     else:
         difference, judged_on = (model_drop - run_drop) / run_drop, "altitude drop over the horizon"
     angle = np.radians(rec["angle_from_vertical_max_deg"])
-    return Check(u, run_days, crossing_time_s(mid, height, STOP_ALTITUDE_M) / DAY_S, model_days,
+    return Check(u, run_days, model_days,
                  run_drop / 1e3, model_drop / 1e3, run_drop / elapsed * DAY_S,
                  model_drop / elapsed * DAY_S, float(np.degrees(angle.max())),
-                 float(1.0 - np.dot(np.cos(angle) ** 2, span) / span.sum()),
-                 float(rec["semi_major_axis_m"][-1] * rec["eccentricity"][-1] / 1e3),
+                 float(1.0 - np.dot(np.cos(angle) ** 2, span) / span.sum()), below_km,
                  difference, judged_on, abs(difference) <= TOLERANCE)
 
 
@@ -308,8 +296,9 @@ def _table(header, body):
     return "\n".join(lines + ["| " + " | ".join(str(c) for c in row) + " |" for row in body])
 
 
-#: the altitude bands of the along-the-way table, m (a - R_E), top down
-BANDS_M = (450e3, 425e3, 400e3, 375e3, 350e3, 325e3, 300e3, 275e3, 250e3)
+#: the altitude bands of the along-the-way table, m (a - R_E), top down (the first is open
+#: above: the first orbit's mean a sits ~1 km above the start's radius with J2)
+BANDS_M = (math.inf, 425e3, 400e3, 375e3, 350e3, 325e3, 300e3, 275e3, 250e3, -math.inf)
 
 
 def along_the_way(row, radius_m):
@@ -321,7 +310,10 @@ def along_the_way(row, radius_m):
     for top, bottom in zip(BANDS_M, BANDS_M[1:]):
         band = (height <= top) & (height > bottom)
         if band.any():
-            out.append([f"{top / 1e3:g}-{bottom / 1e3:g}", int(band.sum()),
+            name = (f"above {bottom / 1e3:g}" if math.isinf(top) else
+                    f"below {top / 1e3:g}" if math.isinf(bottom) else
+                    f"{top / 1e3:g}-{bottom / 1e3:g}")
+            out.append([name, int(band.sum()),
                         _num(float(rec["current_mean_a"][band].mean()), 3),
                         _num(float(rec["switch_on_fraction"][band].mean()), 3),
                         _num(float(rec["angle_from_vertical_max_deg"][band].max()), 1),
@@ -380,19 +372,19 @@ def deorbit_markdown(rows, checks, radius_m, command, wall_s, tables_wall_s, qui
         summary = row.get("summary") or {}
         status = row.get("error") or summary.get("stop_reason") or "-"
         if check is None:
-            body.append([row["label"], *["-"] * 10, _num(row.get("wall_time_s"), 0),
+            body.append([row["label"], *["-"] * 9, _num(row.get("wall_time_s"), 0),
                          str(status)[:60]])
             continue
         body.append([row["label"], summary.get("orbits_completed", "-"),
                      _num(check.mean_switch_fraction, 3), _num(check.run_deorbit_days, 2),
-                     _num(check.run_a_crossing_days, 2), _num(check.model_deorbit_days, 2),
+                     _num(check.model_deorbit_days, 2),
                      f"{_num(check.run_rate_m_day, 0)} / {_num(check.model_rate_m_day, 0)}",
                      f"{100 * check.difference:+.1f} % ({check.judged_on}): "
                      f"{'holds' if check.holds else '**does not hold**'}",
                      _num(check.angle_max_deg, 1), _num(100 * check.tilt_loss, 1),
                      _num(check.perigee_below_a_km, 1), _num(row.get("wall_time_s"), 0), status])
     header = ["run", "orbits", "mean u", "deorbit (days, mean perigee 250 km)",
-              "mean a at 250 km (days)", "averaged model (days)",
+              "averaged model (days)",
               "decay rate run / model (m/day)", "model - run", "largest angle (deg)",
               "tilt loss <= (%)", "a - perigee at the end (km)", "wall (s)", "stop"]
     text = ["# Deorbit from 450 to 250 km: the simulator against the orbit-averaged model", "",
@@ -407,9 +399,11 @@ def deorbit_markdown(rows, checks, radius_m, command, wall_s, tables_wall_s, qui
             "Ap 15; in-process closed loop, stop at the end of the first orbit whose mean "
             "perigee is below 250 km. The ANCF does not fit the time today: not run.",
             f"- the check: the averaged model from the run's first orbit (its mean a, at its "
-            f"middle) with the run's mean switch fraction u; within {100 * TOLERANCE:g} % of "
-            "the run's deorbit time when the run reached 250 km, else of the altitude the run "
-            "lost over its horizon.", "", _table(header, body)]
+            f"middle) with the run's mean switch fraction u, down to the a at which the run's "
+            f"last orbit has its perigee at 250 km (a e below a: the column 'a - perigee'); "
+            f"within {100 * TOLERANCE:g} % of the run's deorbit time when the run reached "
+            "250 km, else of the altitude the run lost over its horizon.", "",
+            _table(header, body)]
     if figure:
         text += ["", f"![altitude, current and libration per orbit]({figure})"]
     text += ["", "## Along the way (per-orbit records, by band of mean a - R_E)", ""]
@@ -440,9 +434,10 @@ WHAT_DIFFERS = (
     "cos^2(theta) and 1 of the model's; 'tilt loss <=' is 1 - the time mean of cos^2 of each "
     "orbit's largest angle, an upper bound of what the tilt costs (the mean angle is smaller "
     "than the largest). The model then comes down sooner than the run by up to about that "
-    "share. (2) Eccentricity: the run stops on the mean perigee, a (1 - e), the model on a; "
-    "'a - perigee at the end' is the altitude that makes the run's deorbit earlier than its "
-    "mean a's crossing (the column 'mean a at 250 km'). (3) A law's switch correlates with the "
+    "share. (2) Eccentricity: the run stops on its mean perigee a (1 - e); J2 and the circular "
+    "start give it an e of ~1e-3, a perigee ~8 km below a, which the circular model lacks, so "
+    "the model is stopped where a - R_E = 250 km + a e of the run's last orbit ('a - perigee "
+    "at the end'); the run stops before its mean a reaches 250 km. (3) A law's switch correlates with the "
     "state: the damping law closes the circuit by the libration's phase, not where the force "
     "is largest, so its mean u is a reading of the law, not a property of the force. (4) The "
     "model's averages over the argument of latitude and one day of UT are exact for a long run; "
