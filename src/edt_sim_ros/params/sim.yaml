@@ -15,10 +15,12 @@
     command_timeout_s: 5.0     # lockstep: wall-clock wait for a command before a miss, s (> 0)
     connect_timeout_s: 60.0    # lockstep: wall-clock wait for a controller, s (> 0)
     real_time_factor: 0.0      # free-run: sim seconds per wall second, 0 = flat out (>= 0)
+    until_altitude_m: 0.0      # stop after the first orbit whose mean perigee is below this, m; 0 = off (>= 0)
     duration_s: 0.0            # simulated time to run, s; 0 = `orbits` orbital periods (>= 0)
     orbits: 1.0                # run length in orbital periods when duration_s is 0 (> 0)
     bag: ""                    # MCAP file the node records its own run to; "" = none
     foxglove: ""               # serve the run live to the Foxglove app at [HOST:]PORT (loopback); "" = none
     marker_period_s: 10.0      # sim time between two /edt/tether/marker, s; 0 = no marker (>= 0)
+    record_period_s: 0.0       # sim time between two states the bag keeps, s; 0 = every state (>= 0)
     summary_path: ""           # where to write the run's JSON summary; "" = none
     progress: false            # print progress (sim time, real-time factor) to stderr
