@@ -59,11 +59,12 @@ class Switching(NamedTuple):
 
 
 #: always-on to 250 km (the averaged model: 12-74 days); the damping law and the current off
-#: over a horizon of 30 days (the averaged model: months at the law's duty, and years without
-#: current). A constant law is asked every 60 s (its answer does not change; the state at 60 s
-#: costs ~0.3 s of wall time per orbit here against ~0.6 s at 10 s); the damping law every
-#: 10 s (issue 18's control period; the pitch period is ~3,240 s).
-HORIZON_S = 30 * DAY_S
+#: over a horizon of 5 days, 76 orbits (the averaged model: months to years at the law's duty,
+#: years without current; the horizon is what fits the time on this shared machine). A
+#: constant law is asked every 60 s (its answer does not change; ~0.25 s of CPU per orbit here
+#: against ~0.75 s at 10 s); the damping law every 10 s (issue 18's control period; the pitch
+#: period is ~3,240 s).
+HORIZON_S = 5 * DAY_S
 SWITCHINGS = (
     Switching("always-on", "always_on", {}, 60.0, 120 * DAY_S),
     Switching("damping law", DAMPING_LAW[0], DAMPING_LAW[1], 10.0, HORIZON_S),
