@@ -58,15 +58,18 @@ class Switching(NamedTuple):
     horizon_s: float  #: longest simulated time, s (the stop at 250 km may come first)
 
 
-#: always-on to 250 km (the averaged model: 12-74 days); the damping law and the current off
-#: over a horizon of 5 days, 76 orbits (the averaged model: months to years at the law's duty,
-#: years without current; the horizon is what fits the time on this shared machine). A
-#: constant law is asked every 60 s (its answer does not change; ~0.25 s of CPU per orbit here
-#: against ~0.75 s at 10 s); the damping law every 10 s (issue 18's control period; the pitch
-#: period is ~3,240 s).
-HORIZON_S = 5 * DAY_S
+#: Horizons: what fits the time on this machine, shared with other sessions (load 12-23 on
+#: 2 cores on 2026-12-18, the workers getting ~10 % of a core each). Always-on over 25 days:
+#: the equatorial runs reach 250 km (the averaged model: 12 and 18 days), the inclined ones do
+#: not (34 and 74 days) and are judged by their altitude drop; the damping law and the current
+#: off over 2 days, 30 orbits (the averaged model: months to years at the law's duty, years
+#: without current). A constant law is asked every 60 s (its answer does not change; ~0.25 s
+#: of CPU per orbit against ~0.75 s at 10 s); the damping law every 10 s (issue 18's control
+#: period; the pitch period is ~3,240 s).
+ALWAYS_ON_HORIZON_S = 25 * DAY_S
+HORIZON_S = 2 * DAY_S
 SWITCHINGS = (
-    Switching("always-on", "always_on", {}, 60.0, 120 * DAY_S),
+    Switching("always-on", "always_on", {}, 60.0, ALWAYS_ON_HORIZON_S),
     Switching("damping law", DAMPING_LAW[0], DAMPING_LAW[1], 10.0, HORIZON_S),
     Switching("current off", "passive", {}, 60.0, HORIZON_S),
 )
