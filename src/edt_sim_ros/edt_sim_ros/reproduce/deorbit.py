@@ -197,7 +197,7 @@ def run_study(runs, out_path, workers=2, scheduler=None):
 
 
 def read_rows(run_root):
-    """The rows an earlier run of the section left in ``run_root``.
+    """The rows an earlier run of the section left in ``run_root`` (in the order they ended).
 
     Raises
     ------
@@ -469,7 +469,9 @@ def run_section(run_root, report_dir, workers=2, scheduler=None, quick=False,
     runs = study_runs(quick)
     out_dir = Path(run_root) / "deorbit"
     if report_only:
-        rows = read_rows(run_root)
+        by_label = {row["label"]: row for row in read_rows(run_root)}
+        rows = [by_label.get(run.label, {"label": run.label, "error": "not run (no row)",
+                                         "summary": None, "records": []}) for run in runs]
         meta = json.loads((out_dir / _RUN_FILE).read_text()) if (out_dir / _RUN_FILE).is_file() \
             else {}
     else:
