@@ -224,11 +224,13 @@ class Check(NamedTuple):
     run_deorbit_days: float  #: the run's deorbit_time_s (mean perigee at 250 km), days (nan)
     model_deorbit_days: float  #: the averaged model's time to a - R_E = 250 km + (a e of the
     #                            run's last orbit): its perigee at 250 km, days
-    run_drop_km: float  #: a - R_E lost from the first orbit's middle to the last's, km
+    run_drop_km: float  #: a - R_E lost from the first orbit's middle to the last's (the
+    #                     least-squares slope of the orbit-mean a times the time), km
     model_drop_km: float  #: the averaged model's drop over the same time, km
     run_rate_m_day: float  #: the run's mean decay rate over its orbits, m/day
     model_rate_m_day: float  #: the model's over the same time, m/day
-    angle_max_deg: float  #: the run's largest angle from the vertical, deg
+    angle_max_deg: float  #: the run's largest angle from the vertical, deg (the
+    #                        tilt loss takes it at most 90 deg)
     tilt_loss: float  #: 1 - time mean over orbits of cos^2(largest angle): the along-track
     #                   force a tilt costs at most, against the model's vertical tether
     perigee_below_a_km: float  #: a - perigee (a e) of the run's last orbit, km
@@ -246,7 +248,7 @@ def check_run(row, table, scenario):
     mid = 0.5 * (rec["t_start_s"] + rec["t_end_s"])
     height = rec["semi_major_axis_m"] - radius
     span = rec["t_end_s"] - rec["t_start_s"]
-    u = float(np.dot(rec["switch_on_fraction"], span) / span.sum())
+    u = float(np.clip(np.dot(rec["switch_on_fraction"], span) / span.sum(), 0.0, 1.0))
     psi0 = ad.psi_of(scenario, float(rec["raan_rad"][0]), float(mid[0]))
     # the run stops on its mean perigee a (1 - e): the circular model on the a at which the run's
     # last orbit has its perigee at the stop (e is J2's and the initial state's, not the force's)
@@ -255,7 +257,9 @@ def check_run(row, table, scenario):
     model_days = (mid[0] + curve.deorbit_time_s) / DAY_S
     elapsed = mid[-1] - mid[0]
     model_height = float(np.interp(elapsed, curve.t_s, curve.altitude_m))
-    run_drop = height[0] - height[-1]
+    # the run's rate: the least-squares slope of its orbit-mean a (scatter ~1.3 m about a line:
+    # the first and last orbits alone would move a 2-day drag drop of ~10 m by ~20 %)
+    run_drop = -float(np.polyfit(mid - mid[0], height, 1)[0]) * elapsed
     model_drop = height[0] - model_height
     summary = row.get("summary") or {}
     deorbit_s = summary.get("deorbit_time_s")
@@ -264,7 +268,9 @@ def check_run(row, table, scenario):
         difference, judged_on = (model_days - run_days) / run_days, "deorbit time"
     else:
         difference, judged_on = (model_drop - run_drop) / run_drop, "altitude drop over the horizon"
-    angle = np.radians(rec["angle_from_vertical_max_deg"])
+    # beyond 90 deg the emitter is above the anode: no current (E_m <= 0), so cos^2 of the angle
+    # clipped at 90 deg bounds what the tilt costs
+    angle = np.radians(np.minimum(rec["angle_from_vertical_max_deg"], 90.0))
     return Check(u, run_days, model_days,
                  run_drop / 1e3, model_drop / 1e3, run_drop / elapsed * DAY_S,
                  model_drop / elapsed * DAY_S, float(np.degrees(angle.max())),
@@ -327,7 +333,8 @@ def along_the_way(row, radius_m):
 
 def libration_growth(row, radius_m):
     """Where the libration grows: the orbit and altitude of the largest angle from the vertical,
-    and the first orbit whose largest angle exceeds twice the first orbit's (None if none)."""
+    the first orbit whose largest angle exceeds twice the first orbit's and the first beyond
+    90 deg (None if none)."""
     rec = records_array(row)
     if rec["orbit"].size == 0:
         return None
@@ -336,10 +343,14 @@ def libration_growth(row, radius_m):
     peak = int(np.argmax(angle))
     grows = np.flatnonzero(angle > 2 * angle[0])
     first = int(grows[0]) if grows.size else None
+    over = np.flatnonzero(angle > 90.0)
+    tumble = int(over[0]) if over.size else None
     return {"peak_deg": float(angle[peak]), "peak_orbit": int(rec["orbit"][peak]),
             "peak_altitude_km": float(height[peak]),
             "doubled_orbit": None if first is None else int(rec["orbit"][first]),
-            "doubled_altitude_km": None if first is None else float(height[first])}
+            "doubled_altitude_km": None if first is None else float(height[first]),
+            "tumbles_orbit": None if tumble is None else int(rec["orbit"][tumble]),
+            "tumbles_altitude_km": None if tumble is None else float(height[tumble])}
 
 
 def plot_deorbit(rows, radius_m, path):
@@ -423,15 +434,23 @@ def deorbit_markdown(rows, checks, radius_m, command, wall_s, tables_wall_s, qui
             doubled = ("never doubles the first orbit's" if growth["doubled_orbit"] is None else
                        f"first exceeds twice the first orbit's in orbit "
                        f"{growth['doubled_orbit']} ({growth['doubled_altitude_km']:.0f} km)")
+            tumbles = ("" if growth["tumbles_orbit"] is None else
+                       f" It passes 90 deg (tumbles) in orbit {growth['tumbles_orbit']} "
+                       f"({growth['tumbles_altitude_km']:.0f} km).")
             text += [f"Libration: largest angle {growth['peak_deg']:.1f} deg in orbit "
                      f"{growth['peak_orbit']} ({growth['peak_altitude_km']:.0f} km); it "
-                     f"{doubled}.", ""]
+                     f"{doubled}.{tumbles}", ""]
     text += ["## What differs", "", WHAT_DIFFERS, ""]
     return "\n".join(text) + "\n"
 
 
 #: the report's reading of the differences (the columns that measure each)
 WHAT_DIFFERS = (
+    "(0) Tumbling: always-on tumbles the dumbbell in every setting here (largest angle ~180 "
+    "deg); upside down its emitter is above the anode and no current flows, and a spinning "
+    "tether's force averages out, so the run comes down two to four times slower than the "
+    "vertical tether of the model; the check does not hold, and the model is not a model of a "
+    "tumbling tether. "
     "The averaged model keeps the tether rigid and vertical, the orbit circular and the switch "
     "at its mean fraction; the run has none of these. (1) Libration: a tilt theta cuts E_m by "
     "cos theta and turns the force by theta, so the run's along-track Lorentz force is between "
@@ -441,7 +460,8 @@ WHAT_DIFFERS = (
     "share. (2) Eccentricity: the run stops on its mean perigee a (1 - e); J2 and the circular "
     "start give it an e of ~1e-3, a perigee ~8 km below a, which the circular model lacks, so "
     "the model is stopped where a - R_E = 250 km + a e of the run's last orbit ('a - perigee "
-    "at the end'); the run stops before its mean a reaches 250 km. (3) A law's switch correlates with the "
+    "at the end'); the run stops before its mean a reaches 250 km. (3) A law's switch "
+    "correlates with the "
     "state: the damping law closes the circuit by the libration's phase, not where the force "
     "is largest, so its mean u is a reading of the law, not a property of the force. (4) The "
     "model's averages over the argument of latitude and one day of UT are exact for a long run; "
