@@ -26,6 +26,7 @@ PYTHON_KEYS = {
     "PyIRI": "python3-pyiri-pip",  # IRI-2020, environment.plasma: iri (issue 18)
     "pymsis": "python3-pymsis-pip",  # NRLMSIS 2.1: drag, ./edt environment (issue 18)
     "sgp4": "python3-sgp4-pip",  # the initial orbit from a TLE (issue 18)
+    "scipy": "python3-scipy",  # solve_ivp of the averaged deorbit model (issue 18)
 }
 
 
