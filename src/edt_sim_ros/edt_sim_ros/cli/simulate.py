@@ -95,7 +95,7 @@ def run(args):
 
     try:
         with contextlib.ExitStack() as files:
-            on_sample = show_progress
+            on_sample = show_progress if progress.enabled else None  # no text per sample unseen
             if args.trace:
                 write_row = csv_writer(files, args.trace, TRACE_COLUMNS)
 

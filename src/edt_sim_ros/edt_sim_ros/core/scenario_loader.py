@@ -30,7 +30,7 @@ from edt_sim_ros.core.scenario import (CAPTURE_NODES, CROSS_SECTIONS, DUMBBELL_L
                                        ATMOSPHERES,
                                        GA_MAX_STEP_ORBIT_FRACTION, INTEGRATOR_METHODS,
                                        GA_LORENTZ_FORCE_AT, MIN_ALTITUDE_M, MODELS, SPEED_FRAMES,
-                                       Scenario)
+                                       STEP_CONTROLS, Scenario)
 from edt_validation.typed import WrongType, typed
 from edt_validation.validators import (at_least, fraction, non_negative, one_line, one_of,
                                        positive, refusal, shown, within)
@@ -92,6 +92,9 @@ VALIDATORS = {
     "integrator.spectral_radius": within(0.0, 1.0),
     "integrator.newton_tolerance_m": within(1e-8, 1.0),  # ECI round-off near 7000 km: ~1e-9 m
     "integrator.generalized_alpha_lorentz_force_at": one_of(GA_LORENTZ_FORCE_AT),
+    "integrator.step_control": one_of(STEP_CONTROLS),
+    "integrator.step_tolerance_m": within(1e-8, 100.0),
+    "integrator.min_step_s": within(1e-6, 1.0),
     "integrator.max_newton_iterations": within(2, 1000),
     "integrator.max_strain": at_least(1e-6, "inf turns the bound off"),
     "integrator.constraint_rate_rad_s": non_negative,
