@@ -118,22 +118,14 @@ def folder_name(source, key, value):
     return value
 
 
-def positive_number(source, key, value):
-    """A finite number > 0 (YAML 1.1 reads ``1e3`` as text: accepted, as in a scenario)."""
+def number(source, key, value, validator=finite_positive):
+    """A finite number that ``validator`` accepts (default > 0; ``finite_non_negative``: >= 0).
+    YAML 1.1 reads ``1e3`` as text: accepted, as in a scenario."""
     try:
         value = typed(value, float)
     except WrongType:
-        raise _problem(source, key, value, finite_positive(None)) from None
-    return require(value, finite_positive, key, InputError, source)
-
-
-def non_negative_number(source, key, value):
-    """A finite number >= 0 (as :func:`positive_number`)."""
-    try:
-        value = typed(value, float)
-    except WrongType:
-        raise _problem(source, key, value, finite_non_negative(None)) from None
-    return require(value, finite_non_negative, key, InputError, source)
+        raise _problem(source, key, value, validator(None)) from None
+    return require(value, validator, key, InputError, source)
 
 
 def string_list(source, key, value, non_empty=False):
@@ -245,10 +237,10 @@ def sweep_from_dict(tree, source="<sweep>", base_dir="."):
                          "periods)")
     for key in ("duration_s", "orbits", "control_period_s"):
         if key in tree:
-            values[key] = positive_number(source, key, tree[key])
+            values[key] = number(source, key, tree[key])
     for key in ("until_altitude_m", "record_period_s"):
         if key in tree:
-            values[key] = non_negative_number(source, key, tree[key])
+            values[key] = number(source, key, tree[key], finite_non_negative)
     if "set" in tree:
         values["set"] = tuple(override(source, f"set[{i}]", item) for i, item in
                               enumerate(string_list(source, "set", tree["set"])))
