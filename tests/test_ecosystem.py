@@ -236,7 +236,8 @@ def test_diagnostics_have_the_keys_and_end_with_the_summarys_values(observed_sim
         assert list(values_of(array)) == ["controller_connected", *STATUS_KEYS]
     running = [values_of(a) for a in diagnostics[:-1]]
     times = [float(v["sim_time_s"]) for v in running]
-    assert times == sorted(times) and times[-1] < SIM_DURATION_S
+    # a periodic status may fall after the last step (sim time = the end), before the final one
+    assert times == sorted(times) and times[-1] <= SIM_DURATION_S
     final = diagnostics[-1].status[0]
     assert final.message == "finished" and final.level == DiagnosticStatus.OK
     values = values_of(diagnostics[-1])
