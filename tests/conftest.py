@@ -56,6 +56,12 @@ def pytest_sessionstart(session):
             sim = Simulation(load("reference", overrides))
             sim.switch_closed = True
             sim.advance(2.0)
+        # and the laws' kernels (edt_controller_ros): a controller process compiling them at
+        # its first state misses the sim's 5 s command timeout on a cold cache (seen on a
+        # fresh clone: one missed command of energy_rate in test_closed_loop)
+        from edt_sim_ros.closed_loop import run_in_process
+        for law in ("energy_rate", "libration_damper", "libration_modulator"):
+            run_in_process(load("reference", ["tether.elements=4"]), law, duration_s=3.0)
 
 
 # The shipped scenarios couple the Lorentz force (electro.enabled: true); a test whose oracle is
