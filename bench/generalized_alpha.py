@@ -227,7 +227,7 @@ def _distances(mech, state, reference):
     shape = np.max(np.linalg.norm((pos - pos[0]) - (ref_pos - ref_pos[0]), axis=1))
     com = np.linalg.norm(center_of_mass(mech, pos, vel)[0] - center_of_mass(mech, ref_pos,
                                                                             ref_vel)[0])
-    pitch = libration_angles(mech, pos, vel)[1] - libration_angles(mech, ref_pos, ref_vel)[1]
+    pitch = libration_angles(mech, pos, vel)[0] - libration_angles(mech, ref_pos, ref_vel)[0]
     return node, shape, com, math.degrees(pitch)
 
 

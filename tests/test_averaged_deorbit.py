@@ -70,7 +70,7 @@ def case1_run():
         gravity = -mu * sum(m * p / np.linalg.norm(p) ** 3 for m, p in zip(masses, sim.pos_eci))
         tidal = gravity + mu * total * r / np.linalg.norm(r) ** 3
         rows.append((sim.time_s, *r, *v, *tidal, *sim.applied_total_force_eci,
-                     sim.libration_angles()[0]))
+                     sim.libration_angles().paper_rad))
         if sim.time_s >= ORBITS * sim.orbital_period_s:
             break
         sim.advance(1.0)  # the force of this step is computed at its start and held

@@ -76,7 +76,7 @@ ORBITS = {"equatorial": (0.0, 0.0, 0.0), "inclined": (0.7, 0.9, 2.0),
         "above_ahead", "above_behind", "inverted"])
 def test_libration_angles_of_hand_built_states(pitch, roll, expected, orbit):
     mech, pos, vel = _state(pitch, roll, orbit)
-    angle, in_plane, out_of_plane = libration_angles(mech, pos, vel)
+    in_plane, out_of_plane, angle = libration_angles(mech, pos, vel)
     assert angle == pytest.approx(expected[0], abs=TOLERANCE)
     assert out_of_plane == pytest.approx(expected[2], abs=TOLERANCE)
     if abs(expected[1]) == math.pi:  # atan2 may give either sign at +-pi
@@ -97,7 +97,7 @@ def test_libration_angles_use_only_the_end_nodes_of_a_bent_ancf_tether():
     bent[1:-1] += np.array([150.0, 300.0, 150.0])[:, None] * along
     angles = libration_angles(sim.mechanics, bent, sim.vel_eci)
     np.testing.assert_allclose(angles, straight, rtol=0, atol=2e-6)
-    assert straight[1] == pytest.approx(0.3, abs=TOLERANCE)
+    assert straight[0] == pytest.approx(0.3, abs=TOLERANCE)  # in-plane
 
 
 @pytest.mark.parametrize("model", ["ancf", "dumbbell"])
@@ -116,7 +116,7 @@ def test_scenario_offsets_put_the_sub_satellite_ahead_and_toward_the_orbit_norma
     assert line @ along == pytest.approx(math.cos(0.05) * math.sin(0.1), abs=1e-6)  # ahead
     assert line @ normal == pytest.approx(math.sin(0.05), abs=1e-6)  # toward h_hat
     assert line @ main < 0  # below the main satellite
-    angle, in_plane, out_of_plane = sim.libration_angles()
+    in_plane, out_of_plane, angle = sim.libration_angles()
     assert in_plane == pytest.approx(0.1, abs=TOLERANCE)
     assert out_of_plane == pytest.approx(0.05, abs=TOLERANCE)
     assert angle == pytest.approx(math.acos(math.cos(0.1) * math.cos(0.05)), abs=TOLERANCE)

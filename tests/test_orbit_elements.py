@@ -51,7 +51,7 @@ def test_the_centre_of_mass_starts_on_the_orbit_of_the_keys(model):
         assert got == pytest.approx(keys[key], abs=1e-8), key
     assert sim.orbit_rate_rad_s == pytest.approx(math.sqrt(mu / a ** 3), rel=1e-9)
     # the tether hangs along the local vertical and turns with it: no rate relative to LVLH
-    assert abs(sim.libration_angles()[0]) < 1e-9
+    assert abs(sim.libration_angles().paper_rad) < 1e-9
 
 
 def test_a_perigee_below_100_km_is_refused_in_one_line_with_exit_2():

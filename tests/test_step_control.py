@@ -62,7 +62,7 @@ def _sub_satellite_track(overrides, duration_s=160.0, sample_s=5.0):
     rows = []
     while sim.time_s < duration_s - 1e-9:
         sim.advance(sample_s)
-        rows.append([*sim.pos_eci[-1], sim.libration_angles()[0]])
+        rows.append([*sim.pos_eci[-1], sim.libration_angles().paper_rad])
     return sim, np.array(rows)
 
 

@@ -150,5 +150,5 @@ def test_a_sub_satellite_capture_at_7800_mps_tumbles_the_dumbbell():
     angles = []
     for _ in range(100):
         sim.advance(30.0)
-        angles.append(sim.libration_angles()[0])
+        angles.append(sim.libration_angles().paper_rad)
     assert max(angles) > math.radians(170)

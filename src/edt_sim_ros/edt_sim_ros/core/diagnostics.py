@@ -4,12 +4,22 @@ All take the same arrays as the kernels (positions m, velocities m/s, ECI) and r
 """
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.mechanics import (ANCF, axial_force, dumbbell_accel, kinetic_energy,
                                         mass_times, potential_energy)
+
+
+class LibrationAngles(NamedTuple):
+    """The libration angles of a state, rad (MODEL.md "Libration angle"), in the project's one
+    order: that of the ``/edt/libration`` message's x, y, z."""
+
+    in_plane_rad: float  #: pitch, positive when the sub-satellite leads along-track
+    out_of_plane_rad: float  #: roll, positive toward the orbit normal
+    paper_rad: float  #: the paper's angle from the vertical, in [0, pi]
 
 
 def node_masses(mech):
@@ -92,7 +102,8 @@ def libration_angles(mech, pos, vel):
     Returns
     -------
     tuple of float
-        (paper angle, in-plane, out-of-plane), rad.
+        (in-plane, out-of-plane, paper angle), rad: the order of :class:`LibrationAngles` and
+        of the ``/edt/libration`` message's x, y, z, the one order of the project.
     """
     r_c = np.empty(3)
     v_c = np.empty(3)
@@ -112,7 +123,7 @@ def _libration_angles(pos, r_c, v_c):
     angle = math.atan2(math.sqrt(np.dot(across, across)), down)  # = arccos(down), accurate near 0
     in_plane = math.atan2(np.dot(line, along), down)
     out_of_plane = math.asin(min(1.0, max(-1.0, np.dot(line, normal))))
-    return angle, in_plane, out_of_plane
+    return in_plane, out_of_plane, angle
 
 
 @kernel

@@ -224,7 +224,7 @@ class OrbitAverager:
         self._orbit = 1
         self.records = []  #: the records so far, oldest first
         r, v = sim.center_of_mass()
-        paper, pitch, roll = sim.libration_angles()
+        pitch, roll, paper = sim.libration_angles()
         acc = self._acc
         acc[_T] = acc[_T_START] = sim.time_s
         acc[_R:_R + 3], acc[_V:_V + 3] = r, v
@@ -243,14 +243,14 @@ class OrbitAverager:
         """Take the present state of ``sim`` after a step taken with its present
         ``switch_fraction``; the record of the orbit that ended in that step, else None.
 
-        ``libration_angles`` (paper, in-plane, out-of-plane) and ``com`` (r_G, v_G) when the
+        ``libration_angles`` (:class:`LibrationAngles`) and ``com`` (r_G, v_G) when the
         caller has them already for this state, else they are computed here.
         """
         t_previous = self._acc[_T]
         if not sim.time_s > t_previous:
             return None
         r, v = sim.center_of_mass() if com is None else com
-        paper, pitch, roll = (sim.libration_angles() if libration_angles is None
+        pitch, roll, paper = (sim.libration_angles() if libration_angles is None
                               else libration_angles)
         exact = self._exact(sim, self._exact_last[1]
                             + sim.switch_fraction * (sim.time_s - t_previous))

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from edt_sim_ros.core.diagnostics import LibrationAngles
 from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.orbit_record import AltitudeStop, OrbitAverager
@@ -61,7 +62,7 @@ def sample_row(sim, libration_angles=None):
     ``libration_angles``: the state's ``sim.libration_angles()`` when the caller has them
     already (the closed loop's sample), else they are computed here.
     """
-    paper, in_plane, out_of_plane = (sim.libration_angles() if libration_angles is None
+    in_plane, out_of_plane, paper = (sim.libration_angles() if libration_angles is None
                                      else libration_angles)
     row = np.empty(len(TRACE_COLUMNS))
     _fill_row(row, sim.time_s, paper, in_plane, out_of_plane, sim.energy_j(), sim.pos_eci,
@@ -198,7 +199,8 @@ def run(sim, duration_s, sample_s=1.0, on_sample=None, until_altitude_m=0.0, on_
         row = tracker.sample(sim)
         if on_sample is not None:
             on_sample(row)
-        record = orbits.add(sim, row[1:4]) if index else None
+        # the trace row's angles are columns 1-3: paper, in-plane, out-of-plane
+        record = orbits.add(sim, LibrationAngles(row[2], row[3], row[1])) if index else None
         if record is not None:
             if on_orbit is not None:
                 on_orbit(record)

@@ -50,7 +50,7 @@ from edt_sim_ros.core import coupling as cp
 from edt_sim_ros.core import generalized_alpha as ga
 from edt_sim_ros.core import guards
 from edt_sim_ros.core.capture import apply_capture, debris_velocity
-from edt_sim_ros.core.diagnostics import (angular_momentum, center_of_mass,
+from edt_sim_ros.core.diagnostics import (LibrationAngles, angular_momentum, center_of_mass,
                                           center_of_mass_and_libration, libration_angles,
                                           linear_momentum, moment_about_center_of_mass, tensions,
                                           total_energy)
@@ -499,19 +499,20 @@ class Simulation:
 
     # --- diagnostics of the present state -------------------------------------------------
     def libration_angles(self):
-        """(paper angle, in-plane, out-of-plane), rad."""
-        return self._call(libration_angles, self.mechanics, self.pos_eci, self.vel_eci)
+        """The :class:`LibrationAngles` (in-plane, out-of-plane, paper angle), rad."""
+        return LibrationAngles(*self._call(libration_angles, self.mechanics, self.pos_eci,
+                                           self.vel_eci))
 
     def energy_j(self):
         return self._call(total_energy, self.mechanics, self.pos_eci, self.vel_eci)
 
     def center_of_mass_and_libration(self):
-        """``(r_com, v_com, (paper angle, in-plane, out-of-plane))`` of the present state, m,
-        m/s, rad, in one kernel call (:meth:`center_of_mass`, :meth:`libration_angles`)."""
+        """``(r_com, v_com, LibrationAngles)`` of the present state, m, m/s, rad, in one kernel
+        call (:meth:`center_of_mass`, :meth:`libration_angles`)."""
         r_com, v_com = np.empty(3), np.empty(3)
         angles = self._call(center_of_mass_and_libration, self.mechanics, self.pos_eci,
                             self.vel_eci, r_com, v_com)
-        return r_com, v_com, angles
+        return r_com, v_com, LibrationAngles(*angles)
 
     def angular_momentum(self):
         return angular_momentum(self.mechanics, self.pos_eci, self.vel_eci)

@@ -12,6 +12,7 @@ import dataclasses
 import numpy as np
 
 from edt_msgs_py.values import NS_PER_S, seconds_to_ns
+from edt_sim_ros.core.diagnostics import LibrationAngles
 
 
 def _frozen(array):
@@ -63,8 +64,9 @@ class Sample:
 
     @property
     def libration_angles(self):
-        """(paper, in-plane, out-of-plane), rad: the order of the core's ``libration_angles``."""
-        return self.libration_rad, self.libration_in_plane_rad, self.libration_out_of_plane_rad
+        """The core's :class:`LibrationAngles` (in-plane, out-of-plane, paper), rad."""
+        return LibrationAngles(self.libration_in_plane_rad, self.libration_out_of_plane_rad,
+                               self.libration_rad)
 
 
 def sample_of(sim, switch_fraction):
@@ -81,7 +83,7 @@ def sample_of(sim, switch_fraction):
     SimulationError
         The closed-circuit evaluation failed (the OML solve).
     """
-    r_com, v_com, (paper, in_plane, out_of_plane) = sim.center_of_mass_and_libration()
+    r_com, v_com, (in_plane, out_of_plane, paper) = sim.center_of_mass_and_libration()
     lorentz = sim.closed_lorentz_now_eci()  # one closed-circuit evaluation per state
     return Sample(
         stamp_ns=seconds_to_ns(sim.time_s), r_nodes_eci_m=_frozen(sim.pos_eci.copy()),

@@ -93,7 +93,7 @@ def controller_state(sim):
     One closed-circuit evaluation (:meth:`Simulation.closed_lorentz_now_eci`), as the sim's
     published state makes.
     """
-    angle, in_plane, out_of_plane = sim.libration_angles()
+    in_plane, out_of_plane, angle = sim.libration_angles()
     r_com, v_com = sim.center_of_mass()
     lorentz = sim.closed_lorentz_now_eci()
     return ControllerState(round(sim.time_s * 1e9), sim.time_s, sim.pos_eci, r_com, v_com,
@@ -130,8 +130,8 @@ def run_law(scenario, law, duration_s, control_period_s=1.0, sample_period_s=10.
         pos, vel = sim.pos_eci, sim.vel_eci
         theta, phi, _, _, energy = chord_libration(r_com, v_com, pos[0], vel[0], pos[-1],
                                                    vel[-1])
-        rows.append((sim.time_s, *r_com, *v_com, sim.libration_angles()[0], theta, phi, energy,
-                     duty, *pos[0], *pos[-1], *vel[0], *vel[-1]))
+        rows.append((sim.time_s, *r_com, *v_com, sim.libration_angles().paper_rad, theta, phi,
+                     energy, duty, *pos[0], *pos[-1], *vel[0], *vel[-1]))
 
     sample(0.0)
     end = duration_s
