@@ -10,7 +10,8 @@ can spend on its round trips.  Both use the same wait-set waiting as the nodes
 (:class:`~edt_msgs_py.waiting.SubscriptionWaiter`).
 
 ``python -m bench.dds_floor --ping N`` prints the mean round trip in seconds (after warm-up
-rounds); :func:`round_trip_s` runs it in a child process.
+rounds) and the CPU seconds per round of the pinging and the answering process;
+:func:`round_trip_s` runs it in a child process.
 """
 
 import argparse
@@ -20,6 +21,13 @@ import sys
 import time
 
 WARM_UP_ROUNDS = 50
+
+
+def process_cpu_s(pid):
+    """User + system CPU seconds a live process has used so far (``/proc/<pid>/stat``)."""
+    with open(f"/proc/{pid}/stat") as stream:
+        fields = stream.read().rpartition(")")[2].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime, stime
 
 
 def _state_bytes():
@@ -60,7 +68,8 @@ def answer():
 
 
 def ping(rounds):
-    """Mean seconds per state-and-answer round over ``rounds`` (after warm-up rounds)."""
+    """``(wall, ping CPU, answer CPU)`` seconds per state-and-answer round, the means over
+    ``rounds`` (after warm-up rounds)."""
     import rclpy
 
     from edt_msgs_py.session import RosSession
@@ -84,22 +93,27 @@ def ping(rounds):
             for index in range(WARM_UP_ROUNDS + rounds):
                 if index == WARM_UP_ROUNDS:
                     start = time.perf_counter()
+                    start_cpu = time.process_time(), process_cpu_s(child.pid)
                 for topic, data in state:
                     pubs[topic.name].publish(data)
                 answered = 0
                 while not answered:
                     answered = len(waiter.wait(5.0)) or sys.exit("dds_floor: no answer in 5 s")
-            return (time.perf_counter() - start) / rounds
+            wall_s = time.perf_counter() - start
+            cpu_s = (time.process_time() - start_cpu[0], process_cpu_s(child.pid) - start_cpu[1])
+            return wall_s / rounds, cpu_s[0] / rounds, cpu_s[1] / rounds
     finally:
         child.terminate()
         child.wait(10)
 
 
 def round_trip_s(rounds, env=None):
-    """:func:`ping` in a child process (with ``env``): mean seconds per round."""
+    """:func:`ping` in a child process (with ``env``): ``(wall, ping CPU, answer CPU)`` seconds
+    per round."""
     done = subprocess.run([sys.executable, "-m", "bench.dds_floor", "--ping", str(rounds)],
                           env=env, stdout=subprocess.PIPE, text=True, check=True, timeout=600)
-    return float(done.stdout.split()[-1])
+    wall_s, ping_cpu_s, answer_cpu_s = map(float, done.stdout.split()[-3:])
+    return wall_s, ping_cpu_s, answer_cpu_s
 
 
 if __name__ == "__main__":
@@ -111,4 +125,4 @@ if __name__ == "__main__":
     if options.answer:
         answer()
     else:
-        print(ping(options.ping))
+        print(*ping(options.ping))
