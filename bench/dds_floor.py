@@ -43,14 +43,12 @@ def _state_bytes():
 
 def answer():
     """Answer every complete state (six stamped topics) with one Joy, until stopped."""
-    from rclpy.serialization import serialize_message
-
     from edt_msgs_py import convert
     from edt_msgs_py.session import RosSession
     from edt_msgs_py.topics import CONTROLLER_STATE_TOPICS, CURRENT_CMD
     from edt_msgs_py.waiting import SubscriptionWaiter
 
-    joy = serialize_message(convert.command(True, convert.stamp_from_ns(0)))
+    joy = convert.command_cdr(True, 0)  # the bytes a controller node sends
     with RosSession(None) as session:
         import rclpy
 

@@ -584,3 +584,118 @@ def test_the_state_topics_read_from_their_cdr_bytes_as_from_their_messages(stamp
     with pytest.raises(ValueError, match="end before its 85 values"):
         convert.stamped_position_velocity_from_odometry_cdr(
             serialize_message(convert.odometry(r, v, stamp))[:-8])
+
+
+def assert_rclpys_bytes_but_zero_padding(ours, msg):
+    """``ours`` is what rclpy serializes for ``msg``: the same length, read back as ``msg``, and
+    byte for byte the same but where rclpy leaves alignment padding uninitialised (ours: 0)."""
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    theirs = serialize_message(msg)
+    assert isinstance(ours, bytes) and len(ours) == len(theirs)
+    assert deserialize_message(ours, type(msg)) == msg
+    assert all(o == t or o == 0 for o, t in zip(ours, theirs)), (ours.hex(), theirs.hex())
+
+
+@pytest.mark.parametrize("stamp_ns", [0, 5_612_000_000_123, -1_500_000_001,
+                                      (2**31 - 1) * 10**9 + 999_999_999])
+def test_the_state_and_command_writers_are_what_rclpy_serializes(stamp_ns):
+    """Oracle: rclpy's serializer and deserializer, for each message the sim and a controller
+    write straight to CDR (every alignment their frame ids give)."""
+    rng = np.random.default_rng(13)
+    stamp = convert.stamp_from_ns(stamp_ns)
+    r, v, force = (awkward_floats(rng, (3,)) for _ in range(3))
+    cases = [
+        (convert.clock_cdr(stamp_ns), convert.clock(stamp)),
+        (convert.float64_cdr(-0.0), convert.float64(-0.0)),
+        (convert.float64_cdr(1.7976931348623157e308), convert.float64(1.7976931348623157e308)),
+        (convert.boolean_cdr(True), convert.boolean(True)),
+        (convert.boolean_cdr(np.bool_(False)), convert.boolean(False)),
+        (convert.vector3_stamped_cdr(force, stamp_ns), convert.vector3_stamped(force, stamp)),
+        (convert.vector3_stamped_cdr(force, stamp_ns, "a_longer_frame"),
+         convert.vector3_stamped(force, stamp, "a_longer_frame")),
+        (convert.tether_current_cdr(-1.5e-3, stamp_ns), convert.tether_current(-1.5e-3, stamp)),
+        (convert.libration_cdr(0.125, -3e-7, np.pi, stamp_ns),
+         convert.libration(0.125, -3e-7, np.pi, stamp)),
+        (convert.odometry_cdr(r, v, stamp_ns), convert.odometry(r, v, stamp)),
+    ] + [(convert.command_cdr(u, stamp_ns), convert.command(u, stamp))
+         for u in (True, False, 0.0, 0.25, 1.0, 1e-30)]
+    for ours, msg in cases:
+        assert_rclpys_bytes_but_zero_padding(ours, msg)
+    with pytest.raises(ValueError, match="int32 seconds"):
+        convert.clock_cdr(2**31 * 10**9)
+    with pytest.raises(TypeError, match="must be a bool"):
+        convert.boolean_cdr(1)
+    with pytest.raises(ValueError, match=r"in \[0, 1\]"):
+        convert.command_cdr(1.5, stamp_ns)
+
+
+def test_a_command_reads_from_its_cdr_bytes_as_from_its_message():
+    """Oracle: rclpy's serializer.  ``command_from_joy_cdr`` of rclpy's bytes gives what
+    ``command_from_joy`` gives of the message, and refuses what it refuses, with its words."""
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import Joy
+
+    stamp_ns = 5_612_000_000_123
+    stamp = convert.stamp_from_ns(stamp_ns)
+    for u in (True, False, 0.25, 1.0):
+        msg = convert.command(u, stamp)
+        assert convert.command_from_joy_cdr(serialize_message(msg)) == \
+            convert.command_from_joy(msg) == (stamp_ns, float(u))
+    framed = convert.command(0.5, stamp)
+    framed.header.frame_id = "a_frame_of_some_length"  # moves the sequences' alignment
+    assert convert.command_from_joy_cdr(serialize_message(framed)) == (stamp_ns, 0.5)
+    no_axis = Joy(header=framed.header, buttons=[1])
+    assert convert.command_from_joy_cdr(serialize_message(no_axis)) == (stamp_ns, 1.0)
+    for buttons, axes in (([1, 1], [1.0]), ([2], []), ([], []), ([1], [0.5, 0.5]),
+                          ([0], [0.5]), ([1], [1.5])):
+        bad = Joy(header=framed.header, buttons=buttons, axes=axes)
+        with pytest.raises(ValueError) as from_message:
+            convert.command_from_joy(bad)
+        with pytest.raises(ValueError) as from_bytes:
+            convert.command_from_joy_cdr(serialize_message(bad))
+        assert str(from_bytes.value) == str(from_message.value)
+    data = serialize_message(convert.command(True, stamp))
+    for broken in (data[:-4], data[:20], b"\x00\x00\x00\x00" + data[4:],
+                   data[:20] + b"\xff\xff\xff\x7f" + data[24:]):
+        with pytest.raises(ValueError, match="not a little-endian CDR sensor_msgs/Joy"):
+            convert.command_from_joy_cdr(broken)
+
+
+def test_the_tether_poses_kernel_is_the_numpy_quaternions_bit_for_bit():
+    """Oracle: ``convert.along_tether_quaternions`` (numpy), on random tethers at every scale,
+    with a zero-length, a non-finite and an exactly backward (-x) element, and a single node."""
+    from edt_sim_ros.nodes.tether_poses import write_tether_poses
+
+    rng = np.random.default_rng(14)
+    for trial in range(400):
+        n = int(rng.integers(1, 25))
+        r = rng.standard_normal((n, 3)) * 10.0 ** rng.uniform(-3, 7) \
+            + rng.standard_normal(3) * 7e6
+        if n > 3:
+            r[trial % (n - 1) + 1] = r[trial % (n - 1)]  # a zero-length element
+            r[(trial + 1) % n] = r[(trial + 1) % n - 1] if trial % 3 else r[0]
+        if n > 4 and trial % 5 == 0:
+            r[2] = r[1] - (5.0, 0.0, 0.0)  # exactly -x
+        if n > 5 and trial % 7 == 0:
+            r[4, trial % 3] = (np.nan, np.inf, -np.inf)[trial % 3]
+        poses = np.full((n, 7), 99.0)
+        write_tether_poses(r, poses)
+        expected = np.hstack((r, convert.along_tether_quaternions(r)))
+        assert poses.view(np.int64).tolist() == expected.view(np.int64).tolist(), trial
+
+
+def test_the_state_encoders_bytes_are_rclpys_of_the_state_messages():
+    """Oracle: rclpy's serializer.  What the sim publishes and records for a sample (the
+    encoder's bytes, written straight to CDR) reads back as ``state_messages``' messages, the
+    tether's orientations included, for real states and awkward values."""
+    from edt_sim_ros.nodes.messages import StateEncoder, state_messages
+
+    for sample in real_samples() + [awkward_sample(np.random.default_rng(15))]:
+        encoder = StateEncoder()
+        encoded = encoder.encode(sample, False)
+        assert encoder.encode(sample, False) is encoded  # once per sample
+        messages = state_messages(sample, False)
+        assert [topic for topic, _ in encoded] == [topic for topic, _ in messages]
+        for (topic, ours), (_, msg) in zip(encoded, messages):
+            assert_rclpys_bytes_but_zero_padding(ours, msg)

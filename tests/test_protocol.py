@@ -31,6 +31,7 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import DescribeParameters, ListParameters, SetParameters
 from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
 from rosbags.highlevel import AnyReader
 
@@ -139,7 +140,7 @@ class ScriptedTransport:
 
     def receive(self, wait_s):
         out, self.queue = self.queue, []
-        return [answer_of(msg) for msg in out]
+        return [answer_of(serialize_message(msg)) for msg in out]  # the graph takes bytes
 
     def warn(self, text):
         self.warnings.append(text)

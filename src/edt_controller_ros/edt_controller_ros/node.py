@@ -40,7 +40,7 @@ from rclpy.node import Node
 from edt_controller_ros.assembler import Offer, Part, StateAssembler
 from edt_controller_ros.decide import decide
 from edt_controller_ros.ros_parameters import law_for_node
-from edt_msgs_py.convert import (command, stamp_from_ns, stamped_current_from_tether_current_cdr,
+from edt_msgs_py.convert import (command_cdr, stamped_current_from_tether_current_cdr,
                                  stamped_libration_from_vector3_stamped_cdr,
                                  stamped_position_velocity_from_odometry_cdr,
                                  stamped_positions_from_pose_array_cdr,
@@ -63,9 +63,11 @@ PART_SOURCES = {
 
 
 def answer(law, state):
-    """The command message answering ``state``: :func:`~edt_controller_ros.decide.decide`'s
-    switch fraction, stamped with the state's stamp."""
-    return command(decide(law, state), stamp_from_ns(state.stamp_ns))
+    """The command answering ``state``, as the CDR bytes of its ``sensor_msgs/Joy``
+    (:func:`edt_msgs_py.convert.command_cdr`: no message object is built):
+    :func:`~edt_controller_ros.decide.decide`'s switch fraction, stamped with the state's
+    stamp."""
+    return command_cdr(decide(law, state), state.stamp_ns)
 
 
 class ControllerNode(Node):

@@ -81,9 +81,7 @@ def stamp_from_ns(ns):
     ValueError
         If the seconds do not fit the message's int32 ``sec``.
     """
-    sec, nanosec = divmod(check_int_ns(ns, "ns"), NS_PER_S)
-    if not _INT32_MIN <= sec <= _INT32_MAX:
-        raise ValueError(f"time {ns} ns is outside the int32 seconds of builtin_interfaces/Time")
+    sec, nanosec = _sec_nanosec(ns, "ns")
     return Time(sec=sec, nanosec=nanosec)
 
 
@@ -170,18 +168,23 @@ def command_from_joy(msg):
         Unless it has exactly one button, 1 or 0, and no axis or one in [0, 1] that agrees
         with the button (button 1 exactly when u > 0).
     """
-    buttons, axes = list(msg.buttons), [float(a) for a in msg.axes]
+    return _command_of(ns_from_stamp(msg.header.stamp), list(msg.buttons),
+                       [float(a) for a in msg.axes])
+
+
+def _command_of(stamp_ns, buttons, axes):
+    """:func:`command_from_joy`'s checks and its :class:`Command`."""
     if buttons not in ([_BUTTON_CLOSED], [_BUTTON_OPEN]) or len(axes) > 1:
         raise ValueError(f"a command has buttons [1] (current on) or [0] (open) and at most one "
                          f"axis, got buttons {buttons} and {len(axes)} axes")
     closed = buttons == [_BUTTON_CLOSED]
     if not axes:
-        return Command(ns_from_stamp(msg.header.stamp), 1.0 if closed else 0.0)
+        return Command(stamp_ns, 1.0 if closed else 0.0)
     u = axes[0]
     if not 0.0 <= u <= 1.0 or (u > 0.0) != closed:
         raise ValueError(f"a command's axis is the switch fraction in [0, 1], button 1 exactly "
                          f"when it is > 0; got axes {axes} with buttons {buttons}")
-    return Command(ns_from_stamp(msg.header.stamp), u)
+    return Command(stamp_ns, u)
 
 
 # --- the tether's current, stamped -------------------------------------------------------------
@@ -457,15 +460,169 @@ def pose_array_cdr(positions_eci_m, stamp_ns, frame_id=ECI_FRAME):
     sim's tether is n Pose, Point and Quaternion objects per state otherwise.
     """
     rows = _points(positions_eci_m, "positions_eci_m")
-    sec, nanosec = divmod(check_int_ns(stamp_ns, "stamp_ns"), NS_PER_S)
+    return poses_cdr(np.hstack((rows, along_tether_quaternions(rows))), stamp_ns, frame_id)
+
+
+def poses_cdr(poses, stamp_ns, frame_id=ECI_FRAME):
+    """The CDR bytes of a ``PoseArray`` whose poses are the rows ``(x, y, z, qx, qy, qz, qw)``
+    of ``poses`` (n, 7): :func:`pose_array_cdr` of poses computed elsewhere (the sim's kernel).
+    """
+    sec, nanosec = _sec_nanosec(stamp_ns)
     frame = frame_id.encode()
     count_at, poses_at = _pose_array_layout(frame)
     head = bytearray(poses_at)
     struct.pack_into("<iII", head, 0, sec, nanosec, len(frame) + 1)
     head[12:12 + len(frame)] = frame
-    struct.pack_into("<I", head, count_at, len(rows))
-    poses = np.hstack((rows, along_tether_quaternions(rows))).astype("<f8", copy=False)
-    return _CDR_LE + bytes(head) + poses.tobytes()
+    struct.pack_into("<I", head, count_at, len(poses))
+    return _CDR_LE + bytes(head) + np.asarray(poses, dtype="<f8").tobytes()
+
+
+# --- the state's and the command's CDR bytes, written directly -------------------------------
+#
+# The sim encodes a state every control period and a controller a command: building rclpy
+# message objects and serializing them costs more than the round trip through DDS.  These write
+# the bytes rclpy's serializer writes for the builders' messages above (the same lengths and
+# values; their alignment padding zero, where rclpy's is uninitialised memory), so every
+# encoding of one value gives the same bytes (tests/test_contract.py reads them back with
+# rclpy).
+
+def _sec_nanosec(stamp_ns, what="stamp_ns"):
+    """``(sec, nanosec)`` of a ``builtin_interfaces/Time`` for integer ns.
+
+    Raises
+    ------
+    TypeError
+        If ``stamp_ns`` is not an integer.
+    ValueError
+        If the seconds do not fit the message's int32 ``sec``.
+    """
+    sec, nanosec = divmod(check_int_ns(stamp_ns, what), NS_PER_S)
+    if not _INT32_MIN <= sec <= _INT32_MAX:
+        raise ValueError(f"time {stamp_ns} ns is outside the int32 seconds of "
+                         "builtin_interfaces/Time")
+    return sec, nanosec
+
+
+def _header_cdr(stamp_ns, frame_id, size_after):
+    """A ``bytearray`` of a message that starts with a std_msgs/Header, and the offset of what
+    follows the header.
+
+    It holds the encapsulation, the header of ``stamp_ns`` and ``frame_id``, zero padding to the
+    alignment of what follows, then that many zero bytes (``size_after``:
+    ``(alignment, size)``), for the caller to write."""
+    align, size = size_after
+    frame = frame_id.encode()
+    at = _align(12 + len(frame) + 1, align)
+    out = bytearray(4 + at + size)
+    out[:4] = _CDR_LE
+    struct.pack_into("<iII", out, 4, *_sec_nanosec(stamp_ns), len(frame) + 1)
+    out[16:16 + len(frame)] = frame
+    return out, 4 + at
+
+
+def clock_cdr(stamp_ns):
+    """The CDR bytes of :func:`clock`'s message for ``stamp_ns``."""
+    return _CDR_LE + struct.pack("<iI", *_sec_nanosec(stamp_ns))
+
+
+def float64_cdr(value):
+    """The CDR bytes of :func:`float64`'s message."""
+    return _CDR_LE + struct.pack("<d", value)
+
+
+def boolean_cdr(value):
+    """The CDR bytes of :func:`boolean`'s message (padded to 4 bytes, as rclpy's).
+
+    Raises
+    ------
+    TypeError
+        As :func:`boolean`.
+    """
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"a switch value must be a bool, got {type(value).__name__}: {value!r}")
+    return _CDR_LE + (b"\x01\x00\x00\x00" if value else b"\x00\x00\x00\x00")
+
+
+def vector3_stamped_cdr(vector, stamp_ns, frame_id=ECI_FRAME):
+    """The CDR bytes of :func:`vector3_stamped`'s message (stamped ``stamp_ns``)."""
+    v = _vector3(vector, "vector")
+    out, at = _header_cdr(stamp_ns, frame_id, (8, 24))
+    struct.pack_into("<3d", out, at, *v.tolist())
+    return bytes(out)
+
+
+def tether_current_cdr(current_a, stamp_ns):
+    """The CDR bytes of :func:`tether_current`'s message."""
+    return vector3_stamped_cdr((current_a, 0.0, 0.0), stamp_ns, "")
+
+
+def libration_cdr(in_plane_rad, out_of_plane_rad, paper_rad, stamp_ns):
+    """The CDR bytes of :func:`libration`'s message."""
+    return vector3_stamped_cdr((in_plane_rad, out_of_plane_rad, paper_rad), stamp_ns, LVLH_FRAME)
+
+
+_COM_FRAME_CDR = struct.pack("<I", len(COM_FRAME) + 1) + COM_FRAME.encode() + b"\0"
+
+
+def odometry_cdr(position_eci_m, velocity_eci_mps, stamp_ns):
+    """The CDR bytes of :func:`odometry`'s message (orientation identity, angular twist and
+    covariances zero)."""
+    r = _vector3(position_eci_m, "position_eci_m")
+    v = _vector3(velocity_eci_mps, "velocity_eci_mps")
+    frame = ECI_FRAME.encode()
+    child_at = 4 + _align(12 + len(frame) + 1, 4)
+    values_at = 4 + _align(child_at - 4 + len(_COM_FRAME_CDR), 8)
+    out, _ = _header_cdr(stamp_ns, ECI_FRAME, (4, values_at - child_at + 8 * _ODOMETRY_DOUBLES))
+    out[child_at:child_at + len(_COM_FRAME_CDR)] = _COM_FRAME_CDR
+    struct.pack_into("<3d", out, values_at, *r.tolist())
+    struct.pack_into("<d", out, values_at + 8 * 6, 1.0)  # orientation w
+    struct.pack_into("<3d", out, values_at + 8 * _TWIST_LINEAR, *v.tolist())
+    return bytes(out)
+
+
+def command_cdr(u, stamp_ns):
+    """The CDR bytes of :func:`command`'s message: a ``sensor_msgs/Joy`` with frame '',
+    ``axes = [u]`` (float32) and ``buttons = [1 if u > 0 else 0]``.
+
+    Raises
+    ------
+    TypeError, ValueError
+        As :func:`command`.
+    """
+    u = command_fraction(u)
+    out, at = _header_cdr(stamp_ns, "", (4, 16))
+    struct.pack_into("<IfIi", out, at, 1, u, 1, _BUTTON_CLOSED if u > 0.0 else _BUTTON_OPEN)
+    return bytes(out)
+
+
+def command_from_joy_cdr(data):
+    """:func:`command_from_joy` of a ``sensor_msgs/Joy``'s CDR bytes (a raw subscription's), read
+    without building the message.
+
+    Raises
+    ------
+    ValueError
+        Bytes that are not a little-endian CDR Joy, or a Joy that is not a command (as
+        :func:`command_from_joy`).
+    """
+    data = bytes(data)
+    try:
+        if data[:4] != _CDR_LE:
+            raise struct.error("not little-endian CDR")
+        sec, nanosec, length = struct.unpack_from("<iII", data, 4)
+        at = 4 + _align(12 + length, 4)
+        n_axes, = struct.unpack_from("<I", data, at)
+        axes = struct.unpack_from(f"<{n_axes}f", data, at + 4) if n_axes <= len(data) else ()
+        at = _align(at + 4 + 4 * n_axes, 4)
+        n_buttons, = struct.unpack_from("<I", data, at)
+        buttons = struct.unpack_from(f"<{n_buttons}i", data, at + 4) \
+            if n_buttons <= len(data) else ()
+        if len(axes) != n_axes or len(buttons) != n_buttons:
+            raise struct.error("sequences longer than the bytes")
+    except struct.error as error:
+        raise ValueError(f"Joy bytes are not a little-endian CDR sensor_msgs/Joy ({error})") \
+            from None
+    return _command_of(sec * NS_PER_S + nanosec, list(buttons), [float(a) for a in axes])
 
 
 def stamped_positions_from_pose_array_cdr(data, expected_frame=ECI_FRAME):

@@ -5,12 +5,13 @@
   unstamped topics first, then the stamped ones a controller assembles into one state);
   :func:`sample_from_messages` reads the sample back, bit for bit (tests/test_contract.py);
 - :class:`StateEncoder` encodes each sample once, as CDR bytes, for both the graph and the bag;
-- :func:`command_message` and :func:`answer_of` are a command's way in and out
-  (``sensor_msgs/Joy``, :mod:`edt_msgs_py.convert`);
+- :func:`command_bytes` and :func:`answer_of` are a command's way in and out
+  (``sensor_msgs/Joy`` as CDR bytes, :mod:`edt_msgs_py.convert`);
 - :func:`orbit_bytes` an orbit's record (``/edt/orbit``; read back by
   :mod:`edt_sim_ros.analysis.series`).
 """
 
+import numpy as np
 from rclpy.serialization import serialize_message
 
 from edt_msgs_py import convert
@@ -20,6 +21,7 @@ from edt_msgs_py.topics import (CLOCK, COM, CURRENT, LIBRATION, LIBRATION_ANGLE,
 from edt_sim_ros.core.orbit_record import ORBIT_FIELDS
 from edt_sim_ros.loop.protocol import Answer, Malformed
 from edt_sim_ros.loop.sample import Sample
+from edt_sim_ros.nodes.tether_poses import write_tether_poses
 
 
 def orbit_bytes(record):
@@ -103,49 +105,76 @@ def sample_from_messages(messages):
         switch_fraction=1.0 if by_name[SWITCH_STATE.name].data else 0.0)
 
 
+def _state_bytes(sample, poses):
+    """``{topic name: CDR bytes}`` of every published topic of ``sample`` but the marker, written
+    straight from its values (:mod:`edt_msgs_py.convert`'s ``*_cdr`` writers: the bytes rclpy
+    serializes for :func:`state_messages`' messages, with zero padding); ``poses`` (n, 7) is
+    written with the tether's poses (:func:`~edt_sim_ros.nodes.tether_poses.write_tether_poses`)."""
+    stamp_ns = sample.stamp_ns
+    write_tether_poses(sample.r_nodes_eci_m, poses)
+    return {
+        CLOCK.name: convert.clock_cdr(stamp_ns),
+        CURRENT.name: convert.float64_cdr(sample.current_a),
+        LIBRATION_ANGLE.name: convert.float64_cdr(sample.libration_rad),
+        SWITCH_STATE.name: convert.boolean_cdr(sample.switch_fraction > 0.0),
+        COM.name: convert.odometry_cdr(sample.r_com_eci_m, sample.v_com_eci_mps, stamp_ns),
+        LORENTZ_FORCE.name: convert.vector3_stamped_cdr(sample.f_lorentz_closed_eci_n, stamp_ns),
+        LORENTZ_TORQUE.name: convert.vector3_stamped_cdr(sample.tau_lorentz_closed_eci_nm,
+                                                         stamp_ns),
+        TETHER_CURRENT.name: convert.tether_current_cdr(sample.current_a, stamp_ns),
+        LIBRATION.name: convert.libration_cdr(sample.libration_in_plane_rad,
+                                              sample.libration_out_of_plane_rad,
+                                              sample.libration_rad, stamp_ns),
+        TETHER_NODES.name: convert.poses_cdr(poses, stamp_ns),
+    }
+
+
 class StateEncoder:
     """Each sample's messages as CDR bytes, encoded once for every user of that sample: the
     graph's publishers and the bag get the same bytes.
 
-    The tether's nodes are written straight to CDR (:func:`edt_msgs_py.convert.pose_array_cdr`,
-    no Python object per pose); the other messages are built and serialized by rclpy.
+    Every topic but the marker (a viewer's, one state in many) is written straight to CDR
+    (:func:`_state_bytes`): no Python message object, no rclpy serialization.
     """
 
     def __init__(self):
         self._sample = None
         self._encoded = None
+        self._poses = np.empty((2, 7))  # the tether's poses, reused while n stays
+        write_tether_poses(np.zeros((2, 3)), self._poses)  # compiled (or loaded) before a run
 
     def encode(self, sample, with_marker):
         """``[(topic, bytes), ...]`` of ``sample`` in the contract's publication order; the same
         list for the same sample."""
         if sample is not self._sample:
-            stamp = convert.stamp_from_ns(sample.stamp_ns)
-            built = {name: serialize_message(msg)
-                     for name, msg in _messages_but_the_nodes(sample, stamp).items()}
-            built[TETHER_NODES.name] = convert.pose_array_cdr(sample.r_nodes_eci_m,
-                                                              sample.stamp_ns)
+            if len(self._poses) != len(sample.r_nodes_eci_m):
+                self._poses = np.empty((len(sample.r_nodes_eci_m), 7))
+            built = _state_bytes(sample, self._poses)
             encoded = [(topic, built[topic.name]) for topic in SIM_PUBLISHES]
             if with_marker:
                 encoded.append((TETHER_MARKER, serialize_message(convert.tether_marker(
-                    sample.r_nodes_eci_m, sample.r_com_eci_m, stamp))))
+                    sample.r_nodes_eci_m, sample.r_com_eci_m,
+                    convert.stamp_from_ns(sample.stamp_ns)))))
             self._sample, self._encoded = sample, encoded
         return self._encoded
 
 
-def command_message(item):
-    """The ``sensor_msgs/Joy`` of a received :class:`~edt_sim_ros.loop.protocol.Answer` or
-    :class:`~edt_sim_ros.loop.protocol.Malformed`: the message it came in, else (an in-process
-    answer) the one a controller node would have sent (:func:`edt_msgs_py.convert.command`)."""
+def command_bytes(item):
+    """The CDR bytes of the ``sensor_msgs/Joy`` of a received
+    :class:`~edt_sim_ros.loop.protocol.Answer` or :class:`~edt_sim_ros.loop.protocol.Malformed`:
+    the bytes it came in, else (an in-process answer) those a controller node would have sent
+    (:func:`edt_msgs_py.convert.command_cdr`)."""
     if item.raw is not None:
         return item.raw
-    return convert.command(item.u, convert.stamp_from_ns(item.stamp_ns))
+    return convert.command_cdr(item.u, item.stamp_ns)
 
 
-def answer_of(msg):
-    """A received ``sensor_msgs/Joy`` as an :class:`~edt_sim_ros.loop.protocol.Answer`, or a
+def answer_of(data):
+    """A received ``sensor_msgs/Joy`` (its CDR bytes: the sim takes commands raw) as an
+    :class:`~edt_sim_ros.loop.protocol.Answer`, or a
     :class:`~edt_sim_ros.loop.protocol.Malformed` saying why it is not a command."""
     try:
-        command = convert.command_from_joy(msg)
+        command = convert.command_from_joy_cdr(data)
     except ValueError as error:
-        return Malformed(str(error), msg)
-    return Answer(command.stamp_ns, command.u, msg)
+        return Malformed(str(error), data)
+    return Answer(command.stamp_ns, command.u, data)

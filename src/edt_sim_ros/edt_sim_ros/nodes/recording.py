@@ -23,7 +23,7 @@ from edt_msgs_py.topics import CURRENT_CMD, ORBIT, ROSOUT, SCENARIO, SIM_PER_ORB
 from edt_sim_ros.bag.writer import BagWriter
 from edt_sim_ros.core.scenario_loader import scenario_to_dict
 from edt_sim_ros.loop.protocol import ClosedLoop
-from edt_sim_ros.nodes.messages import (StateEncoder, command_message, orbit_bytes,
+from edt_sim_ros.nodes.messages import (StateEncoder, command_bytes, orbit_bytes,
                                         published_topics)
 
 #: the sim's node name, and the logger name of the error it records in a bag
@@ -65,7 +65,7 @@ class BagRecorder:
     def command(self, item, stamp_ns):
         """Write a command received (as it came; an in-process answer as a controller node
         would have sent it) at the present state's stamp."""
-        self.bag.write(CURRENT_CMD.name, command_message(item), log_time_ns=stamp_ns)
+        self.bag.write(CURRENT_CMD.name, command_bytes(item), log_time_ns=stamp_ns)
 
     def error(self, text, stamp_ns):
         """Write ``text`` as an ERROR on ``/rosout`` at the sim time ``stamp_ns``."""
@@ -98,7 +98,7 @@ class ViewRecorder:
 
     def command(self, item, stamp_ns):
         """Send a command received while the state stamped ``stamp_ns`` was the present one."""
-        self.view.send(CURRENT_CMD.name, serialize_message(command_message(item)), stamp_ns)
+        self.view.send(CURRENT_CMD.name, command_bytes(item), stamp_ns)
 
     def error(self, text, stamp_ns):
         """Send the error that stopped the run as an ERROR on ``/rosout``."""

@@ -66,9 +66,9 @@ class SimNode(Node):
         self.pubs = {t.name: self.create_publisher(t.msg_type, t.ros_name, t.qos)
                      for t in self.topics + SIM_PER_ORBIT + (SCENARIO, DIAGNOSTICS)}
         self.not_alive_publishers = 0  # matched command publishers whose lease ran out
-        self.command_sub = self.create_subscription(
+        self.command_sub = self.create_subscription(  # raw: decoded from the CDR bytes
             CURRENT_CMD.msg_type, CURRENT_CMD.ros_name, lambda _msg: None, CURRENT_CMD.qos,
-            event_callbacks=SubscriptionEventCallbacks(liveliness=self._on_liveliness))
+            event_callbacks=SubscriptionEventCallbacks(liveliness=self._on_liveliness), raw=True)
         # no executor (see its doc); it answers the parameter services and runs the events too
         self.commands = SubscriptionWaiter(self, [self.command_sub])
 
@@ -163,7 +163,7 @@ class GraphTransport:
         self.node.pubs[ORBIT.name].publish(orbit_bytes(record))
 
     def receive(self, wait_s):
-        """The commands received within ``wait_s`` s of wall clock, decoded
+        """The commands received within ``wait_s`` s of wall clock, decoded from their bytes
         (:func:`~edt_sim_ros.nodes.messages.answer_of`)."""
         return [answer_of(msg) for _, msg in self.node.commands.wait(wait_s)]
 
