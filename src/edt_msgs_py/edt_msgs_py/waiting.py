@@ -6,17 +6,20 @@ each ``spin_once`` (measured ~0.5 ms per call here).  :class:`SubscriptionWaiter
 ``rclpy.wait_for_message`` does, with the wait set built once: wait on the given subscriptions,
 the node's services and the SIGINT guard condition only, then take what is ready.
 
-The node's services (rclpy's parameter services, ``get_type_description``) are in the wait set
-and answered when a request wakes it; a call that does not wait (messages already there, or a
-zero timeout) looks at them if :data:`SERVE_PERIOD_S` has passed since the last look.  So
-``ros2 param`` gets its answer while the node runs, at no measurable cost to the lockstep round
-trip.  Timers are not run; the sim and the controllers have none.
-
-The subscriptions' middleware events (rclpy's ``EventHandler`` waitables of
-``SubscriptionEventCallbacks``: liveliness changed, incompatible QoS, ...) are in the wait set
-too: an event wakes the wait and its callback runs at once (the sim counts its live
-controllers that way).  :meth:`SubscriptionWaiter.wait_until` waits for a condition on them
-without taking messages.
+The node's services (rclpy's parameter services, ``get_type_description``) and the
+subscriptions' middleware events (rclpy's ``EventHandler`` waitables of
+``SubscriptionEventCallbacks``: liveliness changed, incompatible QoS, ...) are looked at at
+least every :data:`SERVE_PERIOD_S` of wall clock: the waits for messages within that period of
+the last look wait on the subscriptions (and the SIGINT guard condition) alone, and are cut
+short at its end; the next wait, or a call that finds messages without waiting, looks at them
+(a request is answered, an event's callback runs).  A wait set's cost grows with its entities
+(rmw attaches and detaches each one on every wait: here ~30 us of the ~60 us of a wait on a
+controller's 6 subscriptions, 7 services and 12 events), and a lockstep controller waits a few
+times per control period, so ``ros2 param`` gets its answer within about SERVE_PERIOD_S while
+the node runs, and an event's callback runs within about as long (the sim counts its live
+controllers that way), at no cost to the round trip.  :meth:`SubscriptionWaiter.wait_until`
+waits for a condition on the events without taking messages, looking at the events and
+services on every wake-up.  Timers are not run; the sim and the controllers have none.
 """
 
 import time
@@ -26,7 +29,8 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerGuardCondition
 from rclpy.utilities import timeout_sec_to_nsec
 
-#: wall clock between two looks at the services while messages come without a wait, s
+#: most wall clock between two looks at the services and the events while waiting for
+#: messages (or while they come without a wait), s
 SERVE_PERIOD_S = 0.1
 
 
@@ -49,7 +53,7 @@ class SubscriptionWaiter:
         self._wait_set = _rclpy.WaitSet(len(self._subscriptions), 1, 0, 0, len(self._services),
                                         len(self._events), node.context.handle)
         self.requests_served = 0  #: service requests answered so far
-        self._served_at = time.monotonic()
+        self._looked_at = time.monotonic()  # the last look at the services and the events
 
     def take(self):
         """``[(subscription, message), ...]`` of everything received and not yet taken."""
@@ -61,7 +65,6 @@ class SubscriptionWaiter:
 
     def serve(self):
         """Answer every service request that has arrived (rclpy executor's way: callback, send)."""
-        self._served_at = time.monotonic()
         for srv in self._services:
             while True:
                 with srv.handle:
@@ -83,8 +86,8 @@ class SubscriptionWaiter:
             On SIGINT or a shutdown of the context.
         """
         taken = self.take()
-        if time.monotonic() - self._served_at > SERVE_PERIOD_S:  # also when nothing will wait
-            self.serve()
+        if time.monotonic() - self._looked_at >= SERVE_PERIOD_S:  # also when nothing will wait
+            self._wait_once(0.0, with_messages=False)  # a look at the services and events
         deadline = None if timeout_s is None else time.monotonic() + timeout_s
         while not taken:
             remaining = None if deadline is None else deadline - time.monotonic()
@@ -115,26 +118,37 @@ class SubscriptionWaiter:
         return met
 
     def _wait_once(self, timeout_s, with_messages):
-        """One wait on the wait set (None: no timeout); answer the services and run the event
-        callbacks that are ready.  Messages are only waited on ``with_messages``."""
+        """One wait on the wait set (None: no timeout).  Messages are only waited on
+        ``with_messages``; the services and events when not, or when SERVE_PERIOD_S has passed
+        since the last look at them (else the wait ends, at the latest, when it has): then the
+        requests that are ready are answered and the ready events' callbacks run."""
         if not self._context.ok():
             raise ExternalShutdownException()
-        self._wait_set.clear_entities()
+        until_look_s = SERVE_PERIOD_S - (time.monotonic() - self._looked_at)
+        look = not with_messages or until_look_s <= 0
+        if not look:
+            timeout_s = until_look_s if timeout_s is None else min(timeout_s, until_look_s)
+        wait_set = self._wait_set
+        wait_set.clear_entities()
         if with_messages:
             for sub in self._subscriptions:
-                self._wait_set.add_subscription(sub.handle)
-        for srv in self._services:
-            self._wait_set.add_service(srv.handle)
-        for handler in self._events:
-            handler.add_to_wait_set(self._wait_set)
-        self._wait_set.add_guard_condition(self._sigint.handle)
-        self._wait_set.wait(-1 if timeout_s is None else timeout_sec_to_nsec(timeout_s))
-        if self._sigint.handle.pointer in self._wait_set.get_ready_entities("guard_condition"):
+                wait_set.add_subscription(sub.handle)
+        if look:
+            for srv in self._services:
+                wait_set.add_service(srv.handle)
+            for handler in self._events:
+                handler.add_to_wait_set(wait_set)
+        wait_set.add_guard_condition(self._sigint.handle)
+        wait_set.wait(-1 if timeout_s is None else timeout_sec_to_nsec(timeout_s))
+        if self._sigint.handle.pointer in wait_set.get_ready_entities("guard_condition"):
             raise ExternalShutdownException()
-        if self._wait_set.get_ready_entities("service"):
+        if not look:
+            return
+        self._looked_at = time.monotonic()
+        if wait_set.get_ready_entities("service"):
             self.serve()
         for handler in self._events:
-            if handler.is_ready(self._wait_set):
+            if handler.is_ready(wait_set):
                 status = handler.take_data()
                 if status is not None:
                     handler.callback(status)
