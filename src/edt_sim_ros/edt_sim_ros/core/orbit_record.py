@@ -44,7 +44,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from edt_sim_ros.core.jit import kernel
+from edt_sim_ros.core.coupling import INT_CURRENT_APPLIED_AS, WORK_J
+from edt_sim_ros.core.jit import entry_point, kernel
 
 #: The fields of one record, in order (the ``/edt/orbit`` message's data and its layout label).
 ORBIT_FIELDS = (
@@ -103,6 +104,9 @@ _ANGLE_MAX = 22
 _END_FRACTION = 23  # where in the last interval the orbit ended, in (0, 1]
 _INTEGRALS = slice(_INT_A, _ANGLE_MAX + 1)
 _SIZE = 24
+# the state :meth:`OrbitAverager.add` takes: t, r_G, v_G, the angles, the drag power, u
+_IN_T, _IN_R, _IN_V, _IN_PITCH, _IN_ROLL, _IN_PAPER, _IN_DRAG, _IN_U = 0, 1, 4, 7, 8, 9, 10, 11
+_IN_SIZE = 12
 _TWO_PI = 2.0 * math.pi
 
 
@@ -206,6 +210,21 @@ def _accumulate(acc, t, r, v, pitch, roll, paper, drag_power, mu, previous, pres
     return ended
 
 
+@kernel
+def _add_state(acc, state, integrals, exact_last, exact, scratch, carried, mu):
+    """:func:`_accumulate` the state ``state`` (the ``_IN_*`` layout) and write the exact
+    integrals of the state, Int I dt (A s), Int u dt (s) and the Lorentz work (J), into
+    ``exact``: the first and last from the simulation's ``integrals`` (the coupling's scalars),
+    Int u dt from ``exact_last``'s with u held since the previous state."""
+    t = state[_IN_T]
+    exact[0] = integrals[INT_CURRENT_APPLIED_AS]
+    exact[1] = exact_last[1] + state[_IN_U] * (t - acc[_T])
+    exact[2] = integrals[WORK_J]
+    return _accumulate(acc, t, state[_IN_R:_IN_R + 3], state[_IN_V:_IN_V + 3], state[_IN_PITCH],
+                       state[_IN_ROLL], state[_IN_PAPER], state[_IN_DRAG], mu, scratch[0],
+                       scratch[1], carried)
+
+
 class OrbitAverager:
     """Per-orbit records of a run, fed the state after every step (module docstring).
 
@@ -232,12 +251,15 @@ class OrbitAverager:
         acc[_DRAG_POWER] = sim.drag_power_w()
         acc[_ANGLE_MAX] = paper
         # Int I dt, Int u dt, Lorentz work: at the previous state, and at the orbit's start
-        self._exact_last = self._exact0 = self._exact(sim, 0.0)
-
-    @staticmethod
-    def _exact(sim, switch_on_s):
-        integrals = sim.electro_integrals()
-        return np.array([integrals["current_as"], switch_on_s, integrals["work_j"]])
+        self._integrals = sim.electro_integral_array
+        self._exact_last = np.array([self._integrals[INT_CURRENT_APPLIED_AS], 0.0,
+                                     self._integrals[WORK_J]])
+        self._exact0 = self._exact_last.copy()
+        self._exact = np.zeros(3)  # at the present state (add's scratch)
+        self._state = np.zeros(_IN_SIZE)  # the state add takes (_IN_*)
+        self._add_state = entry_point(_add_state, (
+            acc, self._state, self._integrals, self._exact_last, self._exact, self._scratch,
+            self._carried, self._mu))
 
     def add(self, sim, libration_angles=None, com=None):
         """Take the present state of ``sim`` after a step taken with its present
@@ -252,14 +274,18 @@ class OrbitAverager:
         r, v = sim.center_of_mass() if com is None else com
         paper, pitch, roll = (sim.libration_angles() if libration_angles is None
                               else libration_angles)
-        exact = self._exact(sim, self._exact_last[1]
-                            + sim.switch_fraction * (sim.time_s - t_previous))
-        previous, present = self._scratch
-        ended = _accumulate(self._acc, sim.time_s, np.asarray(r, dtype=np.float64),
-                            np.asarray(v, dtype=np.float64), pitch, roll, paper,
-                            sim.drag_power_w(), self._mu, previous, present, self._carried)
+        state = self._state  # one preallocated array: the kernel is typed once (jit.entry_point)
+        state[_IN_T] = sim.time_s
+        state[_IN_R:_IN_R + 3] = r
+        state[_IN_V:_IN_V + 3] = v
+        state[_IN_PITCH], state[_IN_ROLL], state[_IN_PAPER] = pitch, roll, paper
+        state[_IN_DRAG] = sim.drag_power_w()
+        state[_IN_U] = sim.switch_fraction
+        exact, exact_last = self._exact, self._exact_last
+        ended = self._add_state(self._acc, state, self._integrals, exact_last, exact,
+                                self._scratch, self._carried, self._mu)
         record = self._close(t_previous, exact) if ended else None
-        self._exact_last = exact
+        self._exact_last, self._exact = exact, exact_last  # the next call overwrites the old
         return record
 
     def _close(self, t_previous, exact):

@@ -381,6 +381,14 @@ class Simulation:
                 "work_j": s[cp.WORK_J], "updates": int(s[cp.UPDATES])}
 
     @property
+    def electro_integral_array(self):
+        """The array the integrals of :meth:`electro_integrals` are accumulated in, by the
+        kernels, in place (indices ``coupling.INT_*``, ``coupling.WORK_J``): for a caller that
+        reads them after every step without building a dict (the per-orbit records).  Read only.
+        """
+        return self._coupling.scalars
+
+    @property
     def orbital_period_s(self):
         """2 pi / n of the initial centre-of-mass orbit, s."""
         return 2 * math.pi / self.orbit_rate_rad_s
