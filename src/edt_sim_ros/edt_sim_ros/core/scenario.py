@@ -228,7 +228,9 @@ class Environment:
     exponential_scale_height_m: float = 60.828e3  # H of exponential, m (same table, 450 km)
     update_period_s: float = 1.0  # the IRI densities and the drag are held this long once
     #                               computed, s (0: every step); in 1 s the tether moves 7.6 km
-    #                               and N_e and rho change by < 1e-3 (README measurement)
+    #                               and N_e and rho change by < 1e-3 (README measurement); 10 s
+    #                               is within 3e-3 of every step in an orbit's mean current and
+    #                               works (tests/test_environment_period.py)
 
 
 @dataclass(frozen=True)
