@@ -27,6 +27,28 @@ What is measured and what is projected:
   ``until_altitude_m = 250 km`` (the loop's stop at the end of the first orbit whose mean
   perigee is below it), its wall time and its deorbit time.
 
+What the ANCF's projection stands on (measured 2026-12-18, scripts outside the repository, CPU
+time on the shared machine).  Always-on, the libration grows until the tether turns over; the
+ANCF can then settle in the inverted gravity-gradient equilibrium (the largest angle from the
+vertical 165-180 deg, the libration energy back to ~0.6e-6 s^-2), where the always-on current is
+~0 (0.03-0.06 A against 1.2-1.8 A: the motional field points the wrong way for this anode) and
+the orbit decays by drag alone (4.5-8 m per orbit at 434-436 km; 464 orbits run from 450 km at
+the scenario's ``step_tolerance_m`` of 1 cm, 0.29-0.34 s CPU per orbit there).  That is the
+model's physics only in part: RK4 on the ANCF from 350 km turns over at orbit 5 as
+generalized-alpha at 1 cm does, but then keeps tumbling (the libration energy growing from 2.5e-5
+to 7.2e-5 s^-2 over orbits 12-20, 0.83 A, 140 m per orbit over orbits 10-20), where 1 cm settles
+in the inverted equilibrium (0.06 A, 22 m per orbit) and 1 mm tumbles as RK4 does (0.88 A, 159 m
+per orbit).  And from 450 km, 1 cm follows RK4 to 1 m in
+a for four orbits, then its steps subdivide (5,600 an orbit to 30,000-60,000, rejections from
+orbit 5), it departs from RK4 and turns over at orbit ~20, while RK4 and a 1 mm tolerance stay
+upright through orbit 26 (largest angle <= 53 deg, 1.1-1.9 A, 250-290 m per orbit; 1 mm within
+2 m of RK4's a to orbit 7, 59 m at orbit 26 after 6.1 km of decay).  So the ANCF here is run at
+1 mm.  The projection from 20 orbits of three starts stays rough: when the tether turns over
+decides the decay, and that is sensitive to anything (the environment held 10 s instead of 1 s,
+3e-3 in an orbit's current, turns the 450 km start over within 20 orbits and projects 1,833
+orbits against 1,019).  The table shows each start's mean current and largest angle over the
+settled orbits so that a turned-over tether is seen.
+
 Run from the repository root: ``python -m bench.deorbit`` (or through ``python -m bench.run``).
 """
 
@@ -46,9 +68,17 @@ from edt_sim_ros.scenarios import load
 SCENARIO = str(Path(__file__).resolve().parent.parent / "src" / "edt_sim_ros" / "config"
                / "deorbit2027.yaml")
 SETTING = ["capture.node=main"]
+# step_tolerance_m = 1 mm, not the scenario's default 1 cm: from 450 km the 1 cm trajectory
+# departs from RK4's once the libration passes ~50 deg (orbit 5) and turns over at orbit ~20,
+# which RK4 and 1 mm do not; 1 mm follows RK4 (module docstring)
+ANCF = ["model=ancf", "integrator.method=generalized_alpha", "integrator.step_control=adaptive",
+        "integrator.step_tolerance_m=0.001"]
+# the ANCF again with the environment held 10 s (an option: within 3e-3 of the every-step
+# refresh over an orbit, tests/test_environment_period.py), generalized-alpha's whole step
+# being 1 s and the default hold 1 s
 MODELS = (("dumbbell", ["model=dumbbell"], 2.0),
-          ("ANCF", ["model=ancf", "integrator.method=generalized_alpha",
-                    "integrator.step_control=adaptive"], 15.0))
+          ("ANCF", ANCF, 15.0),
+          ("ANCF, environment held 10 s", ANCF + ["environment.update_period_s=10"], 15.0))
 CONTROLLER = "always_on"
 CONTROL_PERIOD_S = 10.0
 START_KM, END_KM = 450.0, 250.0
@@ -59,19 +89,21 @@ WHOLE_RUN_LIMIT_S = 180.0  # run the whole deorbit when it is projected to take 
 
 
 def _run(overrides, altitude_km, orbits=None, until_altitude_m=0.0):
-    """The closed loop from ``altitude_km``: (wall s, orbits simulated, records, summary)."""
+    """The closed loop from ``altitude_km``: (wall s, orbits simulated, records, summary, CPU s
+    of this process)."""
     scenario = load(SCENARIO, SETTING + overrides + [f"orbit.altitude_m={altitude_km * 1e3!r}"])
     sim = Simulation(scenario)
     duration_s = (orbits or 10_000) * sim.orbital_period_s  # a horizon when stopping at altitude
     settings = LoopSettings(duration_s=duration_s, control_period_s=CONTROL_PERIOD_S,
                             until_altitude_m=until_altitude_m)
     loop = ClosedLoop(sim, InProcessTransport(law_from_spec(CONTROLLER)), settings)
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     summary = loop.run()
     wall_s = time.perf_counter() - start
+    cpu_s = time.process_time() - cpu_start
     if summary["error"] is not None:
         raise RuntimeError(f"{overrides} from {altitude_km:g} km: {summary['error']}")
-    return wall_s, sim.time_s / sim.orbital_period_s, loop.orbits.records, summary
+    return wall_s, sim.time_s / sim.orbital_period_s, loop.orbits.records, summary, cpu_s
 
 
 def _decay_per_orbit_m(records):
@@ -95,33 +127,41 @@ def run():
           f"the decay from orbit {SETTLED_FROM} on.")
     print()
     print("| model | start km | first orbit's mean perigee km | wall s/orbit (measured) | "
-          "decay m/orbit (measured) |")
-    print("|---|---|---|---|---|")
+          "CPU s/orbit (measured) | decay m/orbit (measured) | mean current A | "
+          "largest angle from vertical deg |")
+    print("|---|---|---|---|---|---|---|---|")
     projections = []
     for name, overrides, limit_min in MODELS:
         _run(overrides, START_KM, orbits=0.01)  # compile and load the grids: not timed
-        walls, perigees_km, decays = [], [], []
+        walls, cpus, perigees_km, decays = [], [], [], []
         for altitude_km in START_ALTITUDES_KM:
-            wall_s, orbits, records, _ = _run(overrides, altitude_km, orbits=ORBITS)
+            wall_s, orbits, records, _, cpu_s = _run(overrides, altitude_km, orbits=ORBITS)
             walls.append(wall_s / orbits)
+            cpus.append(cpu_s / orbits)
             perigees_km.append(records[0].perigee_altitude_m / 1e3)
-            decays.append(_decay_per_orbit_m(records[SETTLED_FROM - 1:]))
+            settled = records[SETTLED_FROM - 1:]
+            decays.append(_decay_per_orbit_m(settled))
+            current_a = statistics.mean(record.current_mean_a for record in settled)
+            angle_deg = max(record.angle_from_vertical_max_deg for record in settled)
             print(f"| {name} | {altitude_km:g} | {perigees_km[-1]:.1f} | {walls[-1]:.3f} | "
-                  f"{decays[-1]:.1f} |")
+                  f"{cpus[-1]:.3f} | {decays[-1]:.1f} | {current_a:.2f} | {angle_deg:.0f} |")
         orbits = _projected_orbits(perigees_km, decays)
-        projections.append((name, overrides, limit_min, orbits, statistics.median(walls)))
+        projections.append((name, overrides, limit_min, orbits, statistics.median(walls),
+                            statistics.median(cpus)))
     print()
-    for name, overrides, limit_min, orbits, wall_per_orbit_s in projections:
+    for name, overrides, limit_min, orbits, wall_per_orbit_s, cpu_per_orbit_s in projections:
         projected_s = orbits * wall_per_orbit_s
         print(f"- {name}: projected {orbits:.0f} orbits from {START_KM:g} km to a mean perigee "
               f"of {END_KM:g} km, "
-              f"{wall_per_orbit_s:.3f} s per orbit: {projected_s / 60:.1f} min (projected)")
+              f"{wall_per_orbit_s:.3f} s per orbit: {projected_s / 60:.1f} min (projected; "
+              f"{orbits * cpu_per_orbit_s / 60:.1f} min of CPU at {cpu_per_orbit_s:.3f} s per "
+              "orbit)")
         if projected_s < WHOLE_RUN_LIMIT_S:
-            wall_s, _, records, summary = _run(overrides, START_KM,
-                                               until_altitude_m=END_KM * 1e3)
+            wall_s, _, records, summary, cpu_s = _run(overrides, START_KM,
+                                                      until_altitude_m=END_KM * 1e3)
             print(f"- {name}: whole deorbit run: {summary['stop_reason']} after "
                   f"{len(records)} orbits, deorbit time {summary['deorbit_time_s'] / 86400:.2f} "
-                  f"days, {wall_s / 60:.2f} min wall (measured)")
+                  f"days, {wall_s / 60:.2f} min wall, {cpu_s / 60:.2f} min CPU (measured)")
             targets.append(Target(f"{name} deorbit {START_KM:g} -> {END_KM:g} km (measured)",
                                   wall_s / 60, "min", limit_min))
         else:
