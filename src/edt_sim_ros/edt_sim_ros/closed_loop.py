@@ -8,7 +8,7 @@ and, with ``bag`` or ``foxglove``, the sim node's recording
 view only).  Without either it imports no ROS module.
 """
 
-from edt_sim_ros.core.errors import SimulationError
+from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.loop.in_process import InProcessTransport, law_from_spec
 from edt_sim_ros.loop.protocol import ClosedLoop
@@ -18,7 +18,7 @@ from edt_sim_ros.loop.settings import LoopSettings, check_bound, setting_field
 def run_in_process(scenario, controller, duration_s=None,
                    control_period_s=setting_field("control_period_s").default, bag=None, *,
                    orbits=1.0, source="", progress=False, foxglove=None, until_altitude_m=0.0,
-                   record_period_s=0.0):
+                   record_period_s=0.0, recorder=None):
     """Run ``scenario`` in lockstep with a control law in this process; the summary.
 
     The same loop, states and recording as ``./edt run`` (the sim node and a controller node),
@@ -51,7 +51,12 @@ def run_in_process(scenario, controller, duration_s=None,
         duration is then the horizon); 0: run the whole duration.
     record_period_s : float
         With ``bag`` or ``foxglove``: keep one state every this much simulated time, s (and the
-        commands answering them; orbit records always); 0: every state.
+        commands answering them; orbit records always); 0: every state.  The same with
+        ``recorder``.
+    recorder : edt_sim_ros.loop.protocol.Recorder, optional
+        Keep the run with this recorder of the loop's instead of a bag (e.g.
+        :class:`~edt_sim_ros.analysis.series_recorder.SeriesRecorder`: the series in memory);
+        not with ``bag`` or ``foxglove``.
 
     Returns
     -------
@@ -63,11 +68,14 @@ def run_in_process(scenario, controller, duration_s=None,
     Raises
     ------
     InputError
-        A bad controller spec, a non-positive duration or period, a bag that cannot be created.
+        A bad controller spec, a non-positive duration or period, a bag that cannot be created,
+        a ``recorder`` with ``bag`` or ``foxglove``.
     SimulationError
         The run stopped on an error (the state turned non-finite); the bag, when given, is
         closed and holds the error and the summary.
     """
+    if recorder is not None and (bag or foxglove is not None):
+        raise InputError("run_in_process: give a recorder or a bag / foxglove view, not both")
     law = law_from_spec(controller) if isinstance(controller, str) else controller
     name = controller if isinstance(controller, str) else type(controller).__name__
     control_period_s = check_bound("control_period_s", control_period_s,
@@ -86,7 +94,7 @@ def run_in_process(scenario, controller, duration_s=None,
         with live_view(foxglove) as view:
             summary = run_recorded(sim, transport, settings, bag, source, view=view)
     else:
-        summary = ClosedLoop(sim, transport, settings).run()
+        summary = ClosedLoop(sim, transport, settings, recorder).run()
     if summary["error"] is not None:
         raise SimulationError(summary["error"])
     return {**summary, "controller": name}

@@ -29,16 +29,17 @@ import numpy as np
 from rclpy.serialization import deserialize_message
 
 from edt_msgs_py import convert
-from edt_msgs_py.topics import (COM, CURRENT, LIBRATION, LORENTZ_FORCE, ORBIT, SWITCH_STATE,
-                                TETHER_NODES)
+from edt_msgs_py.topics import (COM, CURRENT, LIBRATION, LORENTZ_FORCE, LORENTZ_TORQUE, ORBIT,
+                                SWITCH_STATE, TETHER_NODES)
 from edt_sim_ros.bag.reader import BagReader
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.orbit_record import record_from_values
 
 #: The topics :func:`load_run` cannot do without (metrics need each of them).
 REQUIRED_TOPICS = (LIBRATION, COM, LORENTZ_FORCE, CURRENT, SWITCH_STATE)
-#: Read when present (the tether's shape); a bag without it still gives every metric.
-OPTIONAL_TOPICS = (TETHER_NODES,)
+#: Read when present (the tether's shape, the closed circuit's moment about the centre of mass);
+#: a bag without them still gives every metric.
+OPTIONAL_TOPICS = (TETHER_NODES, LORENTZ_TORQUE)
 #: The ``summary`` metadata record the sim writes at the end of a run (nodes/sim.py ``run_node``).
 SUMMARY_METADATA = "summary"
 
@@ -68,6 +69,9 @@ class RunSeries:
     nodes_eci_m : ndarray (K, n, 3) or None
         ``/edt/tether/nodes``: node positions, m, ECI (row 0 the main satellite); None when the
         bag does not hold that topic.
+    torque_closed_eci_nm : ndarray (K, 3) or None
+        ``/edt/lorentz_torque``: the moment of the CLOSED circuit's Lorentz force about the centre
+        of mass, N m, ECI; None when the bag does not hold that topic.
     real_time_factor : float or None
         From the sim's ``summary`` metadata when present (simulated / wall time), else None.
     missed_commands : int or None
@@ -88,6 +92,7 @@ class RunSeries:
     r_com_eci_m: np.ndarray
     v_com_eci_mps: np.ndarray
     nodes_eci_m: Optional[np.ndarray] = None
+    torque_closed_eci_nm: Optional[np.ndarray] = None
     real_time_factor: Optional[float] = None
     missed_commands: Optional[int] = None
     orbit_records: tuple = ()
@@ -118,6 +123,7 @@ _READERS = {
         data)),
     COM.name: lambda data: _joined(convert.stamped_position_velocity_from_odometry_cdr(data)),
     LORENTZ_FORCE.name: convert.stamped_vector_from_vector3_stamped_cdr,
+    LORENTZ_TORQUE.name: convert.stamped_vector_from_vector3_stamped_cdr,
     TETHER_NODES.name: convert.stamped_positions_from_pose_array_cdr,
     CURRENT.name: lambda data: (None, convert.float64_from_cdr(data)),
     SWITCH_STATE.name: lambda data: (None, convert.boolean_from_cdr(data)),
@@ -134,15 +140,11 @@ def _joined(stamped):
     return stamp_ns, np.concatenate((position, velocity))
 
 
-def _summary_values(bag):
-    """(real_time_factor, missed_commands) from the ``summary`` record, None where absent."""
-    record = bag.metadata.get(SUMMARY_METADATA, {})
-
+def summary_values(summary):
+    """(real_time_factor, missed_commands) of a run's summary (:meth:`ClosedLoop.run`'s dict),
+    None where absent or not a finite number."""
     def value(key, kind):
-        try:
-            parsed = json.loads(record[key])
-        except (KeyError, ValueError):
-            return None
+        parsed = summary.get(key)
         if isinstance(parsed, bool) or not isinstance(parsed, (int, float)):
             return None
         if not math.isfinite(parsed):
@@ -150,6 +152,17 @@ def _summary_values(bag):
         return kind(parsed)
 
     return value("real_time_factor", float), value("missed_commands", int)
+
+
+def _summary_values(bag):
+    """:func:`summary_values` of the bag's ``summary`` record (each value as JSON)."""
+    parsed = {}
+    for key, text in bag.metadata.get(SUMMARY_METADATA, {}).items():
+        try:
+            parsed[key] = json.loads(text)
+        except ValueError:
+            pass
+    return summary_values(parsed)
 
 
 def _read_states(bag, topics):
@@ -201,14 +214,15 @@ def load_run(path, with_nodes=True):
         A bag holding at least :data:`REQUIRED_TOPICS`: a rosbag2 directory (split or not,
         MCAP or sqlite3) or one ``.mcap`` or ``.db3`` file (:class:`edt_sim_ros.bag.BagReader`).
     with_nodes : bool
-        Also read ``/edt/tether/nodes`` when the bag has it (for the shape plot). False skips
-        it (``nodes_eci_m`` None): the metrics do not need it, and decoding it is most of the
-        reading time of a many-element tether.
+        Also read the :data:`OPTIONAL_TOPICS` the bag has (``/edt/tether/nodes`` for the shape
+        plot, ``/edt/lorentz_torque``). False skips them (``nodes_eci_m`` and
+        ``torque_closed_eci_nm`` None): the metrics do not need them, and decoding the nodes is
+        most of the reading time of a many-element tether.
 
     Returns
     -------
     RunSeries
-        The states that every required topic (and ``/edt/tether/nodes`` when read) covers,
+        The states that every required topic (and each optional topic read) covers,
         in time order; see the module docstring for how the unstamped topics are timed.
 
     Raises
@@ -241,6 +255,8 @@ def load_run(path, with_nodes=True):
             raise InputError(f"{path}: {TETHER_NODES.name} changes its node count "
                              f"({sorted(s[0] for s in shapes)}); one tether per bag")
         nodes = column(TETHER_NODES)
+    torque = (column(LORENTZ_TORQUE) if any(t.name == LORENTZ_TORQUE.name for t in optional)
+              else None)
     return RunSeries(
         source=str(path),
         t_s=np.array([convert.ns_to_seconds(s) for s in stamps]),
@@ -248,5 +264,5 @@ def load_run(path, with_nodes=True):
         current_a=column(CURRENT), force_closed_eci_n=column(LORENTZ_FORCE),
         switch_closed=column(SWITCH_STATE, bool),
         r_com_eci_m=com[:, :3], v_com_eci_mps=com[:, 3:], nodes_eci_m=nodes,
-        real_time_factor=real_time_factor, missed_commands=missed_commands,
+        torque_closed_eci_nm=torque, real_time_factor=real_time_factor, missed_commands=missed_commands,
         orbit_records=orbit_records)

@@ -2,7 +2,8 @@
 
 The output folder (``runs/NAME`` by default) holds::
 
-    bags/NNN-LABEL-CONTROLLER.mcap   one bag per run
+    bags/NNN-LABEL-CONTROLLER.mcap   one bag per run (``keep: bag``, the default)
+    series/NNN-LABEL-CONTROLLER.npz  or one series file per run (``keep: series``)
     table.csv                        one row per run (encoding: edt_sim_ros.sweep.table)
     plots/METRIC.png                 a bar chart per metric of the sweep's ``plots``
 """
@@ -16,7 +17,7 @@ from edt_sim_ros.launcher import resolve as resolve_executable
 from edt_sim_ros.loop.in_process import law_from_spec
 from edt_sim_ros.sweep.execute import Progress, run_on_dask, run_serially
 from edt_sim_ros.sweep.runner import Status, ros_domain_id
-from edt_sim_ros.sweep.spec import SweepSpec, expand, load_sweep
+from edt_sim_ros.sweep.spec import KEEP_SERIES, SweepSpec, expand, load_sweep
 from edt_sim_ros.sweep.table import write_table
 
 #: the package whose executables are the controllers of graph runs (as ``edt run``)
@@ -35,8 +36,11 @@ def check_runnable(spec, runs, graph, ros_domain_id_base):
     InputError
         A controller is not a law (a registered name or ``path/to/file.py:ClassName``, loaded
         by the plug-in loader), nor, with ``graph``, an executable of edt_controller_ros; the
-        graph runs' ROS_DOMAIN_IDs leave 0 to 232.
+        graph runs' ROS_DOMAIN_IDs leave 0 to 232; ``keep: series`` with ``graph``.
     """
+    if graph and spec.keep == KEEP_SERIES:
+        raise InputError(f"{spec.source}: keep: series runs in process only (a graph run "
+                         "records a bag): use keep: bag or leave out --graph")
     for name in spec.controllers:
         try:
             if graph and not is_law_spec(name):
@@ -110,17 +114,10 @@ def run_sweep(sweep, out_dir=None, *, workers=2, scheduler=None, graph=False,
         A bad sweep file, an unknown controller, a negative ``workers``, ROS_DOMAIN_IDs out of
         range, an output folder that cannot be made.
     """
-    spec = sweep if isinstance(sweep, SweepSpec) else load_sweep(sweep)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
         raise InputError(f"workers = {workers!r}: must be a whole number >= 0 (0: in this "
                          "process, without Dask)")
-    runs = expand(spec)
-    check_runnable(spec, runs, graph, ros_domain_id_base)
-    out = output_folder(spec, out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise InputError(f"cannot create the output folder {out}: {error.strerror}") from None
+    spec, runs, out = prepare_sweep(sweep, out_dir, graph, ros_domain_id_base)
     progress = progress or Progress(spec.name, len(runs))
     try:
         if scheduler is None and workers == 0:
@@ -130,6 +127,26 @@ def run_sweep(sweep, out_dir=None, *, workers=2, scheduler=None, graph=False,
                                workers=workers, scheduler=scheduler)
     finally:
         progress.close()
+    finish_sweep(spec, out, rows)
+    return rows
+
+
+def prepare_sweep(sweep, out_dir=None, graph=False,
+                  ros_domain_id_base=DEFAULT_ROS_DOMAIN_ID_BASE):
+    """A sweep's spec, its runs and its output folder (made), checked before anything runs
+    (:func:`run_sweep`'s first half; parameters and errors as there)."""
+    spec = sweep if isinstance(sweep, SweepSpec) else load_sweep(sweep)
+    runs = expand(spec)
+    check_runnable(spec, runs, graph, ros_domain_id_base)
+    out = output_folder(spec, out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise InputError(f"cannot create the output folder {out}: {error.strerror}") from None
+    return spec, runs, out
+
+
+def finish_sweep(spec, out, rows):
+    """Write a sweep's table and plots into ``out`` from its rows (:func:`run_sweep`'s end)."""
     write_table(rows, out / "table.csv", [axis.key for axis in spec.grid])
     write_plots(spec, [row for row in rows if row["status"] == Status.OK.value], out / "plots")
-    return rows

@@ -1,5 +1,6 @@
 """One run of a sweep, start to row: run it (in this process or as ``./edt run``), record its bag,
-analyse the bag.
+analyse the bag; or (``keep: series``, in process) keep its series in memory, analyse it and
+write it to a series file, without a bag.
 
 :func:`execute_run` is the function Dask sends to the workers; it never raises: any failure
 becomes a row with ``status`` ``failed`` and the error's message.
@@ -14,10 +15,13 @@ from pathlib import Path
 
 from edt_sim_ros.analysis.metrics import metrics as run_metrics
 from edt_sim_ros.analysis.series import load_run
+from edt_sim_ros.analysis.series_file import write_series
+from edt_sim_ros.analysis.series_recorder import SeriesRecorder
 from edt_sim_ros.closed_loop import run_in_process
 from edt_sim_ros.core.errors import InputError, SimulationError
 from edt_sim_ros.launcher import resolve as resolve_executable
 from edt_sim_ros.scenarios import load
+from edt_sim_ros.sweep.spec import KEEP_SERIES
 
 #: largest ROS_DOMAIN_ID a graph run may get (ROS 2 allows 0 to 232)
 MAX_ROS_DOMAIN_ID = 232
@@ -56,14 +60,16 @@ def ros_domain_id(base, index):
     return domain
 
 
-def run_in_this_process(run, bag_path):
-    """Run ``run`` with the in-process closed loop, recording to ``bag_path``.
+def run_in_this_process(run, bag_path=None, recorder=None):
+    """Run ``run`` with the in-process closed loop, recording to ``bag_path`` or ``recorder``.
 
     Parameters
     ----------
     run : RunSpec
-    bag_path : Path
+    bag_path : Path, optional
         The MCAP file to write.
+    recorder : edt_sim_ros.loop.protocol.Recorder, optional
+        Instead of a bag (:class:`~edt_sim_ros.analysis.series_recorder.SeriesRecorder`).
 
     Returns
     -------
@@ -80,7 +86,7 @@ def run_in_this_process(run, bag_path):
                           control_period_s=run.control_period_s, bag=bag_path,
                           orbits=run.orbits or 1.0, source=run.scenario,
                           until_altitude_m=run.until_altitude_m,
-                          record_period_s=run.record_period_s)
+                          record_period_s=run.record_period_s, recorder=recorder)
 
 
 def graph_command(run, bag_path, edt=None):
@@ -172,9 +178,40 @@ def base_row(run):
 
 
 def failed_row(run, message, wall_time_s=None, bag=None, worker=None):
-    """The row of a run that failed with ``message``."""
+    """The row of a run that failed with ``message`` (``bag``: what it kept, if anything)."""
     return {**base_row(run), "status": Status.FAILED.value, "error": message,
             "wall_time_s": wall_time_s, "bag": bag, "worker": worker}
+
+
+def _fresh(path):
+    """``path`` with its folder made and an earlier sweep's file of that name removed."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.exists():
+        path.unlink()
+    return path
+
+
+def _kept_as_series(run, out_dir):
+    """Run ``run`` in this process into a :class:`SeriesRecorder`, write its series file;
+    (summary, series).
+
+    Raises
+    ------
+    InputError, SimulationError
+        As :func:`run_in_this_process`; a run that stopped on an error raises it after its
+        series (up to the error) is written, as a bag keeps the states up to there.
+    """
+    recorder = SeriesRecorder()
+    path = _fresh(Path(out_dir) / run.series)
+    try:
+        summary = run_in_this_process(run, recorder=recorder)
+    except SimulationError:
+        if len(recorder) >= 2:
+            write_series(recorder.series({}, str(path)), path)
+        raise
+    series = recorder.series(summary, str(path))
+    write_series(series, path)
+    return summary, series
 
 
 def worker_address():
@@ -193,6 +230,8 @@ def execute_run(run, out_dir, graph=False, ros_domain_id_base=1):
     Parameters
     ----------
     run : RunSpec
+        With ``keep`` "series" (in process only, not with ``graph``): no bag, the series file
+        ``out_dir / run.series`` instead, and the row's ``bag`` is that file.
     out_dir : str
         The sweep's output folder; the bag goes to ``out_dir / run.bag``.
     graph : bool
@@ -212,22 +251,26 @@ def execute_run(run, out_dir, graph=False, ros_domain_id_base=1):
     """
     row = base_row(run)
     worker = worker_address()
-    bag_path = Path(out_dir) / run.bag
+    as_series = run.keep == KEEP_SERIES
+    kept = run.series if as_series else run.bag
     start = time.perf_counter()
     try:
-        bag_path.parent.mkdir(parents=True, exist_ok=True)
-        if bag_path.exists():
-            bag_path.unlink()  # a bag of an earlier sweep in the same folder
-        if graph:
-            summary = run_as_graph(run, bag_path, ros_domain_id(ros_domain_id_base, run.index))
+        if as_series:
+            summary, series = _kept_as_series(run, out_dir)
         else:
-            summary = run_in_this_process(run, bag_path)
-        metrics = run_metrics(load_run(bag_path, with_nodes=False))
+            bag_path = _fresh(Path(out_dir) / run.bag)  # not an earlier sweep's bag
+            if graph:
+                summary = run_as_graph(run, bag_path,
+                                       ros_domain_id(ros_domain_id_base, run.index))
+            else:
+                summary = run_in_this_process(run, bag_path)
+            series = load_run(bag_path, with_nodes=False)
+        metrics = run_metrics(series)
     except Exception as error:  # any failure is this run's row, not the sweep's end
         return failed_row(run, _message(error), time.perf_counter() - start,
-                          run.bag if bag_path.exists() else None, worker)
+                          kept if (Path(out_dir) / kept).exists() else None, worker)
     row.update(status=Status.OK.value, error=None, wall_time_s=time.perf_counter() - start,
-               bag=run.bag, worker=worker,
+               bag=kept, worker=worker,
                **{key: summary[key] for key in SUMMARY_COLUMNS})
     row.update((key, value) for key, value in metrics.items() if key not in row)
     return row

@@ -8,6 +8,7 @@ A sweep file is YAML::
     control_period_s: 1.0         # s between two states / commands (default 1)
     until_altitude_m: 250000      # stop a run below this mean perigee altitude, m (default 0: off)
     record_period_s: 600          # s between two states a run's bag keeps (default 0: all)
+    keep: bag                     # what a run keeps beside its row: bag (default) or series
     set: ["tether.elements=10"]   # overrides applied to every run, first
     grid:                         # the cartesian product of these overrides (in file order) ...
       tether.length_m: [5000, 10000, 20000]
@@ -16,6 +17,11 @@ A sweep file is YAML::
     controllers: [always_on, passive]   # every grid point (or run) with every controller
     plots: [current_mean_a, force_mean_n]   # metrics drawn as bar charts (default: PLOTS;
                                             # any of analysis.metrics.METRIC_KEYS)
+
+``keep: series`` keeps each run's time series as ``series/NNN-LABEL-CONTROLLER.npz``
+(:mod:`edt_sim_ros.analysis.series_file`, the arrays a bag's analysis reads, bit for bit) instead
+of recording a bag: the run encodes and writes no message, and its row comes from the series in
+memory (:mod:`edt_sim_ros.analysis.series_recorder`).  In-process runs only (not ``--graph``).
 
 An unknown key, a value of the wrong type or out of range is an
 :class:`~edt_sim_ros.core.errors.InputError` naming the file, the key and what is allowed.  The
@@ -40,6 +46,10 @@ from edt_validation.validators import finite_non_negative, finite_positive, refu
 
 #: metrics drawn as bar charts when the sweep file has no ``plots`` key
 PLOTS = ("current_mean_a", "force_mean_n", "switch_on_fraction")
+
+#: what a run keeps beside its row (the ``keep`` key): a bag, or its series (no bag)
+KEEP_BAG, KEEP_SERIES = "bag", "series"
+KEEPS = (KEEP_BAG, KEEP_SERIES)
 
 _FOLDER_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
 _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
@@ -73,6 +83,7 @@ class SweepSpec:
     control_period_s: float = 1.0  # s
     until_altitude_m: float = 0.0  # m; 0: run the whole duration
     record_period_s: float = 0.0  # s; 0: every state in the bag
+    keep: str = KEEP_BAG  # what each run keeps: KEEP_BAG (its bag) or KEEP_SERIES (no bag)
     set: tuple = ()  # overrides applied to every run
     grid: tuple = ()  # GridAxis, ...: cartesian product
     runs: tuple = ()  # RunEntry, ...: a list instead of a grid
@@ -96,6 +107,8 @@ class RunSpec:
     grid_values: tuple = ()  # (key, value) pairs of the grid point, for the table's columns
     until_altitude_m: float = 0.0  # m; 0: run the whole duration
     record_period_s: float = 0.0  # s; 0: every state in the bag
+    keep: str = KEEP_BAG  # KEEP_BAG: record ``bag``; KEEP_SERIES: write ``series`` instead
+    series: str = ""  # series file name (KEEP_SERIES), relative to the sweep's output folder
 
 
 # --- small named validators: each returns the checked value or raises InputError -------------
@@ -126,6 +139,13 @@ def number(source, key, value, validator=finite_positive):
     except WrongType:
         raise _problem(source, key, value, validator(None)) from None
     return require(value, validator, key, InputError, source)
+
+
+def choice(source, key, value, allowed):
+    """One of the strings ``allowed``."""
+    if value not in allowed:
+        raise _problem(source, key, value, "must be one of " + ", ".join(allowed))
+    return value
 
 
 def string_list(source, key, value, non_empty=False):
@@ -241,6 +261,8 @@ def sweep_from_dict(tree, source="<sweep>", base_dir="."):
     for key in ("until_altitude_m", "record_period_s"):
         if key in tree:
             values[key] = number(source, key, tree[key], finite_non_negative)
+    if "keep" in tree:
+        values["keep"] = choice(source, "keep", tree["keep"], KEEPS)
     if "set" in tree:
         values["set"] = tuple(override(source, f"set[{i}]", item) for i, item in
                               enumerate(string_list(source, "set", tree["set"])))
@@ -348,7 +370,8 @@ def expand(spec):
     Returns
     -------
     list of RunSpec
-        Bags are named ``bags/NNN-LABEL-CONTROLLER.mcap`` (NNN the index).
+        Bags are named ``bags/NNN-LABEL-CONTROLLER.mcap``, series files
+        ``series/NNN-LABEL-CONTROLLER.npz`` (NNN the index).
     """
     if spec.grid:
         keys = [axis.key for axis in spec.grid]
@@ -371,5 +394,6 @@ def expand(spec):
             duration_s=spec.duration_s, orbits=spec.orbits,
             control_period_s=spec.control_period_s, bag=f"bags/{index:03d}-{stem}.mcap",
             grid_values=pairs, until_altitude_m=spec.until_altitude_m,
-            record_period_s=spec.record_period_s))
+            record_period_s=spec.record_period_s, keep=spec.keep,
+            series=f"series/{index:03d}-{stem}.npz"))
     return runs

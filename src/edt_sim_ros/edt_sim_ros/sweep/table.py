@@ -3,9 +3,10 @@
 CSV encoding (one row per run, a header row first):
 
 - columns: ``run``, ``label``, ``controller``, one column per grid key (its value), ``overrides``,
-  ``status``, ``error``, ``wall_time_s``, ``bag``, ``worker`` (the Dask worker's address; empty
-  for a run in the sweep's own process), then every metric in the order the rows first give
-  them;
+  ``status``, ``error``, ``wall_time_s``, ``bag`` (what the run kept, relative to the sweep's
+  folder: its bag, or its ``.npz`` series file with ``keep: series``), ``worker`` (the Dask
+  worker's address; empty for a run in the sweep's own process), then every metric in the order
+  the rows first give them;
 - a text column (label, controller, status, error, bag, worker) holds its text;
 - every other cell holds its value as JSON: numbers with all their digits (``repr``, so a float
   reads back exactly), ``true``/``false``, ``NaN``/``Infinity``, and a list-valued metric (e.g.
