@@ -274,23 +274,20 @@ class MadeUpSeries:
 
 
 class TiltResults(Results):
-    """Results with one made-up run: its series given, its bag holding /edt/lorentz_torque."""
+    """Results with one made-up run: its series given."""
 
-    def __init__(self, series, bag):
-        super().__init__({"s43_case1_laws": ([], str(bag.parent))})
+    def __init__(self, series):
+        super().__init__({"s43_case1_laws": ([], ".")})
         self._made_up = series
 
     def series(self, name, row):
         return self._made_up
 
 
-def test_equilibrium_tilt_of_a_made_up_dumbbell_run(tmp_path):
+def test_equilibrium_tilt_of_a_made_up_dumbbell_run():
     """Oracle: sin 2 theta_eq = 2 Q / (3 I n^2) (MODEL.md) for a dumbbell held along the
     vertical, I = sum m |r - r_G|^2, Q = tau . h_hat = Q0 (1 + 0.3 sin(2 pi t / 3000 s)):
     the mean Q, the spectrum's strongest period 3000 s, std Q / mean Q = 0.3 / sqrt 2."""
-    from edt_msgs_py import convert
-    from edt_msgs_py.topics import LORENTZ_TORQUE
-    from edt_sim_ros.bag import BagWriter
     from edt_sim_ros.scenarios import load
     scenario = load("case1", ["model=dumbbell", "capture.node=main"])
     m_main = scenario.main.mass_kg + scenario.capture.mass_kg
@@ -306,18 +303,46 @@ def test_equilibrium_tilt_of_a_made_up_dumbbell_run(tmp_path):
     inertia = m_main * d_main ** 2 + m_sub * d_sub ** 2
     q0 = 0.2 * 1.5 * inertia * n ** 2  # 2 Q / (3 I n^2) = 0.2
     q = q0 * (1 + 0.3 * np.sin(2 * np.pi * t / 3000.0))
-    bag = tmp_path / "run.mcap"
-    with BagWriter(bag) as writer:
-        writer.add_topic(LORENTZ_TORQUE.name, LORENTZ_TORQUE.type_string, [LORENTZ_TORQUE.qos])
-        for tk, qk in zip(t, q):
-            stamp = convert.stamp_from_seconds(tk)
-            writer.write(LORENTZ_TORQUE.name, convert.vector3_stamped([0.0, 0.0, qk], stamp),
-                         log_time_ns=convert.seconds_to_ns(tk))
     series = MadeUpSeries(t_s=t, in_plane_rad=np.full(t.size, -0.1), nodes_eci_m=nodes,
-                          r_com_eci_m=r_com, v_com_eci_mps=v_com)
-    tilt = c.equilibrium_tilt(TiltResults(series, bag), "s43_case1_laws", {"bag": bag.name},
-                              scenario)
+                          r_com_eci_m=r_com, v_com_eci_mps=v_com,
+                          torque_closed_eci_nm=np.column_stack((0 * t, 0 * t, q)))
+    tilt = c.equilibrium_tilt(TiltResults(series), "s43_case1_laws", {}, scenario)
     assert tilt.predicted_deg == pytest.approx(-np.degrees(0.5 * np.arcsin(0.2)), rel=1e-9)
     assert tilt.measured_deg == pytest.approx(np.degrees(-0.1), rel=1e-12)
     assert tilt.moment_periods_s[0] == pytest.approx(3000.0, rel=1e-9)
     assert tilt.moment_variation == pytest.approx(0.3 / np.sqrt(2), rel=1e-3)
+
+
+@pytest.mark.slow
+def test_the_batch_on_two_workers_gives_the_rows_and_series_of_the_batch_in_this_process(
+        tmp_path):
+    """Oracle: the same tasks one after the other in this process (the runs are deterministic).
+    The batch submits every sweep run and every price run at once, the longest first; each row
+    must land in its own sweep's table at its own place, each price row at its study index,
+    and each run's series file must hold the series of the same run made in this process."""
+    from edt_sim_ros.analysis.series_file import read_series
+    from edt_sim_ros.reproduce.batch import run_batch
+    from edt_sim_ros.reproduce.price import study_runs
+    timing_keys = {"wall_time_s", "real_time_factor", "worker"}
+    sections = ("4.1", "price")
+    serial, serial_price, _ = run_batch(sections, tmp_path / "serial", workers=0, quick=True)
+    dask, dask_price, timing = run_batch(sections, tmp_path / "dask", workers=2, quick=True)
+    assert timing.tasks == 3 + len(study_runs(quick=True)) and timing.cpu_s > 0
+    assert set(dask) == {"s41_models"}
+    rows, serial_rows = dask["s41_models"][0], serial["s41_models"][0]
+    assert [r["label"] for r in rows] == ["ancf", "dumbbell", "dumbbell_uniform_load"]
+    for row, expected in zip(rows, serial_rows):
+        assert row["status"] == "ok"
+        assert ({k: v for k, v in row.items() if k not in timing_keys}
+                == {k: v for k, v in expected.items() if k not in timing_keys})
+        a = read_series(dask["s41_models"][1] / row["bag"])
+        b = read_series(serial["s41_models"][1] / expected["bag"])
+        assert np.array_equal(a.paper_rad, b.paper_rad) and np.array_equal(a.nodes_eci_m,
+                                                                            b.nodes_eci_m)
+    assert dask_price == serial_price
+    assert [(r["law"], r["setting"]) for r in dask_price] == [
+        (law, " ".join(f"{k}={v:g}" for k, v in params.items()))
+        for _, _, law, params, _, _ in study_runs(quick=True)]
+    assert (tmp_path / "dask" / "s41_models" / "table.csv").is_file()
+    assert (tmp_path / "dask" / "price" / "rows.jsonl").read_text() == (
+        tmp_path / "serial" / "price" / "rows.jsonl").read_text()

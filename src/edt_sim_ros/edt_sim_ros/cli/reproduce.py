@@ -3,15 +3,17 @@
   ./edt reproduce [--section 4.1|4.2|4.3|price|deorbit|all] [--workers N] [--scheduler ADDRESS]
                   [--report-dir DIR] [--run-dir DIR] [--quick] [--report-only]
 
-Runs the sweeps of each section (edt_sim_ros.reproduce.studies) on a local Dask cluster of N
-workers (default 2; 0: one run after the other in this process) or on a running cluster
-(--scheduler tcp://HOST:8786, see `./edt sweep --help`), keeps their bags under --run-dir
-(default runs/reproduce) and writes --report-dir/REPORT.md (default reproduction/) with the
-claims table, the figures and the sweeps' tables.  Section price (beyond the paper) runs its
-laws one after the other in this process (edt_sim_ros.reproduce.price) and keeps its rows in
---run-dir/price/rows.jsonl.  --quick runs a few hundred seconds of a
-4-element tether: a smoke test of the pipeline whose report says so.  --report-only runs
-nothing and rewrites the report from the tables and bags of an earlier run.  Prints the claims.
+Runs the sweeps of each section (edt_sim_ros.reproduce.studies) and the runs of section price
+(beyond the paper, edt_sim_ros.reproduce.price) as one batch of tasks, the longest first
+(edt_sim_ros.reproduce.batch), on a local Dask cluster of N workers (default 2; 0: one run after
+the other in this process) or on a running cluster (--scheduler tcp://HOST:8786, see `./edt
+sweep --help`); keeps the sweeps' tables and their runs' series (no bags) under --run-dir
+(default runs/reproduce), the price rows in --run-dir/price/rows.jsonl, and writes
+--report-dir/REPORT.md (default reproduction/) with the claims table, the figures and the
+sweeps' tables.  --quick runs a few hundred seconds of a 4-element tether: a smoke test of the
+pipeline whose report says so.  --report-only runs nothing and rewrites the report from the
+tables and series of an earlier run.  Prints the claims, then the wall and CPU time of the runs
+and of the report (also in --run-dir/run.json).
 
 Section deorbit (issue 18, beyond the paper) is run only when named, not by "all": its deorbits
 from 450 to 250 km run as Dask tasks (edt_sim_ros.reproduce.deorbit), keep their rows in
@@ -19,12 +21,14 @@ from 450 to 250 km run as Dask tasks (edt_sim_ros.reproduce.deorbit), keep their
 prints each run's check against the orbit-averaged model.
 """
 
+import json
 import sys
+from pathlib import Path
 
 from edt_sim_ros.cli.options import whole_number
 from edt_sim_ros.reproduce import SECTIONS, reproduce
 from edt_sim_ros.reproduce.studies import OWN_REPORT_SECTIONS
-from edt_sim_ros.reproduce.report import DEFAULT_REPORT_DIR, DEFAULT_RUN_ROOT
+from edt_sim_ros.reproduce.report import DEFAULT_REPORT_DIR, DEFAULT_RUN_ROOT, RUN_FILE
 
 
 def add_arguments(parser):
@@ -40,11 +44,12 @@ def add_arguments(parser):
                         help=f"where REPORT.md, figures/ and tables/ go (default "
                              f"{DEFAULT_REPORT_DIR})")
     parser.add_argument("--run-dir", default=str(DEFAULT_RUN_ROOT), metavar="DIR",
-                        help=f"where the sweeps' bags go (default {DEFAULT_RUN_ROOT})")
+                        help=f"where the sweeps' tables and series go (default "
+                             f"{DEFAULT_RUN_ROOT})")
     parser.add_argument("--quick", action="store_true",
                         help="very short runs of a coarse tether (a smoke test, not results)")
     parser.add_argument("--report-only", action="store_true",
-                        help="run nothing: rewrite the report from the tables and bags an "
+                        help="run nothing: rewrite the report from the tables and series an "
                              "earlier run left in --run-dir")
 
 
@@ -70,5 +75,15 @@ def run(args):
                              report_only=args.report_only)
     for claim in claims:
         print(f"{claim.number}. {claim.claim} ({claim.figure}): {claim.verdict.value}")
+    if not args.report_only:
+        print(timing_line(json.loads((Path(args.run_dir) / RUN_FILE).read_text())))
     print(f"report: {path}")
     return 0
+
+
+def timing_line(run):
+    """``runs: W s wall, C s CPU (T tasks); report: ...`` of a reproduction's run.json."""
+    def part(name):
+        cost = run[name]
+        return f"{name}: {cost['wall_s']:.0f} s wall, {cost['cpu_s']:.0f} s CPU"
+    return f"{part('runs')} ({run['runs']['tasks']} tasks); {part('report')}"

@@ -1,4 +1,4 @@
-"""The paper's claims, judged from the reproduction's sweeps (rows and bags).
+"""The paper's claims, judged from the reproduction's sweeps (rows and the runs' series).
 
 Each judge takes the results of the sweeps it needs and returns a :class:`Claim`: what the paper
 says, the figure, our numbers, a :class:`Verdict` and why.  A claim is never tuned into holding:
@@ -13,9 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from edt_msgs_py.topics import LORENTZ_TORQUE
 from edt_sim_ros.analysis import load_run
-from edt_sim_ros.bag.reader import BagReader
+from edt_sim_ros.analysis.series_file import read_series
 from edt_sim_ros.reproduce.studies import CASES, LAW_ORDER
 
 #: "Similar" mean currents (claim 1): within this relative difference.
@@ -58,7 +57,7 @@ class Results:
 
     def __init__(self, sweeps):
         self.sweeps = dict(sweeps)
-        self._series = {}  # bag path -> RunSeries: claims and figures read the same bags
+        self._series = {}  # path -> RunSeries: claims and figures read each run once
 
     def has(self, *names):
         return all(name in self.sweeps for name in names)
@@ -74,15 +73,12 @@ class Results:
         return None
 
     def series(self, name, row):
-        """The :class:`~edt_sim_ros.analysis.RunSeries` of a row's bag, read once."""
-        path = self.bag(name, row)
+        """The :class:`~edt_sim_ros.analysis.RunSeries` of what a row's run kept (its series
+        file, ``keep: series``, or its bag), read once."""
+        path = Path(self.sweeps[name][1]) / row["bag"]
         if path not in self._series:
-            self._series[path] = load_run(path)
+            self._series[path] = read_series(path) if path.suffix == ".npz" else load_run(path)
         return self._series[path]
-
-    def bag(self, name, row):
-        """The path of a row's bag."""
-        return Path(self.sweeps[name][1]) / row["bag"]
 
 
 def _not_run(number, claim, figure, what):
@@ -280,30 +276,26 @@ class Tilt:
 
 
 def equilibrium_tilt(results, name, row, scenario):
-    """The :class:`Tilt` of a run with the switch closed, or None without the moment topic.
+    """The :class:`Tilt` of a run with the switch closed, or None without the moment or nodes.
 
     theta_eq from the mean in-plane closed-circuit moment Q about the centre of mass
-    (/edt/lorentz_torque on the orbit normal), the inertia I of the post-capture masses about
+    (/edt/lorentz_torque, ``torque_closed_eci_nm``, on the orbit normal), the inertia I of the post-capture masses about
     the centre of mass (tether mass lumped at the nodes) and n from /edt/com (MODEL.md); the
     periods of Q's variation from its spectrum (Hann window).
     """
     series = results.series(name, row)
     measured = float(np.degrees(np.mean(series.in_plane_rad)))
-    bag = results.bag(name, row)
-    with BagReader(bag) as reader:
-        if LORENTZ_TORQUE.name not in reader.topics or series.nodes_eci_m is None:
-            return None
-        torques = {m.log_time_ns: m.deserialize().vector for m in reader.messages(
-            topics=[LORENTZ_TORQUE.name], deserialize=False)}
-    tau = np.array([[v.x, v.y, v.z] for v in torques.values()])
-    count = min(len(tau), len(series))
-    r, v = series.r_com_eci_m[:count], series.v_com_eci_mps[:count]
+    tau = series.torque_closed_eci_nm
+    if tau is None or series.nodes_eci_m is None:
+        return None
+    count = len(series)
+    r, v = series.r_com_eci_m, series.v_com_eci_mps
     h = np.cross(r, v)
     n = np.linalg.norm(h, axis=1) / np.einsum("ij,ij->i", r, r)
     h_hat = h / np.linalg.norm(h, axis=1)[:, None]
-    q = np.einsum("ij,ij->i", tau[:count], h_hat)
+    q = np.einsum("ij,ij->i", tau, h_hat)
     masses = lumped_masses(scenario, series.nodes_eci_m.shape[1])
-    rel = series.nodes_eci_m[:count] - r[:, None, :]
+    rel = series.nodes_eci_m - r[:, None, :]
     inertia = np.einsum("k,tkj,tkj->t", masses, rel, rel)
     ratio = float(np.mean(2 * q / (3 * inertia * n ** 2)))
     # a positive moment about the orbit normal turns the tether so that the sub-satellite
@@ -311,7 +303,7 @@ def equilibrium_tilt(results, name, row, scenario):
     predicted = -math.degrees(0.5 * math.asin(max(-1.0, min(1.0, ratio))))
     variation = q - q.mean()
     spectrum = np.abs(np.fft.rfft(variation * np.hanning(count)))
-    frequency_hz = np.fft.rfftfreq(count, float(np.mean(np.diff(series.t_s[:count]))))
+    frequency_hz = np.fft.rfftfreq(count, float(np.mean(np.diff(series.t_s))))
     strongest = [i for i in np.argsort(spectrum)[::-1] if frequency_hz[i] > 0][:3]
     return Tilt(predicted, measured, tuple(float(1 / frequency_hz[i]) for i in strongest),
                 float(q.std() / abs(q.mean())))

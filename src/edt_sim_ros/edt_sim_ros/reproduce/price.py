@@ -105,9 +105,14 @@ def summarise(run):
     }
 
 
+def study_scenario(case, model, overrides=()):
+    """The scenario of one run of the study: ``case`` under :data:`SETTINGS`, ``model``."""
+    return load(case, [*SETTINGS, f"model={model}", *overrides])
+
+
 def price_row(case, model, law, params, duration_s, overrides=()):
     """Run one law at one setting on one case (:func:`run_law`) and summarise it."""
-    scenario = load(case, [*SETTINGS, f"model={model}", *overrides])
+    scenario = study_scenario(case, model, overrides)
     run = run_law(scenario, LAWS[law](**params), duration_s)
     s = summarise(run)
     e = s["energy_per_orbit"]
@@ -165,27 +170,26 @@ def study_runs(quick=False):
 ROWS_FILE = "rows.jsonl"  #: the study's rows in ``run_root/price/``, one JSON object a line
 
 
-def run_price(run_root, quick=False):
-    """Run :func:`study_runs` one after the other and write their rows; the rows (dicts).
+def study_row(case, model, law, params, duration_s, overrides=()):
+    """One run of :func:`study_runs` as its row (:func:`row_dict` of :func:`price_row`, with
+    ``inclination_deg``): the task the reproduction hands a worker."""
+    row = row_dict(price_row(case, model, law, params, duration_s, overrides))
+    row["inclination_deg"] = (math.degrees(INCLINATION_RAD)
+                              if any("inclination" in o for o in overrides) else 0.0)
+    return row
 
-    Each row is written as soon as its run ends (``run_root/price/rows.jsonl``).
-    """
+
+def write_price(run_root, rows):
+    """Write the study's rows (in :func:`study_runs`' order) to ``run_root/price/rows.jsonl``;
+    the rows."""
     out_dir = Path(run_root) / "price"
     out_dir.mkdir(parents=True, exist_ok=True)
-    rows = []
-    with open(out_dir / ROWS_FILE, "w") as out:
-        for case, model, law, params, duration_s, overrides in study_runs(quick):
-            row = row_dict(price_row(case, model, law, params, duration_s, overrides))
-            row["inclination_deg"] = (math.degrees(INCLINATION_RAD)
-                                      if any("inclination" in o for o in overrides) else 0.0)
-            rows.append(row)
-            out.write(json.dumps(row) + "\n")
-            out.flush()
+    (out_dir / ROWS_FILE).write_text("".join(json.dumps(row) + "\n" for row in rows))
     return rows
 
 
 def read_price(run_root):
-    """The rows an earlier :func:`run_price` left in ``run_root``.
+    """The rows an earlier :func:`write_price` left in ``run_root``.
 
     Raises
     ------

@@ -1,8 +1,8 @@
 """Run the reproduction's sweeps and write ``reproduction/REPORT.md`` with figures and tables.
 
-The bags stay under the run folder (``runs/reproduce/<sweep>/``, not committed); the report, its
-figures (PNG) and the sweeps' tables (CSV) go to the report folder, which is committed so that a
-reader sees the results without running anything.
+The runs' series stay under the run folder (``runs/reproduce/<sweep>/series/``, not committed);
+the report, its figures (PNG) and the sweeps' tables (CSV) go to the report folder, which is
+committed so that a reader sees the results without running anything.
 """
 
 import datetime
@@ -17,25 +17,16 @@ from pathlib import Path
 from edt_sim_ros.analysis import plot_current, plot_libration, plot_shape, plot_sweep_bars
 from edt_sim_ros.reproduce.claims import (TUMBLE_DEG, Results, bounded_readings,
                                           equilibrium_tilt, judge, readings_summary)
-from edt_sim_ros.reproduce.price import plot_price, price_markdown, read_price, run_price
+from edt_sim_ros.reproduce.batch import run_batch
+from edt_sim_ros.reproduce.price import plot_price, price_markdown, read_price
 from edt_sim_ros.reproduce.studies import (CAPTURE_READING, CASES, READINGS, SECTIONS, laws,
                                            sweeps)
 from edt_sim_ros.scenarios import load
 from edt_sim_ros.core.errors import InputError
-from edt_sim_ros.sweep.api import run_sweep
-from edt_sim_ros.sweep.spec import sweep_from_dict
 from edt_sim_ros.sweep.table import read_table
 
 DEFAULT_RUN_ROOT = Path("runs") / "reproduce"
 DEFAULT_REPORT_DIR = Path("reproduction")
-
-
-def _local_cluster(workers):
-    """A Dask LocalCluster shared by every sweep of the reproduction (processes, 1 thread)."""
-    from distributed import LocalCluster
-
-    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                        dashboard_address=None)
 
 
 def read_studies(sections, run_root, quick):
@@ -55,27 +46,6 @@ def read_studies(sections, run_root, quick):
                 raise InputError(f"{out_dir / 'table.csv'} is missing: run the reproduction "
                                  "without --report-only first")
             done[name] = (read_table(out_dir / "table.csv"), out_dir.resolve())
-    return done
-
-
-def run_studies(sections, run_root, workers, scheduler, quick, progress=None):
-    """Run the sweeps of ``sections``; ``{name: (rows, out_dir)}``."""
-    done = {}
-    cluster = None
-    if scheduler is None and workers > 0:
-        cluster = _local_cluster(workers)
-        scheduler = cluster.scheduler_address
-    try:
-        for section in sections:
-            for name, tree in sweeps(section, quick):
-                spec = sweep_from_dict(tree, source=f"reproduce {section} {name}")
-                out_dir = Path(run_root) / name
-                rows = run_sweep(spec, out_dir, workers=workers, scheduler=scheduler,
-                                 progress=progress)
-                done[name] = (rows, out_dir.resolve())
-    finally:
-        if cluster is not None:
-            cluster.close()
     return done
 
 
@@ -236,7 +206,7 @@ def _machine():
 def write_report(results, claims, report_dir, command, wall_s, sections, quick, price=None):
     """Write REPORT.md, figures/ and tables/ into ``report_dir``; returns the report's path.
 
-    ``price``: the rows of the price section (:func:`~edt_sim_ros.reproduce.price.run_price`),
+    ``price``: the rows of the price section (:func:`~edt_sim_ros.reproduce.price.study_row`),
     or None when it was not run.
     """
     report_dir = Path(report_dir)
@@ -320,7 +290,9 @@ def write_report(results, claims, report_dir, command, wall_s, sections, quick, 
     return path
 
 
-_RUN_FILE = "run.json"  # in run_root: the command and wall time of the runs, for --report-only
+#: in run_root: the command, the wall time shown in the report (for --report-only) and the wall
+#: and CPU time of the runs and of the report
+RUN_FILE = "run.json"
 
 
 def reproduce(sections=SECTIONS, run_root=DEFAULT_RUN_ROOT, report_dir=DEFAULT_REPORT_DIR,
@@ -333,7 +305,7 @@ def reproduce(sections=SECTIONS, run_root=DEFAULT_RUN_ROOT, report_dir=DEFAULT_R
     sections : sequence of str
         Of :data:`~edt_sim_ros.reproduce.studies.SECTIONS`.
     run_root, report_dir : str or Path
-        Where the sweeps' bags and tables go, and where the report goes.
+        Where the sweeps' tables and series go, and where the report goes.
     workers : int
         Local Dask workers (0: one run after the other in this process).
     scheduler : str, optional
@@ -342,13 +314,14 @@ def reproduce(sections=SECTIONS, run_root=DEFAULT_RUN_ROOT, report_dir=DEFAULT_R
         Very short runs of a coarse tether: a smoke test of the pipeline, marked in the report.
     command : str
         The command line shown in the report.
+    progress : file, optional
+        Where the progress line goes (only if it is a terminal; default stderr).
     report_only : bool
-        Do not run: judge and write the report from the tables and bags an earlier run left in
+        Do not run: judge and write the report from the tables and series an earlier run left in
         ``run_root`` (the wall time shown is that run's).
     """
     start = time.perf_counter()
-    run_file = Path(run_root) / _RUN_FILE
-    price = None
+    run_file = Path(run_root) / RUN_FILE
     if report_only:
         results = Results(read_studies(sections, run_root, quick))
         price = read_price(run_root) if "price" in sections else None
@@ -357,16 +330,22 @@ def reproduce(sections=SECTIONS, run_root=DEFAULT_RUN_ROOT, report_dir=DEFAULT_R
         shown = f"`{run_command}` (this report rewritten from its runs by `{command}`)"
         wall_s = run.get("wall_time_s", math.nan)
     else:
-        results = Results(run_studies(sections, run_root, workers, scheduler, quick, progress))
-        if "price" in sections:
-            price = run_price(run_root, quick)
+        Path(run_root).mkdir(parents=True, exist_ok=True)
+        studies, price, runs = run_batch(sections, run_root, workers, scheduler, quick, progress)
+        results = Results(studies)
+        shown = f"`{command}`"
+    report_start = time.perf_counter(), time.process_time()
     claims = judge(results)
     if not report_only:
-        wall_s = time.perf_counter() - start  # the runs, the claims and the figures
-        run_file.write_text(json.dumps({"command": command, "wall_time_s": wall_s}))
-        shown = f"`{command}`"
+        wall_s = time.perf_counter() - start  # the runs, the claims (before the figures)
     path = write_report(results, claims, report_dir, shown, wall_s, sections, quick, price)
+    if not report_only:
+        timing = {"runs": {"wall_s": runs.wall_s, "cpu_s": runs.cpu_s, "tasks": runs.tasks},
+                  "report": {"wall_s": time.perf_counter() - report_start[0],
+                             "cpu_s": time.process_time() - report_start[1]}}
+        run_file.write_text(json.dumps({"command": command, "wall_time_s": wall_s,
+                                        "workers": workers, **timing}))
     return path, claims
 
 
-__all__ = ["DEFAULT_REPORT_DIR", "DEFAULT_RUN_ROOT", "reproduce", "run_studies", "write_report"]
+__all__ = ["DEFAULT_REPORT_DIR", "DEFAULT_RUN_ROOT", "RUN_FILE", "reproduce", "write_report"]

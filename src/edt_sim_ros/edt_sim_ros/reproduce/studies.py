@@ -56,6 +56,10 @@ def _length(quick, orbits, quick_s):
 def sweeps(section, quick=False):
     """The sweep trees of one section: ``[(name, tree), ...]``.
 
+    Every study keeps its runs' series (``keep: series``), not bags: the report reads only the
+    series (:mod:`edt_sim_ros.analysis.series_file`, the arrays the bags' analysis would read,
+    bit for bit), and recording a bag costs about three times the run's physics.
+
     Parameters
     ----------
     section : str
@@ -63,6 +67,10 @@ def sweeps(section, quick=False):
     quick : bool
         Very short runs of a coarse tether (a smoke test of the whole pipeline, not results).
     """
+    return [(name, {**tree, "keep": "series"}) for name, tree in _trees(section, quick)]
+
+
+def _trees(section, quick):
     base = _SETTINGS + (_QUICK if quick else [])
     if section == "4.1":
         return [("s41_models", {

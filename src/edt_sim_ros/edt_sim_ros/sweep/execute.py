@@ -14,6 +14,7 @@ same path on every machine (a shared file system), since the workers read the sc
 the bags there.  Shipped scenarios are found through each worker's own ament index.
 """
 
+import contextlib
 import uuid
 
 from edt_sim_ros.progress import StatusLine
@@ -71,6 +72,57 @@ def run_serially(runs, out_dir, graph, ros_domain_id_base, progress):
     return rows
 
 
+@contextlib.contextmanager
+def dask_client(workers=2, scheduler=None):
+    """A Dask client: of a new local cluster of ``workers`` processes of one thread each (no
+    dashboard), or of the running scheduler at ``scheduler``; closed (the cluster too) at the
+    end."""
+    from distributed import Client, LocalCluster
+
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def submit_runs(client, runs, out_dir, graph, ros_domain_id_base, priority=0):
+    """``runs`` as tasks of ``client`` (:func:`execute_run`); their futures, in order.
+
+    ``priority``: Dask's (higher first; among equals, the first submitted first).
+    """
+    tag = uuid.uuid4().hex[:12]  # task keys unique on a shared scheduler
+    return [client.submit(execute_run, run, out_dir, graph, ros_domain_id_base, pure=False,
+                          key=f"edt-sweep-{tag}-run-{run.index}", priority=priority)
+            for run in runs]
+
+
+def wait_all(client, futures, done, show=None, poll_s=0.5):
+    """Wait for every future; ``done(index, future)`` as each finishes, ``show(running)`` (how
+    many are on a worker) every ``poll_s`` s."""
+    from distributed import wait
+
+    pending = set(range(len(futures)))
+    while pending:
+        try:
+            wait([futures[i] for i in pending], timeout=poll_s, return_when="FIRST_COMPLETED")
+        except TimeoutError:
+            pass
+        for index in sorted(i for i in pending if futures[i].done()):
+            pending.discard(index)
+            done(index, futures[index])
+        if show is not None:
+            show(_running(client, [futures[i] for i in pending]))
+
+
 def run_on_dask(runs, out_dir, graph, ros_domain_id_base, progress, workers=2, scheduler=None,
                 poll_s=0.5):
     """The rows of ``runs`` (in their order), run as tasks of a Dask cluster.
@@ -96,40 +148,20 @@ def run_on_dask(runs, out_dir, graph, ros_domain_id_base, progress, workers=2, s
         A task that failed outside :func:`execute_run` (e.g. a worker that died) gives a failed
         row too.
     """
-    from distributed import Client, LocalCluster, wait
-
-    cluster = None
-    if scheduler is None:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
-        client = Client(cluster)
-    else:
-        client = Client(scheduler)
-    tag = uuid.uuid4().hex[:12]  # task keys unique on a shared scheduler
-    try:
-        futures = [client.submit(execute_run, run, out_dir, graph, ros_domain_id_base,
-                                 pure=False, key=f"edt-sweep-{tag}-run-{run.index}")
-                   for run in runs]
+    with dask_client(workers, scheduler) as client:
+        futures = submit_runs(client, runs, out_dir, graph, ros_domain_id_base)
         rows = [None] * len(runs)
-        pending = set(range(len(runs)))
-        while pending:
-            try:
-                wait([futures[i] for i in pending], timeout=poll_s, return_when="FIRST_COMPLETED")
-            except TimeoutError:
-                pass
-            for index in sorted(i for i in pending if futures[i].done()):
-                pending.discard(index)
-                rows[index] = _result(futures[index], runs[index])
-                progress.record(rows[index])
-            progress.show(_running(client, [futures[i] for i in pending]))
+
+        def done(index, future):
+            rows[index] = task_row(future, runs[index])
+            progress.record(rows[index])
+
+        wait_all(client, futures, done, progress.show, poll_s)
         return rows
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
 
 
-def _result(future, run):
+def task_row(future, run):
+    """The row of a finished :func:`execute_run` task of ``run``."""
     try:
         return future.result()
     except Exception as error:  # the task itself failed (worker died, pickling): a failed row
