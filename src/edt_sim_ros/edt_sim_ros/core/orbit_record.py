@@ -102,9 +102,10 @@ _T_START = 12
 _INT_A, _INT_E, _INT_H, _INT_ENERGY, _INT_DRAG = 13, 14, 17, 20, 21  # Int ... dt
 _ANGLE_MAX = 22
 _END_FRACTION = 23  # where in the last interval the orbit ended, in (0, 1]
+_T_PREVIOUS = 24  # the time of the state before the latest one added, s
 _INTEGRALS = slice(_INT_A, _ANGLE_MAX + 1)
-_SIZE = 24
-# the state :meth:`OrbitAverager.add` takes: t, r_G, v_G, the angles, the drag power, u
+_SIZE = 25
+# the state :func:`add_state` takes: t, r_G, v_G, the angles, the drag power, u
 _IN_T, _IN_R, _IN_V, _IN_PITCH, _IN_ROLL, _IN_PAPER, _IN_DRAG, _IN_U = 0, 1, 4, 7, 8, 9, 10, 11
 _IN_SIZE = 12
 _TWO_PI = 2.0 * math.pi
@@ -210,19 +211,50 @@ def _accumulate(acc, t, r, v, pitch, roll, paper, drag_power, mu, previous, pres
     return ended
 
 
+#: what :func:`add_state` did with a state
+IGNORED, ADDED, ENDED = -1, 0, 1
+
+
 @kernel
-def _add_state(acc, state, integrals, exact_last, exact, scratch, carried, mu):
-    """:func:`_accumulate` the state ``state`` (the ``_IN_*`` layout) and write the exact
-    integrals of the state, Int I dt (A s), Int u dt (s) and the Lorentz work (J), into
-    ``exact``: the first and last from the simulation's ``integrals`` (the coupling's scalars),
-    Int u dt from ``exact_last``'s with u held since the previous state."""
+def write_state(state, t, r, v, pitch, roll, paper, drag_power, switch_fraction):
+    """The state :func:`add_state` takes into ``state`` (the ``_IN_*`` layout), from a kernel
+    (:mod:`edt_sim_ros.core.sampling`; :meth:`OrbitAverager.add` writes the same from Python):
+    t (s), r_G (m), v_G (m/s), the angles (rad), the drag power (W), the switch fraction u."""
+    state[_IN_T] = t
+    for k in range(3):
+        state[_IN_R + k] = r[k]
+        state[_IN_V + k] = v[k]
+    state[_IN_PITCH], state[_IN_ROLL], state[_IN_PAPER] = pitch, roll, paper
+    state[_IN_DRAG], state[_IN_U] = drag_power, switch_fraction
+
+
+@kernel
+def add_state(acc, state, integrals, exact_last, exact, scratch, carried, mu):
+    """One state (``state``, the ``_IN_*`` layout) into the orbit in progress: the work of
+    :meth:`OrbitAverager.add`, for kernels too.
+
+    :func:`_accumulate` the state and write its exact integrals, Int I dt (A s), Int u dt (s)
+    and the Lorentz work (J), into ``exact``: the first and last from the simulation's
+    ``integrals`` (the coupling's scalars), Int u dt from ``exact_last``'s with u held since the
+    previous state.  Returns IGNORED (the state is not after the previous one: nothing
+    changes), ADDED (``exact`` copied into ``exact_last``) or ENDED: the orbit ended in this
+    interval; ``exact_last`` still holds the previous state's integrals, for
+    :meth:`OrbitAverager.end_orbit`.
+    """
     t = state[_IN_T]
+    t_previous = acc[_T]
+    if not t > t_previous:
+        return IGNORED
+    acc[_T_PREVIOUS] = t_previous
     exact[0] = integrals[INT_CURRENT_APPLIED_AS]
-    exact[1] = exact_last[1] + state[_IN_U] * (t - acc[_T])
+    exact[1] = exact_last[1] + state[_IN_U] * (t - t_previous)
     exact[2] = integrals[WORK_J]
-    return _accumulate(acc, t, state[_IN_R:_IN_R + 3], state[_IN_V:_IN_V + 3], state[_IN_PITCH],
-                       state[_IN_ROLL], state[_IN_PAPER], state[_IN_DRAG], mu, scratch[0],
-                       scratch[1], carried)
+    if _accumulate(acc, t, state[_IN_R:_IN_R + 3], state[_IN_V:_IN_V + 3], state[_IN_PITCH],
+                   state[_IN_ROLL], state[_IN_PAPER], state[_IN_DRAG], mu, scratch[0],
+                   scratch[1], carried):
+        return ENDED
+    exact_last[:] = exact
+    return ADDED
 
 
 class OrbitAverager:
@@ -257,9 +289,17 @@ class OrbitAverager:
         self._exact0 = self._exact_last.copy()
         self._exact = np.zeros(3)  # at the present state (add's scratch)
         self._state = np.zeros(_IN_SIZE)  # the state add takes (_IN_*)
-        self._add_state = entry_point(_add_state, (
+        self._add_state = entry_point(add_state, (
             acc, self._state, self._integrals, self._exact_last, self._exact, self._scratch,
             self._carried, self._mu))
+
+    def arrays(self):
+        """The arguments of :func:`add_state` but the simulation's integrals, in its order
+        (``acc``, ``state``, ``exact_last``, ``exact``, ``scratch``, ``carried``, ``mu``): for a
+        kernel that adds the states itself (:mod:`edt_sim_ros.core.sampling`) and calls
+        :meth:`end_orbit` when one ends an orbit."""
+        return (self._acc, self._state, self._exact_last, self._exact, self._scratch,
+                self._carried, self._mu)
 
     def add(self, sim, libration_angles=None, com=None):
         """Take the present state of ``sim`` after a step taken with its present
@@ -268,30 +308,28 @@ class OrbitAverager:
         ``libration_angles`` (:class:`LibrationAngles`) and ``com`` (r_G, v_G) when the
         caller has them already for this state, else they are computed here.
         """
-        t_previous = self._acc[_T]
-        if not sim.time_s > t_previous:
+        if not sim.time_s > self._acc[_T]:
             return None
         r, v = sim.center_of_mass() if com is None else com
         pitch, roll, paper = (sim.libration_angles() if libration_angles is None
                               else libration_angles)
-        state = self._state  # one preallocated array: the kernel is typed once (jit.entry_point)
+        state = self._state  # as write_state; one preallocated array: the kernel is typed once
         state[_IN_T] = sim.time_s
         state[_IN_R:_IN_R + 3] = r
         state[_IN_V:_IN_V + 3] = v
         state[_IN_PITCH], state[_IN_ROLL], state[_IN_PAPER] = pitch, roll, paper
         state[_IN_DRAG] = sim.drag_power_w()
         state[_IN_U] = sim.switch_fraction
-        exact, exact_last = self._exact, self._exact_last
-        ended = self._add_state(self._acc, state, self._integrals, exact_last, exact,
-                                self._scratch, self._carried, self._mu)
-        record = self._close(t_previous, exact) if ended else None
-        self._exact_last, self._exact = exact, exact_last  # the next call overwrites the old
-        return record
+        added = self._add_state(self._acc, state, self._integrals, self._exact_last,
+                                self._exact, self._scratch, self._carried, self._mu)
+        return self.end_orbit() if added == ENDED else None
 
-    def _close(self, t_previous, exact):
-        """The record of the orbit that ended in the interval from ``t_previous``; the next
-        orbit starts with the interval's rest."""
+    def end_orbit(self):
+        """The record of the orbit that ended in the interval to the state :func:`add_state`
+        just added (it returned ENDED); the next orbit starts with the interval's rest."""
         acc = self._acc
+        t_previous = acc[_T_PREVIOUS]
+        exact = self._exact
         fraction = acc[_END_FRACTION]
         t_end = t_previous + fraction * (acc[_T] - t_previous)
         exact_end = self._exact_last + fraction * (exact - self._exact_last)
@@ -319,6 +357,7 @@ class OrbitAverager:
         acc[_SWEPT] -= _TWO_PI
         acc[_T_START] = t_end
         self._exact0 = exact_end
+        self._exact_last[:] = exact
         return record
 
 

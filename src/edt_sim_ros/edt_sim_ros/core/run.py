@@ -4,7 +4,10 @@
 callback (the ``--trace`` writer) and each orbit's record to another
 (:mod:`~edt_sim_ros.core.orbit_record`), stops at the end of the duration or, with
 ``until_altitude_m``, of the first orbit whose mean perigee is below it, and returns a
-:class:`RunSummary`.
+:class:`RunSummary`.  The samples are taken in batches, many in one kernel call
+(:meth:`~edt_sim_ros.core.simulation.Simulation.advance_samples`), each exactly as one
+``advance`` per sample followed by :meth:`RunTracker.sample` and
+:meth:`~edt_sim_ros.core.orbit_record.OrbitAverager.add` would give it.
 """
 
 import math
@@ -15,18 +18,12 @@ import numpy as np
 
 from edt_sim_ros.core.diagnostics import LibrationAngles
 from edt_sim_ros.core.errors import SimulationError
-from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.orbit_record import AltitudeStop, OrbitAverager
+from edt_sim_ros.core.sampling import (BAD, TAKEN, TRACE_COLUMNS, Stop, fill_row, sample_batch,
+                                       track_row)
 
-TRACE_COLUMNS = (
-    "t_s", "libration_rad", "libration_in_plane_rad", "libration_out_of_plane_rad", "energy_j",
-    "x_main_m", "y_main_m", "z_main_m", "vx_main_mps", "vy_main_mps", "vz_main_mps",
-    "x_sub_m", "y_sub_m", "z_sub_m", "vx_sub_mps", "vy_sub_mps", "vz_sub_mps",
-    # electrodynamics: I_av flowing and of the closed circuit, the applied total Lorentz force
-    # (ECI) from the latest computation (currents and force are zero without electro.enabled),
-    # and the switch state (1 = closed)
-    "current_a", "current_available_a", "force_x_n", "force_y_n", "force_z_n", "switch",
-)
+#: rows of one batch of samples (a dumbbell's 1 s sample: ~6 us; the ANCF's with RK4: ~0.8 ms)
+BATCH_SAMPLES = 512
 
 
 @dataclass
@@ -65,41 +62,17 @@ def sample_row(sim, libration_angles=None):
     in_plane, out_of_plane, paper = (sim.libration_angles() if libration_angles is None
                                      else libration_angles)
     row = np.empty(len(TRACE_COLUMNS))
-    _fill_row(row, sim.time_s, paper, in_plane, out_of_plane, sim.energy_j(), sim.pos_eci,
+    fill_row(row, sim.time_s, paper, in_plane, out_of_plane, sim.energy_j(), sim.pos_eci,
               sim.vel_eci, sim.current_a, sim.current_available_a, sim.applied_force_eci,
               1.0 if sim.switch_closed else 0.0)
     return row
 
 
-@kernel
-def _fill_row(row, t_s, paper, in_plane, out_of_plane, energy_j, pos, vel, current_a,
-              current_available_a, applied_force, switch):
-    """:func:`sample_row`'s columns into ``row`` (one kernel call: numpy's per-call cost on
-    the row's pieces was most of a dumbbell step); the force is the sum of the nodal forces."""
-    row[0], row[1], row[2], row[3], row[4] = t_s, paper, in_plane, out_of_plane, energy_j
-    last = pos.shape[0] - 1
-    for j in range(3):
-        row[5 + j] = pos[0, j]
-        row[8 + j] = vel[0, j]
-        row[11 + j] = pos[last, j]
-        row[14 + j] = vel[last, j]
-        row[19 + j] = 0.0
-    row[17], row[18], row[22] = current_a, current_available_a, switch
-    for k in range(pos.shape[0]):
-        for j in range(3):
-            row[19 + j] += applied_force[k, j]
-
-
-@kernel
-def _track(row, extremes):
-    """The index of the first non-finite entry of ``row``, or -1 after raising ``extremes`` to
-    |row[1:4]| (the libration angles)."""
-    for i in range(row.shape[0]):
-        if not math.isfinite(row[i]):
-            return i
-    for j in range(3):
-        extremes[j] = max(extremes[j], abs(row[1 + j]))
-    return -1
+def raise_non_finite(row, column):
+    """Raise the :class:`SimulationError` of a trace ``row`` whose entry ``column`` is not
+    finite."""
+    raise SimulationError(f"{TRACE_COLUMNS[column]} turned non-finite at t = {row[0]:.6g} s "
+                          "(the state diverged); the run stops before writing it")
 
 
 class RunTracker:
@@ -122,11 +95,16 @@ class RunTracker:
         ``libration_angles``: as :func:`sample_row`'s.
         """
         row = sample_row(sim, libration_angles)
-        bad = _track(row, self._extremes)
+        bad = track_row(row, self._extremes)
         if bad >= 0:
-            raise SimulationError(f"{TRACE_COLUMNS[bad]} turned non-finite at t = {row[0]:.6g} s "
-                                  "(the state diverged); the run stops before writing it")
+            raise_non_finite(row, bad)
         return row
+
+    def batch(self, orbits, capacity):
+        """A :class:`~edt_sim_ros.core.sampling.SampleBatch` of ``capacity`` rows that raises
+        this tracker's extremes and feeds ``orbits`` (an
+        :class:`~edt_sim_ros.core.orbit_record.OrbitAverager`)."""
+        return sample_batch(self._extremes, orbits.arrays(), capacity)
 
     def summary(self, sim, orbits_completed=0, stop_reason="duration", deorbit_time_s=None):
         """The :class:`RunSummary` from the start to the present state (the last three fields
@@ -193,14 +171,31 @@ def run(sim, duration_s, sample_s=1.0, on_sample=None, until_altitude_m=0.0, on_
     stop_reason = "duration"
     end = sim.time_s + duration_s
     samples = max(1, math.ceil(duration_s / sample_s - 1e-9))
-    for index in range(samples + 1):
-        if index:
+    row = tracker.sample(sim)
+    if on_sample is not None:
+        on_sample(row)
+    batch = tracker.batch(orbits, min(samples, BATCH_SAMPLES))
+    taken = 0
+    while taken < samples:
+        try:
+            count, why = sim.advance_samples(sample_s, end, min(samples - taken,
+                                                                len(batch.rows)), batch)
+        finally:  # a failed step raises: the rows before it are written first
+            if on_sample is not None:
+                for row in batch.rows[:batch.counts[TAKEN]].copy():  # the caller may keep them
+                    on_sample(row)
+        taken += count
+        if why == Stop.NON_FINITE:
+            raise_non_finite(batch.rows[count], int(batch.counts[BAD]))
+        record = orbits.end_orbit() if why == Stop.ORBIT_ENDED else None
+        if why == Stop.SINGLE:  # a capture in this sample, or pulse-width modulation
             sim.advance(min(sample_s, end - sim.time_s))
-        row = tracker.sample(sim)
-        if on_sample is not None:
-            on_sample(row)
-        # the trace row's angles are columns 1-3: paper, in-plane, out-of-plane
-        record = orbits.add(sim, LibrationAngles(row[2], row[3], row[1])) if index else None
+            row = tracker.sample(sim)
+            if on_sample is not None:
+                on_sample(row)
+            # the trace row's angles are columns 1-3: paper, in-plane, out-of-plane
+            record = orbits.add(sim, LibrationAngles(row[2], row[3], row[1]))
+            taken += 1
         if record is not None:
             if on_orbit is not None:
                 on_orbit(record)

@@ -49,6 +49,7 @@ from edt_sim_ros.core import atmosphere as atm
 from edt_sim_ros.core import coupling as cp
 from edt_sim_ros.core import generalized_alpha as ga
 from edt_sim_ros.core import guards
+from edt_sim_ros.core import sampling
 from edt_sim_ros.core.capture import apply_capture, debris_velocity
 from edt_sim_ros.core.diagnostics import (LibrationAngles, angular_momentum, center_of_mass,
                                           center_of_mass_and_libration, libration_angles,
@@ -217,6 +218,7 @@ class Simulation:
         self._closed_now = self._switch_fraction > 0.0  # the switch of the steps to come
         self._pwm_residue_steps = 0.0  # closed steps owed by the PWM's rounding, in [0, 1)
         self.electrodynamics = None
+        self._ed_work = None
         self._entries = {}  # kernel -> its compiled function for this simulation's arguments
         self._entries_state = (None, None, None)  # the public arrays they were typed with
         if self.electro_enabled:
@@ -443,6 +445,49 @@ class Simulation:
             self._integrate(stop - self.time_s)
         self.time_s = max(self.time_s, end)
 
+    def advance_samples(self, sample_s, end_s, count, batch):
+        """Up to ``count`` samples, each one :meth:`advance` ``(min(sample_s, end_s -
+        time_s))`` step for step, observed into ``batch``, in one kernel call.
+
+        :func:`edt_sim_ros.core.sampling.advance_samples` takes them and observes each sample
+        (its trace row, the libration extremes, the orbit accumulator: see
+        :class:`~edt_sim_ros.core.sampling.SampleBatch`).  A sample with a capture due in it
+        is left to :meth:`advance`, and so is every sample while 0 < ``switch_fraction`` < 1
+        (the pulse-width modulation): they stop the batch with ``Stop.SINGLE``.
+
+        Returns
+        -------
+        taken : int
+            Samples taken (``batch.rows[:taken]``).
+        stop : sampling.Stop
+            Why the batch stopped.
+
+        Raises
+        ------
+        SimulationError
+            As :meth:`advance`; the samples before the failed one are taken and observed.
+        """
+        batch.counts[sampling.TAKEN] = 0
+        if 0.0 < self._switch_fraction < 1.0:
+            return 0, sampling.Stop.SINGLE
+        batch.clock[sampling.TIME] = self.time_s
+        batch.counts[sampling.STEPS] = self.steps
+        taken, stop = self._call(
+            sampling.advance_samples, self._stepper, self.mechanics, self.electrodynamics,
+            self.pos_eci, self.vel_eci, self.nodal_force_eci, self._ed_work, self._coupling,
+            self.max_step_s, float(self.scenario.electro.update_period_s), self._closed_now,
+            self._force_at_end, self._switch_fraction, self.capture_pending,
+            float(self.scenario.capture.time_s), float(sample_s), float(end_s), int(count),
+            float(self.scenario.earth.mu_m3_s2), batch)
+        self.time_s = float(batch.clock[sampling.TIME])
+        self.steps = int(batch.counts[sampling.STEPS])
+        stop = sampling.Stop(stop)
+        if stop == sampling.Stop.FAILED:
+            self._stop_at_failure(int(batch.counts[sampling.STATUS]),
+                                  int(batch.counts[sampling.DONE_STEPS]),
+                                  float(batch.clock[sampling.FAILED_DT]))
+        return taken, stop
+
     def apply_capture(self):
         """Capture the scenario's debris now (MODEL.md "Debris capture")."""
         capture = self.scenario.capture
@@ -479,6 +524,12 @@ class Simulation:
         if status == guards.FINITE:
             self.time_s += interval_s
             return
+        self._stop_at_failure(status, done, dt)
+
+    def _stop_at_failure(self, status, done, dt):
+        """A step of an interval of steps of ``dt`` failed with the guards ``status`` after
+        ``done`` good ones (counted in :attr:`steps` already): the clock to the state kept,
+        and the :class:`SimulationError` that says what failed."""
         self.time_s += done * dt
         kept = (f"(step {self.steps + 1}, dt = {dt:.3g} s); the state is kept at t = "
                 f"{self.time_s:.6g} s")
