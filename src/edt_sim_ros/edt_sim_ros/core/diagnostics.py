@@ -108,18 +108,29 @@ def libration_angles(mech, pos, vel):
     r_c = np.empty(3)
     v_c = np.empty(3)
     _center_of_mass(mech, pos, vel, r_c, v_c)
-    return _libration_angles(pos, r_c, v_c)
+    return _libration_angles(pos, r_c, v_c, np.empty((LIBRATION_WORK_ROWS, 3)))
+
+
+#: rows of the scratch of :func:`center_of_mass_and_libration_into`
+LIBRATION_WORK_ROWS = 5
 
 
 @kernel
-def _libration_angles(pos, r_c, v_c):
-    """:func:`libration_angles` given the centre of mass's position and velocity."""
-    line = _unit(pos[-1] - pos[0])
-    radial = _unit(pos[0].copy())
-    along = _unit(np.cross(np.cross(r_c, v_c), radial))
-    normal = np.cross(radial, along)
+def _libration_angles(pos, r_c, v_c, work):
+    """:func:`libration_angles` given the centre of mass's position and velocity; ``work``
+    (LIBRATION_WORK_ROWS, 3) is scratch (the unit vectors: no array is allocated)."""
+    line, radial, along, normal, across = work[0], work[1], work[2], work[3], work[4]
+    for j in range(3):
+        line[j] = pos[-1, j] - pos[0, j]
+        radial[j] = pos[0, j]
+    _normalize(line)
+    _normalize(radial)
+    _cross(r_c, v_c, normal)  # the orbit's angular momentum, scratch here
+    _cross(normal, radial, along)
+    _normalize(along)
+    _cross(radial, along, normal)
     down = -np.dot(line, radial)
-    across = np.cross(line, radial)
+    _cross(line, radial, across)
     angle = math.atan2(math.sqrt(np.dot(across, across)), down)  # = arccos(down), accurate near 0
     in_plane = math.atan2(np.dot(line, along), down)
     out_of_plane = math.asin(min(1.0, max(-1.0, np.dot(line, normal))))
@@ -130,8 +141,16 @@ def _libration_angles(pos, r_c, v_c):
 def center_of_mass_and_libration(mech, pos, vel, r_c, v_c):
     """The centre of mass into ``r_c`` (m) and ``v_c`` (m/s), and the libration angles
     (:func:`libration_angles`) of one state in one call."""
+    return center_of_mass_and_libration_into(mech, pos, vel, r_c, v_c,
+                                             np.empty((LIBRATION_WORK_ROWS, 3)))
+
+
+@kernel
+def center_of_mass_and_libration_into(mech, pos, vel, r_c, v_c, work):
+    """:func:`center_of_mass_and_libration` with its scratch ``work`` (LIBRATION_WORK_ROWS, 3)
+    given: allocation-free, for a loop of samples (:mod:`edt_sim_ros.core.sampling`)."""
     _center_of_mass(mech, pos, vel, r_c, v_c)
-    return _libration_angles(pos, r_c, v_c)
+    return _libration_angles(pos, r_c, v_c, work)
 
 
 @kernel
@@ -144,8 +163,19 @@ def moment_about_center_of_mass(mech, pos, vel, force, moment):
 
 
 @kernel
-def _unit(v):
-    return v / math.sqrt(v[0] ** 2 + v[1] ** 2 + v[2] ** 2)
+def _normalize(v):
+    """``v`` (3,) divided by its norm, in place."""
+    norm = math.sqrt(v[0] ** 2 + v[1] ** 2 + v[2] ** 2)
+    for j in range(3):
+        v[j] = v[j] / norm
+
+
+@kernel
+def _cross(a, b, out):
+    """a x b into ``out`` (3,), which must not be ``a`` or ``b``."""
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
 
 
 def tensions(mech, pos, vel, f_ext):

@@ -19,7 +19,8 @@ import numpy as np
 
 from edt_sim_ros.core.atmosphere import NONE
 from edt_sim_ros.core.coupling import CURRENT_AVAILABLE_A, propagate_electrodynamic
-from edt_sim_ros.core.diagnostics import center_of_mass_and_libration, total_energy
+from edt_sim_ros.core.diagnostics import (LIBRATION_WORK_ROWS, center_of_mass_and_libration_into,
+                                          total_energy)
 from edt_sim_ros.core.guards import FINITE
 from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.orbit_record import ENDED, add_state, write_state
@@ -66,6 +67,7 @@ class SampleBatch(NamedTuple):
     clock: np.ndarray  #: (2,) float64, see TIME, FAILED_DT
     counts: np.ndarray  #: (5,) int64, see STEPS, TAKEN, STATUS, DONE_STEPS, BAD
     com: np.ndarray  #: (2, 3) scratch: r_G (m) and v_G (m/s)
+    work: np.ndarray  #: (LIBRATION_WORK_ROWS, 3) scratch of the libration angles
     acc: np.ndarray  #: the OrbitAverager's arrays (OrbitAverager.arrays), in add_state's order
     orbit_state: np.ndarray
     exact_last: np.ndarray
@@ -79,7 +81,8 @@ def sample_batch(extremes, orbit_arrays, capacity):
     orbit averager's arrays (:meth:`~edt_sim_ros.core.orbit_record.OrbitAverager.arrays`, mu
     left out)."""
     return SampleBatch(np.zeros((capacity, len(TRACE_COLUMNS))), extremes, np.zeros(2),
-                       np.zeros(5, dtype=np.int64), np.zeros((2, 3)), *orbit_arrays[:6])
+                       np.zeros(5, dtype=np.int64), np.zeros((2, 3)),
+                       np.zeros((LIBRATION_WORK_ROWS, 3)), *orbit_arrays[:6])
 
 
 @kernel
@@ -162,8 +165,8 @@ def advance_samples(stepper, mech, ed, pos, vel, f_ext, ed_work, state, max_step
         clock[TIME] = t
         row = batch.rows[i]
         r_com, v_com = batch.com[0], batch.com[1]
-        in_plane, out_of_plane, paper = center_of_mass_and_libration(mech, pos, vel, r_com,
-                                                                     v_com)
+        in_plane, out_of_plane, paper = center_of_mass_and_libration_into(mech, pos, vel, r_com,
+                                                                          v_com, batch.work)
         available = state.scalars[CURRENT_AVAILABLE_A]
         fill_row(row, t, paper, in_plane, out_of_plane, total_energy(mech, pos, vel), pos, vel,
                  switch_fraction * available, available, state.applied_force_eci,
