@@ -20,14 +20,16 @@ def kernel(func):
     return numba.njit(cache=True, nogil=True, error_model="numpy")(func)
 
 
-def entry_point(func, args):
+def entry_point(func, args, typeof=numba.typeof):
     """The compiled function of the kernel ``func`` for the numba types of ``args``.
 
     Calling it skips numba's per-call typing of the arguments; it must be called with arguments
     of exactly those types (the same arrays and records, or ones of the same dtype, layout and
     fields; scalars of the same kind), which is the caller's to keep.  Compiles (or loads from
-    the cache) on the first use of these types.  With ``NUMBA_DISABLE_JIT=1``: ``func`` itself.
+    the cache) on the first use of these types.  ``typeof``: numba's, or a caller's that
+    remembers the types of its records (typing a record of many arrays takes a millisecond).
+    With ``NUMBA_DISABLE_JIT=1``: ``func`` itself.
     """
     if not isinstance(func, numba.core.dispatcher.Dispatcher):
         return func
-    return func.compile(tuple(numba.typeof(arg) for arg in args))
+    return func.compile(tuple(typeof(arg) for arg in args))

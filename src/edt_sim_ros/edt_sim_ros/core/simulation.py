@@ -43,6 +43,7 @@ string mode's period.
 import math
 from typing import NamedTuple
 
+import numba
 import numpy as np
 
 from edt_sim_ros.core import atmosphere as atm
@@ -220,6 +221,7 @@ class Simulation:
         self.electrodynamics = None
         self._ed_work = None
         self._entries = {}  # kernel -> its compiled function for this simulation's arguments
+        self._types = {}  # id of an argument -> (the argument, its numba type): see _typeof
         self._entries_state = (None, None, None)  # the public arrays they were typed with
         if self.electro_enabled:
             self.electrodynamics = build_electro(scenario, self.mechanics)
@@ -241,11 +243,24 @@ class Simulation:
         if not (self.pos_eci is typed[0] and self.vel_eci is typed[1]
                 and self.nodal_force_eci is typed[2]):
             entries.clear()
+            self._types.clear()
             self._entries_state = (self.pos_eci, self.vel_eci, self.nodal_force_eci)
         entry = entries.get(func)
         if entry is None:
-            entry = entries[func] = entry_point(func, args)
+            entry = entries[func] = entry_point(func, args, self._typeof)
         return entry(*args)
+
+    def _typeof(self, arg):
+        """numba's type of a kernel argument, typed once per argument: the records (a Stepper,
+        an Electrodynamics: a millisecond each) are typed for the first kernel only.  An array or
+        record keeps its type (dtype, layout and fields do not change); the entry holds the
+        argument, so its id is not reused."""
+        if isinstance(arg, (bool, int, float)) or arg is None:
+            return numba.typeof(arg)
+        known = self._types.get(id(arg))
+        if known is None:
+            known = self._types[id(arg)] = (arg, numba.typeof(arg))
+        return known[1]
 
     # --- electrodynamics ------------------------------------------------------------------
     @property
