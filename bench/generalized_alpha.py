@@ -175,9 +175,9 @@ def exudyn_orbit(sim, masses, runs, step_s=1.0, solver="GeneralizedAlpha", green
             bodyNumber=mbs.AddObject(ObjectGround(referencePosition=[0.0, 0.0, 0.0])),
             localPosition=[0.0, 0.0, 0.0]))
         nodes, markers = [], []
-        for k in range(sim.pos_eci.shape[0]):
-            node = mbs.AddNode(NodePoint(referenceCoordinates=list(sim.pos_eci[k]),
-                                         initialVelocities=list(sim.vel_eci[k])))
+        for k in range(sim.pos_eci_m.shape[0]):
+            node = mbs.AddNode(NodePoint(referenceCoordinates=list(sim.pos_eci_m[k]),
+                                         initialVelocities=list(sim.vel_eci_m_s[k])))
             mbs.AddObject(MassPoint(physicsMass=float(masses[k]), nodeNumber=node))
             nodes.append(node)
             markers.append(mbs.AddMarker(MarkerNodePosition(nodeNumber=node)))
@@ -237,7 +237,7 @@ def mechanics_against_exudyn(targets):
     mech, period = sim.mechanics, sim.orbital_period_s
     masses = node_masses(mech)
     lumped = lumped_chain(mech)
-    start = (sim.pos_eci, sim.vel_eci)
+    start = (sim.pos_eci_m, sim.vel_eci_m_s)
     ours_s, ours = orbit_wall_s(MECHANICS + GA, 5)
     own_orbit(lumped, start, "generalized_alpha", 1.0, period)  # compile or load the cache
     lumped_s, *lumped_ga = own_orbit(lumped, start, "generalized_alpha", 1.0, period)
@@ -273,13 +273,13 @@ def mechanics_against_exudyn(targets):
              "element law", exudyn_rk),
             (f"ours RK4, h = {CHECK_RK4_STEP_S} s, ANCF (consistent mass)", ancf_rk4),
             ("ours generalized-alpha, h = 1 s, lumped chain", lumped_ga),
-            ("ours generalized-alpha, h = 1 s, ANCF", (ours.pos_eci, ours.vel_eci)),
+            ("ours generalized-alpha, h = 1 s, ANCF", (ours.pos_eci_m, ours.vel_eci_m_s)),
             ("Exudyn generalized-alpha, h = 1 s, lumped chain, Hooke (the timed run)",
              exudyn_ga)]
     for label, state in rows:
         node, shape, com, pitch = _distances(lumped, state, reference)
         print(f"| {label} | {node:.3g} | {shape:.3g} | {com:.3g} | {pitch:+.2e} |")
-    node, shape, com, pitch = _distances(lumped, exudyn_ga, (ours.pos_eci, ours.vel_eci))
+    node, shape, com, pitch = _distances(lumped, exudyn_ga, (ours.pos_eci_m, ours.vel_eci_m_s))
     print(f"\nExudyn's generalized-alpha against ours (ANCF), h = 1 s: nodes {node:.2f} m apart, "
           f"the centre of mass {com:.2f} m, the shape {shape:.4f} m, the in-plane angle "
           f"{pitch:+.2e} deg (amplitude 5 deg): the gap is the two schemes' orbit (phase) "

@@ -67,9 +67,9 @@ def case1_run():
     while True:
         r, v = sim.center_of_mass()
         # Newton on each end minus the Kepler term of the whole mass at G
-        gravity = -mu * sum(m * p / np.linalg.norm(p) ** 3 for m, p in zip(masses, sim.pos_eci))
+        gravity = -mu * sum(m * p / np.linalg.norm(p) ** 3 for m, p in zip(masses, sim.pos_eci_m))
         tidal = gravity + mu * total * r / np.linalg.norm(r) ** 3
-        rows.append((sim.time_s, *r, *v, *tidal, *sim.applied_total_force_eci,
+        rows.append((sim.time_s, *r, *v, *tidal, *sim.applied_total_force_eci_n,
                      sim.libration_angles().paper_rad))
         if sim.time_s >= ORBITS * sim.orbital_period_s:
             break

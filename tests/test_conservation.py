@@ -35,8 +35,8 @@ def test_energy_and_angular_momentum_are_conserved_over_one_orbit(model):
 def _strain_and_rate(sim):
     """Green-Lagrange strain eps and its rate r'.r_dot' of every element, from the state."""
     length = sim.scenario.tether.length_m / sim.scenario.tether.elements
-    d_pos = np.diff(sim.pos_eci, axis=0)
-    d_vel = np.diff(sim.vel_eci, axis=0)
+    d_pos = np.diff(sim.pos_eci_m, axis=0)
+    d_vel = np.diff(sim.vel_eci_m_s, axis=0)
     return (0.5 * (np.sum(d_pos * d_pos, axis=1) / length ** 2 - 1.0),
             np.sum(d_pos * d_vel, axis=1) / length ** 2)
 
@@ -65,8 +65,9 @@ def test_a_tether_that_goes_slack_clips_its_force_and_its_energy_follows_the_cli
         "tether.slack=true", "tether.elements=10", f"tether.damping_s={damping_s}",
         "integrator.stability_fraction=0.1"]))
     kick = 0.3
-    line = (sim.pos_eci[-1] - sim.pos_eci[0]) / np.linalg.norm(sim.pos_eci[-1] - sim.pos_eci[0])
-    sim.vel_eci[-1] -= kick * line  # toward the main satellite, before the run starts
+    chord = sim.pos_eci_m[-1] - sim.pos_eci_m[0]
+    line = chord / np.linalg.norm(chord)
+    sim.vel_eci_m_s[-1] -= kick * line  # toward the main satellite, before the run starts
     stiffness = sim.scenario.tether.youngs_modulus_pa * math.pi * (
         sim.scenario.tether.diameter_m ** 2) / 4
     length = sim.scenario.tether.length_m / sim.scenario.tether.elements
@@ -115,7 +116,7 @@ def test_forces_are_the_exact_gradient_of_the_reported_potential(part):
             sim.mechanics.point_mass))
         h, tolerance = 1.0, 1e-5
     rng = np.random.default_rng(1)
-    pos = sim.pos_eci + rng.normal(scale=0.5, size=sim.pos_eci.shape)  # strained, off-axis
+    pos = sim.pos_eci_m + rng.normal(scale=0.5, size=sim.pos_eci_m.shape)  # strained, off-axis
     zeros = np.zeros_like(pos)
     force = np.zeros_like(pos)
     ancf_forces(mech, pos, zeros, zeros, force)
@@ -133,12 +134,12 @@ def test_forces_are_the_exact_gradient_of_the_reported_potential(part):
 def _final_state(overrides, step, duration, kick=False):
     sim = Simulation(load("reference", overrides + [f"integrator.step_s={step}"]))
     if kick:  # excite the tether's own modes so that their truncation error dominates round-off
-        interior = sim.vel_eci[1:-1]
+        interior = sim.vel_eci_m_s[1:-1]
         interior += np.random.default_rng(3).normal(scale=1.0, size=interior.shape)
     sim.advance(duration)
     # relative to the main satellite: the ECI coordinates' round-off would hide the error
-    return np.concatenate([(sim.pos_eci - sim.pos_eci[0]).ravel(),
-                           (sim.vel_eci - sim.vel_eci[0]).ravel()])
+    return np.concatenate([(sim.pos_eci_m - sim.pos_eci_m[0]).ravel(),
+                           (sim.vel_eci_m_s - sim.vel_eci_m_s[0]).ravel()])
 
 
 @pytest.mark.parametrize("model, step, duration", [("ancf", 0.015, 20.0), ("dumbbell", 20.0, 2000.0)])

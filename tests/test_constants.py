@@ -36,9 +36,9 @@ def test_reference_orbit_has_model_md_mean_motion_and_period(model):
     assert sim.orbit_rate_rad_s == pytest.approx(1.1195e-3, abs=5e-8)  # measured 1.11951e-3
     assert sim.orbital_period_s == pytest.approx(5612.5, abs=0.5)  # measured 5612.46
     # the main satellite at 450 km above R_E, on the ascending node (+X)
-    np.testing.assert_allclose(sim.pos_eci[0], [6378.137e3 + 450e3, 0.0, 0.0], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(sim.pos_eci_m[0], [6378.137e3 + 450e3, 0.0, 0.0], rtol=0, atol=1e-6)
     r_c, _ = sim.center_of_mass()
-    assert np.linalg.norm(sim.pos_eci[0]) - np.linalg.norm(r_c) == pytest.approx(50.0, abs=2.0)
+    assert np.linalg.norm(sim.pos_eci_m[0]) - np.linalg.norm(r_c) == pytest.approx(50.0, abs=2.0)
     # Kepler with MODEL.md's literal constants at the centre of mass's radius
     assert sim.orbit_rate_rad_s == pytest.approx(
         math.sqrt(6.673e-11 * 5.979e24 / np.linalg.norm(r_c) ** 3), rel=1e-12)

@@ -37,17 +37,17 @@ def test_open_switch_gives_the_mechanics_only_orbit_exactly(model):
     open_switch = sim_of(model, *ON, "electro.switch=false")
     for sim in (mechanics, open_switch):
         sim.advance(60.0)
-    assert np.array_equal(open_switch.pos_eci, mechanics.pos_eci)
-    assert np.array_equal(open_switch.vel_eci, mechanics.vel_eci)
-    assert not open_switch.applied_force_eci.any()
+    assert np.array_equal(open_switch.pos_eci_m, mechanics.pos_eci_m)
+    assert np.array_equal(open_switch.vel_eci_m_s, mechanics.vel_eci_m_s)
+    assert not open_switch.applied_force_eci_n.any()
     assert open_switch.current_a == 0.0
     # the closed-circuit force is still computed (a controller needs it) ...
-    assert np.linalg.norm(open_switch.closed_total_force_eci) > 0.01
+    assert np.linalg.norm(open_switch.closed_total_force_eci_n) > 0.01
     assert open_switch.current_available_a > 0.1
     # ... and closing the switch would have moved the orbit
     closed = sim_of(model, *ON)
     closed.advance(60.0)
-    assert np.abs(closed.pos_eci - mechanics.pos_eci).max() > 1e-3
+    assert np.abs(closed.pos_eci_m - mechanics.pos_eci_m).max() > 1e-3
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -57,13 +57,13 @@ def test_force_is_the_closed_circuit_force_of_the_step_start_state(model):
     sim = sim_of(model, *ON)
     sim.advance(20.0)
     dt = sim.max_step_s
-    pos, vel, t = sim.pos_eci.copy(), sim.vel_eci.copy(), sim.time_s
+    pos, vel, t = sim.pos_eci_m.copy(), sim.vel_eci_m_s.copy(), sim.time_s
     sim.advance(dt)  # one step
     expected = lorentz_state(sim.electrodynamics, pos, vel, t)
     assert expected.status is OmlStatus.OK
-    np.testing.assert_allclose(sim.closed_force_eci, expected.force_eci, rtol=1e-6,
+    np.testing.assert_allclose(sim.closed_force_eci_n, expected.force_eci, rtol=1e-6,
                                atol=1e-9 * np.abs(expected.force_eci).max())
-    np.testing.assert_allclose(sim.applied_force_eci, sim.closed_force_eci, rtol=0, atol=0)
+    np.testing.assert_allclose(sim.applied_force_eci_n, sim.closed_force_eci_n, rtol=0, atol=0)
     assert sim.current_a == pytest.approx(expected.current_mean_a, rel=1e-6)
     # every step recomputes: one solve per step plus the one at t = 0
     assert sim.electro_integrals()["updates"] == sim.steps + 1
@@ -72,16 +72,16 @@ def test_force_is_the_closed_circuit_force_of_the_step_start_state(model):
 def test_switch_is_settable_between_steps_and_only_gates_the_applied_force():
     sim = sim_of("dumbbell", *ON)
     sim.advance(10.0)
-    assert sim.switch_closed and np.array_equal(sim.applied_force_eci, sim.closed_force_eci)
+    assert sim.switch_closed and np.array_equal(sim.applied_force_eci_n, sim.closed_force_eci_n)
     sim.switch_closed = False
-    assert not sim.applied_force_eci.any() and sim.closed_force_eci.any()
+    assert not sim.applied_force_eci_n.any() and sim.closed_force_eci_n.any()
     sim.advance(10.0)
     integrals = sim.electro_integrals()
     # 10 s closed then 10 s open: half the available charge flowed
     assert integrals["current_as"] == pytest.approx(
         integrals["current_available_as"] / 2, rel=0.01)
     sim.switch_closed = True
-    assert np.array_equal(sim.applied_force_eci, sim.closed_force_eci)
+    assert np.array_equal(sim.applied_force_eci_n, sim.closed_force_eci_n)
 
 
 def test_external_hook_is_added_on_top_of_the_lorentz_force():
@@ -93,15 +93,15 @@ def test_external_hook_is_added_on_top_of_the_lorentz_force():
     for name, extra in (("mechanics", OFF), ("open", ON + ["electro.switch=false"]),
                         ("closed", ON)):
         sim = sim_of("dumbbell", *extra)
-        sim.nodal_force_eci[:] = push
+        sim.nodal_force_eci_n[:] = push
         sim.advance(50.0)
         runs[name] = sim
-    assert np.array_equal(runs["open"].pos_eci, runs["mechanics"].pos_eci)
-    assert np.abs(runs["closed"].pos_eci - runs["mechanics"].pos_eci).max() > 1e-3
+    assert np.array_equal(runs["open"].pos_eci_m, runs["mechanics"].pos_eci_m)
+    assert np.abs(runs["closed"].pos_eci_m - runs["mechanics"].pos_eci_m).max() > 1e-3
     # the hook acted in the closed run too: it left the equatorial plane like the others
-    assert runs["closed"].pos_eci[:, 2].mean() == pytest.approx(
-        runs["mechanics"].pos_eci[:, 2].mean(), rel=0.05)
-    assert runs["mechanics"].pos_eci[:, 2].mean() > 1.0
+    assert runs["closed"].pos_eci_m[:, 2].mean() == pytest.approx(
+        runs["mechanics"].pos_eci_m[:, 2].mean(), rel=0.05)
+    assert runs["mechanics"].pos_eci_m[:, 2].mean() > 1.0
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -123,7 +123,7 @@ def test_update_period_holds_the_force_and_stays_close_to_every_step(model):
 def test_oml_failure_stops_the_run_and_names_the_time():
     sim = sim_of("ancf", *ON, "tether.elements=4")
     sim.advance(5.0)
-    sim.vel_eci[2, 0] = math.nan  # a non-finite input of the OML solve at the next step
+    sim.vel_eci_m_s[2, 0] = math.nan  # a non-finite input of the OML solve at the next step
     with pytest.raises(SimulationError, match=r"t = 5 s .*OML current solution failed "
                                               r"\(NON_FINITE\)"):
         sim.advance(1.0)

@@ -105,10 +105,10 @@ class Recorder:
         sim = self.sim
         assert abs(state.time_s - sim.time_s) < 1e-6  # the state of this instant
         masses = masses_kg(sim)
-        truth = libration_truth(sim.pos_eci, sim.vel_eci, masses)
+        truth = libration_truth(sim.pos_eci_m, sim.vel_eci_m_s, masses)
         if self._previous is not None:  # the force applied since: computed at that state
-            self.q_applied.append(pitch_moment(*self._previous, sim.applied_force_eci))
-        self._previous = (truth, sim.pos_eci.copy())
+            self.q_applied.append(pitch_moment(*self._previous, sim.applied_force_eci_n))
+        self._previous = (truth, sim.pos_eci_m.copy())
         closed = self.law.command(state)
         self.rows.append((sim.time_s, truth["theta"], truth["phi"], truth["H"], truth["n"],
                           closed))
@@ -156,7 +156,7 @@ def test_libration_energy_is_conserved_without_lorentz_force():
     masses = masses_kg(sim)
     energies, wrong = [], []
     for _ in range(int(2 * sim.orbital_period_s / 10.0)):
-        truth = libration_truth(sim.pos_eci, sim.vel_eci, masses)
+        truth = libration_truth(sim.pos_eci_m, sim.vel_eci_m_s, masses)
         energies.append(truth["H"])
         wrong.append(truth["H"] - 0.5 * truth["n"] ** 2 * math.sin(truth["phi"]) ** 2)
         sim.advance(10.0)

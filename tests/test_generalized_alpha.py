@@ -95,8 +95,8 @@ def _tangent_state(slack_element):
     sim = Simulation(load("reference", MECHANICS + ["tether.elements=5", "tether.gauss_points=3",
                                                     "initial.in_plane_offset_rad=0.3"]))
     rng = np.random.default_rng(2)
-    pos = sim.pos_eci + rng.normal(scale=0.5, size=sim.pos_eci.shape)
-    vel = sim.vel_eci + rng.normal(scale=0.01, size=sim.vel_eci.shape)
+    pos = sim.pos_eci_m + rng.normal(scale=0.5, size=sim.pos_eci_m.shape)
+    vel = sim.vel_eci_m_s + rng.normal(scale=0.01, size=sim.vel_eci_m_s.shape)
     if slack_element is not None:  # move node e + 1 toward node e by 1 m: eps ~ -2e-3
         e = slack_element
         pos[e + 1] -= (pos[e + 1] - pos[e]) / np.linalg.norm(pos[e + 1] - pos[e])
@@ -153,8 +153,8 @@ def test_newton_matrix_is_the_finite_difference_tangent_of_the_forces(slack_elem
 def _final_state(overrides, step, duration):
     sim = Simulation(load("reference", overrides + [f"integrator.step_s={step}"]))
     sim.advance(duration)
-    return np.concatenate([(sim.pos_eci - sim.pos_eci[0]).ravel(),
-                           (sim.vel_eci - sim.vel_eci[0]).ravel()])
+    return np.concatenate([(sim.pos_eci_m - sim.pos_eci_m[0]).ravel(),
+                           (sim.vel_eci_m_s - sim.vel_eci_m_s[0]).ravel()])
 
 
 def test_generalized_alpha_is_second_order():
@@ -204,11 +204,11 @@ def test_an_unresolved_axial_mode_is_damped_as_chung_hulbert_amplify_it(rho_inf)
 
     def stretches(pull):
         sim = Simulation(scenario)
-        line = sim.pos_eci[-1] - sim.pos_eci[0]
-        sim.pos_eci[-1] += pull * line / np.linalg.norm(line)
+        line = sim.pos_eci_m[-1] - sim.pos_eci_m[0]
+        sim.pos_eci_m[-1] += pull * line / np.linalg.norm(line)
         lengths = []
         for _ in range(steps):
-            lengths.append(np.linalg.norm(sim.pos_eci[-1] - sim.pos_eci[0]))
+            lengths.append(np.linalg.norm(sim.pos_eci_m[-1] - sim.pos_eci_m[0]))
             sim.advance(sim.max_step_s)
         return np.array(lengths), sim.max_step_s
 
@@ -331,8 +331,8 @@ def test_a_tether_going_slack_converges_and_follows_rk4_as_the_step_falls():
 
     def run(extra):
         sim = Simulation(load("reference", overrides + extra))
-        line = sim.pos_eci[-1] - sim.pos_eci[0]
-        sim.vel_eci[-1] -= 0.3 * line / np.linalg.norm(line)
+        line = sim.pos_eci_m[-1] - sim.pos_eci_m[0]
+        sim.vel_eci_m_s[-1] -= 0.3 * line / np.linalg.norm(line)
         slack = 0
         for _ in range(100):
             sim.advance(1.0)
@@ -346,7 +346,7 @@ def test_a_tether_going_slack_converges_and_follows_rk4_as_the_step_falls():
     for step in (0.25, 0.1):
         ga, slack_samples = run(GA + [f"integrator.step_s={step}"])
         assert slack_samples >= 10
-        errors.append(np.max(np.linalg.norm(ga.pos_eci - rk4.pos_eci, axis=1)))
+        errors.append(np.max(np.linalg.norm(ga.pos_eci_m - rk4.pos_eci_m, axis=1)))
     assert errors[1] < 0.6 * errors[0]
     assert errors[1] < 0.1
 
@@ -355,14 +355,14 @@ def test_a_newton_failure_stops_the_run_with_the_time_and_the_reason():
     sim = Simulation(load("reference", MECHANICS + GA + [
         "integrator.max_newton_iterations=2", "integrator.newton_tolerance_m=1e-8"]))
     sim.advance(10.0)  # smooth: converges
-    sim.vel_eci[-1] += 5.0  # a 5 m/s kick: the first iterations cannot reach 1e-8 m
-    before = sim.pos_eci.copy()
+    sim.vel_eci_m_s[-1] += 5.0  # a 5 m/s kick: the first iterations cannot reach 1e-8 m
+    before = sim.pos_eci_m.copy()
     with pytest.raises(SimulationError, match=r"Newton iteration did not converge in the step "
                                               r"after t = 10 s, even in pieces of 1/64 of it: 2 "
                                               r"iterations, last position increment"):
         sim.advance(10.0)
     assert sim.time_s == 10.0
-    np.testing.assert_array_equal(sim.pos_eci, before)
+    np.testing.assert_array_equal(sim.pos_eci_m, before)
 
 
 @pytest.mark.parametrize("method", ["rk4", "generalized_alpha"])
@@ -373,8 +373,8 @@ def test_a_strain_beyond_the_bound_stops_the_run_at_the_last_good_step(method):
     and keeps the last state whose strain is within the bound."""
     sim = Simulation(load("reference", MECHANICS + [f"integrator.method={method}",
                                                     "integrator.max_strain=0.01"]))
-    line = sim.pos_eci[-1] - sim.pos_eci[0]
-    sim.nodal_force_eci[-1] = 300.0 * line / np.linalg.norm(line)
+    line = sim.pos_eci_m[-1] - sim.pos_eci_m[0]
+    sim.nodal_force_eci_n[-1] = 300.0 * line / np.linalg.norm(line)
     with pytest.raises(SimulationError) as error:
         sim.advance(100.0)
     found = re.fullmatch(r"the strain of element (\d+) \(0 = at the main satellite\) reached "
@@ -387,14 +387,14 @@ def test_a_strain_beyond_the_bound_stops_the_run_at_the_last_good_step(method):
     assert float(after) == float(kept) == pytest.approx(sim.time_s, rel=1e-5)
     assert 0.0 < sim.time_s < 100.0
     length = sim.scenario.tether.length_m / sim.scenario.tether.elements
-    strains = 0.5 * (np.sum(np.diff(sim.pos_eci, axis=0) ** 2, axis=1) / length ** 2 - 1)
+    strains = 0.5 * (np.sum(np.diff(sim.pos_eci_m, axis=0) ** 2, axis=1) / length ** 2 - 1)
     assert 0.005 < strains.max() <= 0.01
 
 
 def test_a_tether_stretched_by_hand_stops_at_the_first_step():
     sim = Simulation(load("reference", MECHANICS + GA))
-    line = sim.pos_eci[-1] - sim.pos_eci[0]
-    sim.pos_eci[-1] += 100.0 * line / np.linalg.norm(line)  # the last element 20 % long
+    line = sim.pos_eci_m[-1] - sim.pos_eci_m[0]
+    sim.pos_eci_m[-1] += 100.0 * line / np.linalg.norm(line)  # the last element 20 % long
     with pytest.raises(SimulationError, match=r"the strain of element \d+ .* reached 0\.[0-9]+, "
                                               r"beyond integrator\.max_strain = 0\.05, in the "
                                               r"step after t = 0 s"):

@@ -110,7 +110,7 @@ def test_each_element_gets_the_density_at_its_midpoint(model):
                                         "electro.epoch=2024-03-10T06:30:00Z"]))
     sim.advance(1234.0)
     ed = sim.electrodynamics
-    state = lorentz_state(ed, sim.pos_eci, sim.vel_eci, sim.time_s)
+    state = lorentz_state(ed, sim.pos_eci_m, sim.vel_eci_m_s, sim.time_s)
     theta = (ed.gmst_epoch_rad + ed.earth_rotation_rad_s * sim.time_s) % (2 * math.pi)
     scratch = np.empty(11)
     for mid, density in zip(state.mid_pos_eci, state.density_m3):
@@ -126,7 +126,7 @@ def test_each_element_gets_the_density_at_its_midpoint(model):
         constant = Simulation(load("reference", [
             "model=dumbbell", "orbit.inclination_rad=0.9", "electro.epoch=2024-03-10T06:30:00Z",
             f"electro.electron_density_m3={float(state.density_m3[0])!r}"]))
-        same = lorentz_state(constant.electrodynamics, sim.pos_eci, sim.vel_eci, sim.time_s)
+        same = lorentz_state(constant.electrodynamics, sim.pos_eci_m, sim.vel_eci_m_s, sim.time_s)
         assert same.current_mean_a == pytest.approx(state.current_mean_a, rel=1e-9)
 
 

@@ -105,4 +105,4 @@ def test_energy_with_j2_potential_is_conserved(method):
     sim.advance(600.0)
     off.advance(600.0)
     assert abs(sim.energy_j() - energy0) / abs(energy0) < (1e-10 if method == "rk4" else 1e-8)
-    assert np.abs(sim.pos_eci - off.pos_eci).max() > 10.0  # J2 moved the tether
+    assert np.abs(sim.pos_eci_m - off.pos_eci_m).max() > 10.0  # J2 moved the tether

@@ -21,24 +21,24 @@ def test_a_replaced_force_array_of_another_layout_is_applied_as_given():
     in_place, replaced = sim_of(), sim_of()
     for sim in (in_place, replaced):
         sim.advance(10.0)  # the kernels are typed with the C-ordered zeros
-    in_place.nodal_force_eci[:] = force
-    replaced.nodal_force_eci = np.asfortranarray(force)
-    assert not replaced.nodal_force_eci.flags.c_contiguous
+    in_place.nodal_force_eci_n[:] = force
+    replaced.nodal_force_eci_n = np.asfortranarray(force)
+    assert not replaced.nodal_force_eci_n.flags.c_contiguous
     for sim in (in_place, replaced):
         sim.advance(100.0)
-    np.testing.assert_array_equal(replaced.pos_eci, in_place.pos_eci)
-    np.testing.assert_array_equal(replaced.vel_eci, in_place.vel_eci)
-    assert not np.array_equal(in_place.pos_eci, sim_of().pos_eci)  # the force did something
+    np.testing.assert_array_equal(replaced.pos_eci_m, in_place.pos_eci_m)
+    np.testing.assert_array_equal(replaced.vel_eci_m_s, in_place.vel_eci_m_s)
+    assert not np.array_equal(in_place.pos_eci_m, sim_of().pos_eci_m)  # the force did something
 
 
 def test_replaced_state_arrays_are_read_as_given():
     reference, replaced = sim_of(), sim_of()
     for sim in (reference, replaced):
         sim.advance(10.0)
-    replaced.pos_eci = np.asfortranarray(replaced.pos_eci)
-    replaced.vel_eci = np.asfortranarray(replaced.vel_eci)
+    replaced.pos_eci_m = np.asfortranarray(replaced.pos_eci_m)
+    replaced.vel_eci_m_s = np.asfortranarray(replaced.vel_eci_m_s)
     assert replaced.libration_angles() == reference.libration_angles()
     assert replaced.energy_j() == reference.energy_j()
     for sim in (reference, replaced):
         sim.advance(100.0)
-    np.testing.assert_array_equal(np.asarray(replaced.pos_eci), reference.pos_eci)
+    np.testing.assert_array_equal(np.asarray(replaced.pos_eci_m), reference.pos_eci_m)

@@ -91,11 +91,11 @@ def test_libration_angles_use_only_the_end_nodes_of_a_bent_ancf_tether():
     same angles (here 4 elements bowed along-track by 300 m at the middle)."""
     sim = Simulation(load("reference", MECHANICS + ["tether.elements=4",
                                                     "initial.in_plane_offset_rad=0.3"]))
-    straight = libration_angles(sim.mechanics, sim.pos_eci, sim.vel_eci)
-    along = sim.vel_eci[0] / np.linalg.norm(sim.vel_eci[0])
-    bent = sim.pos_eci.copy()
+    straight = libration_angles(sim.mechanics, sim.pos_eci_m, sim.vel_eci_m_s)
+    along = sim.vel_eci_m_s[0] / np.linalg.norm(sim.vel_eci_m_s[0])
+    bent = sim.pos_eci_m.copy()
     bent[1:-1] += np.array([150.0, 300.0, 150.0])[:, None] * along
-    angles = libration_angles(sim.mechanics, bent, sim.vel_eci)
+    angles = libration_angles(sim.mechanics, bent, sim.vel_eci_m_s)
     np.testing.assert_allclose(angles, straight, rtol=0, atol=2e-6)
     assert straight[0] == pytest.approx(0.3, abs=TOLERANCE)  # in-plane
 
@@ -108,10 +108,10 @@ def test_scenario_offsets_put_the_sub_satellite_ahead_and_toward_the_orbit_norma
     sim = Simulation(load("reference", MECHANICS + [
         f"model={model}", "initial.in_plane_offset_rad=0.1",
         "initial.out_of_plane_offset_rad=0.05"]))
-    main, sub = sim.pos_eci[0], sim.pos_eci[-1]
+    main, sub = sim.pos_eci_m[0], sim.pos_eci_m[-1]
     line = (sub - main) / np.linalg.norm(sub - main)
-    along = sim.vel_eci[0] / np.linalg.norm(sim.vel_eci[0])
-    normal = np.cross(main, sim.vel_eci[0])
+    along = sim.vel_eci_m_s[0] / np.linalg.norm(sim.vel_eci_m_s[0])
+    normal = np.cross(main, sim.vel_eci_m_s[0])
     normal /= np.linalg.norm(normal)
     assert line @ along == pytest.approx(math.cos(0.05) * math.sin(0.1), abs=1e-6)  # ahead
     assert line @ normal == pytest.approx(math.sin(0.05), abs=1e-6)  # toward h_hat

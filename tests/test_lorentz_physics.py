@@ -41,7 +41,7 @@ def test_lorentz_force_opposes_the_motion_of_a_prograde_equatorial_system(model)
     assert power.mean() < 0
     assert (power < 0).all()
     # the drag is most of the force: |F . v_G| / (|F| |v_G|) close to 1
-    force = np.linalg.norm(sim.applied_total_force_eci)
+    force = np.linalg.norm(sim.applied_total_force_eci_n)
     assert -power[-1] / (force * np.linalg.norm(sim.center_of_mass()[1])) > 0.9
     assert sim.electro_integrals()["work_j"] < 0
 
@@ -55,10 +55,10 @@ def test_energy_falls_at_the_rate_of_the_lorentz_power(model, extra):
     dt = sim.max_step_s
     work = 0.0
     for _ in range(int(round(100.0 / dt))):
-        v_start = sim.vel_eci.copy()
+        v_start = sim.vel_eci_m_s.copy()
         sim.advance(dt)
-        force = sim.applied_force_eci  # the force computed at this step's start, held
-        work += 0.5 * dt * float(np.sum(force * (v_start + sim.vel_eci)))
+        force = sim.applied_force_eci_n  # the force computed at this step's start, held
+        work += 0.5 * dt * float(np.sum(force * (v_start + sim.vel_eci_m_s)))
     change = sim.energy_j() - energy0
     assert work < -5e4  # about -900 W over 100 s
     assert change == pytest.approx(work, rel=1e-5)  # measured 6e-9 (ANCF), 1e-7 (dumbbell)
@@ -141,17 +141,17 @@ def test_summary_time_means_match_the_sampled_trace_and_the_switch():
 def test_the_closed_circuit_moment_is_that_of_the_nodal_forces_about_the_centre_of_mass(model):
     """Oracle: the definition tau_G = sum_k (r_k - r_G) x F_k (MODEL.md "Libration energy and
     energy-rate switching"), with numpy's cross product, the nodal forces of the closed circuit
-    as the coupling computed them for this state (``closed_force_eci`` at t = 0) and r_G from
+    as the coupling computed them for this state (``closed_force_eci_n`` at t = 0) and r_G from
     the node masses; and F_l, their sum."""
     from edt_sim_ros.core.diagnostics import node_masses
 
     sim = sim_of(f"model={model}", "initial.in_plane_offset_rad=0.3")
-    nodal = sim.closed_force_eci.copy()
+    nodal = sim.closed_force_eci_n.copy()
     masses = node_masses(sim.mechanics)
-    r_g = masses @ sim.pos_eci / masses.sum()
+    r_g = masses @ sim.pos_eci_m / masses.sum()
     lorentz = sim.closed_lorentz_now_eci()
-    expected = np.cross(sim.pos_eci - r_g, nodal).sum(axis=0)
+    expected = np.cross(sim.pos_eci_m - r_g, nodal).sum(axis=0)
     assert np.linalg.norm(expected) > 0.0
-    np.testing.assert_allclose(lorentz.moment_nm, expected, rtol=1e-9,
+    np.testing.assert_allclose(lorentz.moment_eci_nm, expected, rtol=1e-9,
                                atol=1e-12 * np.linalg.norm(expected))
-    np.testing.assert_allclose(lorentz.force_n, nodal.sum(axis=0), rtol=1e-9)
+    np.testing.assert_allclose(lorentz.force_eci_n, nodal.sum(axis=0), rtol=1e-9)

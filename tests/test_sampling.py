@@ -83,8 +83,8 @@ def assert_identical(expected, got):
         wall = {"wall_time_s": 0.0}
         assert dataclasses.replace(got_summary, **wall) == dataclasses.replace(summary, **wall)
     assert got_sim.time_s == sim.time_s and got_sim.steps == sim.steps
-    assert np.array_equal(got_sim.pos_eci, sim.pos_eci)
-    assert np.array_equal(got_sim.vel_eci, sim.vel_eci)
+    assert np.array_equal(got_sim.pos_eci_m, sim.pos_eci_m)
+    assert np.array_equal(got_sim.vel_eci_m_s, sim.vel_eci_m_s)
     assert got_sim.electro_integrals() == sim.electro_integrals()
 
 

@@ -195,7 +195,7 @@ def test_ion_mass_may_be_inf_and_then_no_ions_are_collected(tmp_path, how):
     assert load_scenario(dumped) == scenario
 
     def profile(sim):
-        state = lorentz_state(sim.electrodynamics, sim.pos_eci, sim.vel_eci, sim.time_s)
+        state = lorentz_state(sim.electrodynamics, sim.pos_eci_m, sim.vel_eci_m_s, sim.time_s)
         negative = (state.phi_node_v[:-1] < 0) & (state.phi_node_v[1:] < 0)
         assert negative.sum() >= 4 and state.current_mean_a > 0.1
         return np.diff(state.i_node_a)[negative]

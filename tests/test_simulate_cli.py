@@ -54,7 +54,7 @@ def test_unstable_step_stops_with_time_and_quantity_and_keeps_a_finite_state():
                                          "integrator.max_strain=inf"]))  # the non-finite path
     with pytest.raises(SimulationError, match=r"node (position|velocity) turned non-finite .* t = "):
         sim.advance(2000.0)
-    assert math.isfinite(sim.pos_eci.sum()) and math.isfinite(sim.vel_eci.sum())
+    assert math.isfinite(sim.pos_eci_m.sum()) and math.isfinite(sim.vel_eci_m_s.sum())
     assert 0 < sim.time_s < 2000.0
 
 

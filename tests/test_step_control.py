@@ -36,12 +36,12 @@ def test_the_error_estimate_is_the_true_one_step_error_on_the_circular_orbit(rho
     normal = np.cross(r_com, v_com) / np.linalg.norm(np.cross(r_com, v_com))
     errors = []
     for h in (2.0, 4.0, 8.0):
-        work = ga.workspace(sim.pos_eci.shape[0], rho_inf, 1e-10, 50)
-        pos, vel = sim.pos_eci.copy(), sim.vel_eci.copy()
+        work = ga.workspace(sim.pos_eci_m.shape[0], rho_inf, 1e-10, 50)
+        pos, vel = sim.pos_eci_m.copy(), sim.vel_eci_m_s.copy()
         status = ga.solve_step(work, sim.mechanics, pos, vel, np.zeros_like(pos), h,
                                np.zeros(INFO_SIZE))
         assert status == FINITE
-        exact = Rotation.from_rotvec(normal * sim.orbit_rate_rad_s * h).apply(sim.pos_eci)
+        exact = Rotation.from_rotvec(normal * sim.orbit_rate_rad_s * h).apply(sim.pos_eci_m)
         true_error = np.max(np.linalg.norm(work.trial_pos - exact, axis=1))
         assert ga.local_error_m(work, h) == pytest.approx(true_error, rel=1e-3)
         errors.append(true_error)
@@ -62,7 +62,7 @@ def _sub_satellite_track(overrides, duration_s=160.0, sample_s=5.0):
     rows = []
     while sim.time_s < duration_s - 1e-9:
         sim.advance(sample_s)
-        rows.append([*sim.pos_eci[-1], sim.libration_angles().paper_rad])
+        rows.append([*sim.pos_eci_m[-1], sim.libration_angles().paper_rad])
     return sim, np.array(rows)
 
 
@@ -75,7 +75,7 @@ def test_the_fixed_1_s_step_breaks_the_strain_bound_through_the_capture_and_cont
     sim, _ = _sub_satellite_track(ADAPTIVE, duration_s=300.0)
     assert sim.time_s == pytest.approx(300.0, abs=1e-9)
     length = sim.scenario.tether.length_m / sim.scenario.tether.elements
-    strains = 0.5 * (np.sum(np.diff(sim.pos_eci, axis=0) ** 2, axis=1) / length ** 2 - 1)
+    strains = 0.5 * (np.sum(np.diff(sim.pos_eci_m, axis=0) ** 2, axis=1) / length ** 2 - 1)
     assert strains.max() <= sim.scenario.integrator.max_strain
     statistics = sim.newton_statistics()
     assert statistics["steps"] > 300 and statistics["rejections"] > 0  # it did resize
@@ -156,4 +156,4 @@ def test_rk4_ignores_the_step_control_as_it_ignores_the_other_generalized_alpha_
     for sim in sims:
         sim.advance(10.0)
     assert sims[1].integrator_method == "rk4" and sims[1].newton_statistics()["steps"] == 0
-    np.testing.assert_array_equal(sims[1].pos_eci, sims[0].pos_eci)
+    np.testing.assert_array_equal(sims[1].pos_eci_m, sims[0].pos_eci_m)

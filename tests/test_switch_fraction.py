@@ -64,10 +64,10 @@ def test_switch_closed_follows_the_fraction_and_sets_it():
     sim.switch_fraction = 0.25
     assert sim.switch_closed and sim.switch_fraction == 0.25
     sim.switch_fraction = 0.0
-    assert not sim.switch_closed and not sim.applied_force_eci.any()
+    assert not sim.switch_closed and not sim.applied_force_eci_n.any()
     sim.switch_closed = True
     assert sim.switch_fraction == 1.0
-    np.testing.assert_array_equal(sim.applied_force_eci, sim.closed_force_eci)
+    np.testing.assert_array_equal(sim.applied_force_eci_n, sim.closed_force_eci_n)
     sim.switch_closed = False
     assert sim.switch_fraction == 0.0
 

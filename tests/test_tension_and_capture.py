@@ -89,8 +89,8 @@ def test_capture_gives_the_velocities_of_a_perfectly_inelastic_impact(model, nod
                                         "initial.in_plane_offset_rad=0.1"]))
     sim.advance(99.0)
     assert sim.capture_pending
-    k = 0 if node == "main" else sim.pos_eci.shape[0] - 1
-    pos, vel = sim.pos_eci.copy(), sim.vel_eci.copy()
+    k = 0 if node == "main" else sim.pos_eci_m.shape[0] - 1
+    pos, vel = sim.pos_eci_m.copy(), sim.vel_eci_m_s.copy()
     masses = np.zeros(pos.shape[0])
     masses[0], masses[-1] = sim.scenario.main.mass_kg, sim.scenario.sub.mass_kg
     v_debris = _debris_velocity(vel[k], speed, frame)
@@ -109,13 +109,13 @@ def test_capture_gives_the_velocities_of_a_perfectly_inelastic_impact(model, nod
         masses[k] += debris_mass
     sim.apply_capture()
     assert sim.mechanics.point_mass[k] == masses[k]
-    np.testing.assert_array_equal(sim.pos_eci, pos)  # an impact changes no position
-    np.testing.assert_allclose(sim.vel_eci, expected, rtol=0, atol=1e-9)  # m/s
+    np.testing.assert_array_equal(sim.pos_eci_m, pos)  # an impact changes no position
+    np.testing.assert_allclose(sim.vel_eci_m_s, expected, rtol=0, atol=1e-9)  # m/s
     np.testing.assert_allclose(sim.linear_momentum(), total_before, rtol=1e-13,
                                atol=1e-13 * np.linalg.norm(total_before))
     if model == "dumbbell":  # the rod stays rigid: no relative velocity along it
-        rod = sim.pos_eci[1] - sim.pos_eci[0]
-        assert abs(rod @ (sim.vel_eci[1] - sim.vel_eci[0])) < 1e-9 * np.linalg.norm(rod)
+        rod = sim.pos_eci_m[1] - sim.pos_eci_m[0]
+        assert abs(rod @ (sim.vel_eci_m_s[1] - sim.vel_eci_m_s[0])) < 1e-9 * np.linalg.norm(rod)
 
 
 def test_capture_happens_at_its_time_during_advance():
@@ -137,13 +137,13 @@ def test_a_sub_satellite_capture_at_7800_mps_tumbles_the_dumbbell():
     """
     sim = Simulation(load("case1", MECHANICS + ["model=dumbbell"]))
     assert sim.capture_pending and sim.scenario.capture.time_s == 0.0
-    pos, vel = sim.pos_eci.copy(), sim.vel_eci.copy()
+    pos, vel = sim.pos_eci_m.copy(), sim.vel_eci_m_s.copy()
     masses = np.array([sim.scenario.main.mass_kg, sim.scenario.sub.mass_kg])
     v_debris = 7800.0 * vel[1] / np.linalg.norm(vel[1])
     expected = _dumbbell_after_capture(pos, vel, masses, 1, 50.0, v_debris)
     sim.apply_capture()
-    np.testing.assert_allclose(sim.vel_eci, expected, rtol=0, atol=1e-9)
-    jump = np.linalg.norm((sim.vel_eci[1] - sim.vel_eci[0]) - (vel[1] - vel[0]))
+    np.testing.assert_allclose(sim.vel_eci_m_s, expected, rtol=0, atol=1e-9)
+    jump = np.linalg.norm((sim.vel_eci_m_s[1] - sim.vel_eci_m_s[0]) - (vel[1] - vel[0]))
     assert 80.0 < jump < 86.0  # m/s: 50 kg at 7800 m/s against 50 kg at about 7634 m/s
     n = sim.orbit_rate_rad_s
     assert jump > 4 * math.sqrt(3) * n * sim.scenario.tether.length_m

@@ -34,10 +34,10 @@ def test_the_main_satellite_starts_at_the_sgp4_state(model):
     sim = Simulation(load("reference", [f"model={model}", "tether.elements=10"] + _tle()))
     code, r_km, v_km_s = Satrec.twoline2rv(ISS_1, ISS_2).sgp4(*jday(2019, 12, 10, 6, 0, 0))
     assert code == 0
-    np.testing.assert_allclose(sim.pos_eci[0], np.array(r_km) * 1e3, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(sim.pos_eci_m[0], np.array(r_km) * 1e3, rtol=0, atol=1e-6)
     # the tether hangs below, turning with the local vertical: the main satellite moves with
     # the centre of mass's orbit plus omega x (50 m): within a few cm/s of the TLE's velocity
-    assert np.linalg.norm(sim.vel_eci[0] - np.array(v_km_s) * 1e3) < 0.2
+    assert np.linalg.norm(sim.vel_eci_m_s[0] - np.array(v_km_s) * 1e3) < 0.2
 
 
 @pytest.mark.parametrize("line2, words", [

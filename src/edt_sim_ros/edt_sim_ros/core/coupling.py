@@ -25,9 +25,9 @@ the force is evaluated so at the step where it falls due.
 Due means: every step when ``update_period_s`` is 0; otherwise at the first step that starts
 at or after the next multiple k T_ed of the update period (the force is then held for T_ed).
 
-The kernel keeps the two force arrays apart in a :class:`Coupling` record: ``closed_force_eci``
+The kernel keeps the two force arrays apart in a :class:`Coupling` record: ``closed_force_eci_n``
 (what the closed circuit would give: what a controller needs, MODEL.md "Control law") and
-``applied_force_eci`` (zero while the switch is open), and accumulates time integrals over the
+``applied_force_eci_n`` (zero while the switch is open), and accumulates time integrals over the
 steps it takes (each step's held value times dt: exact for the force and current the step
 applies, wherever they were evaluated) so that a run can report time means without sampling.
 """
@@ -70,9 +70,9 @@ _TIME_TOLERANCE_S = 1e-9
 class Coupling(NamedTuple):
     """The electrodynamic state carried between steps (ECI, SI units)."""
 
-    closed_force_eci: np.ndarray  # (n_nodes, 3) nodal Lorentz force of the closed circuit, N
+    closed_force_eci_n: np.ndarray  # (n_nodes, 3) nodal Lorentz force of the closed circuit, N
     closed_total_eci: np.ndarray  # (3,) its sum F_l, N
-    applied_force_eci: np.ndarray  # (n_nodes, 3) the force applied: s F_closed, N
+    applied_force_eci_n: np.ndarray  # (n_nodes, 3) the force applied: s F_closed, N
     step_force_eci: np.ndarray  # (n_nodes, 3) scratch: f_ext + applied, N
     scalars: np.ndarray  # (_N_SCALARS,) see the index constants above
 
@@ -89,16 +89,16 @@ def coupling(n_nodes):
 def refresh_applied(state, switch_closed):
     """applied = closed (switch closed) or 0 (open), in place; returns |Sum_k applied_k|, N."""
     scale = 1.0 if switch_closed else 0.0
-    n = state.closed_force_eci.shape[0]
+    n = state.closed_force_eci_n.shape[0]
     fx = 0.0
     fy = 0.0
     fz = 0.0
     for k in range(n):
         for j in range(3):
-            state.applied_force_eci[k, j] = scale * state.closed_force_eci[k, j]
-        fx += state.applied_force_eci[k, 0]
-        fy += state.applied_force_eci[k, 1]
-        fz += state.applied_force_eci[k, 2]
+            state.applied_force_eci_n[k, j] = scale * state.closed_force_eci_n[k, j]
+        fx += state.applied_force_eci_n[k, 0]
+        fy += state.applied_force_eci_n[k, 1]
+        fz += state.applied_force_eci_n[k, 2]
     return math.sqrt(fx * fx + fy * fy + fz * fz)
 
 
@@ -106,7 +106,7 @@ def refresh_applied(state, switch_closed):
 def update_force(ed, pos, vel, t_s, ed_work, state):
     """Closed-circuit force of the present state into ``state``; returns the OmlStatus int."""
     status, _, cathode_a, _, mean_a = closed_circuit_force(
-        ed, pos, vel, t_s, ed_work, state.closed_force_eci, state.closed_total_eci)
+        ed, pos, vel, t_s, ed_work, state.closed_force_eci_n, state.closed_total_eci)
     scalars = state.scalars
     scalars[OML_STATUS] = status
     scalars[UPDATES] += 1.0
@@ -171,7 +171,7 @@ def propagate_electrodynamic(stepper, mech, ed, pos, vel, f_ext, t0_s, dt, steps
     n = pos.shape[0]
     last_pos = stepper.last_pos
     scalars = state.scalars
-    applied = state.applied_force_eci
+    applied = state.applied_force_eci_n
     force = state.step_force_eci
     magnitude = refresh_applied(state, switch_closed)
     scale = 1.0 if switch_closed else 0.0

@@ -316,7 +316,7 @@ def _linearised_field(ed, theta_rad, work):
 
 
 @kernel
-def element_fields(ed, pos_eci, vel_eci, t_s, work):
+def element_fields(ed, pos_eci_m, vel_eci_m_s, t_s, work):
     """Fill the element quantities of ``work`` for the present state (MODEL.md, Section 2).
 
     Midpoints, the plasma density there (``ed.plasma_model``: the constant, or IRI at the
@@ -330,7 +330,7 @@ def element_fields(ed, pos_eci, vel_eci, t_s, work):
     Parameters
     ----------
     ed : Electrodynamics
-    pos_eci, vel_eci : ndarray, shape (n_nodes, 3)
+    pos_eci_m, vel_eci_m_s : ndarray, shape (n_nodes, 3)
         Node positions (m) and inertial velocities (m/s), ECI; node 0 is the main satellite.
     t_s : float
         Time since the epoch, s.
@@ -345,7 +345,7 @@ def element_fields(ed, pos_eci, vel_eci, t_s, work):
     refresh_plasma = ed.plasma_model == PLASMA_IRI and not t_s < work.plasma_due_s[0] - 1e-9
     if refresh_plasma:
         work.plasma_due_s[0] = t_s + ed.plasma_update_period_s
-    n_elem = pos_eci.shape[0] - 1
+    n_elem = pos_eci_m.shape[0] - 1
     linearised = ed.field_model == FIELD_LINEARISED and n_elem > 4
     for e in range(n_elem):
         mid = work.mid_pos_eci[e]
@@ -353,9 +353,9 @@ def element_fields(ed, pos_eci, vel_eci, t_s, work):
         tangent = work.tangent_eci[e]
         length2 = 0.0
         for j in range(3):
-            mid[j] = 0.5 * (pos_eci[e, j] + pos_eci[e + 1, j])
-            v_rel[j] = 0.5 * (vel_eci[e, j] + vel_eci[e + 1, j])
-            tangent[j] = pos_eci[e, j] - pos_eci[e + 1, j]
+            mid[j] = 0.5 * (pos_eci_m[e, j] + pos_eci_m[e + 1, j])
+            v_rel[j] = 0.5 * (vel_eci_m_s[e, j] + vel_eci_m_s[e + 1, j])
+            tangent[j] = pos_eci_m[e, j] - pos_eci_m[e + 1, j]
             length2 += tangent[j] * tangent[j]
         v_rel[0] += omega * mid[1]
         v_rel[1] -= omega * mid[0]
@@ -421,7 +421,7 @@ def _remember_anode(warm, t_s, phi_v):
 
 
 @kernel
-def closed_circuit_force(ed, pos_eci, vel_eci, t_s, work, force_eci, total_force_eci):
+def closed_circuit_force(ed, pos_eci_m, vel_eci_m_s, t_s, work, force_eci, total_force_eci):
     """Lorentz force on the nodes that the closed circuit would give now, N, ECI.
 
     :func:`element_fields`, then the OML solve over the elements (lengths l_e, field E_m;
@@ -438,7 +438,7 @@ def closed_circuit_force(ed, pos_eci, vel_eci, t_s, work, force_eci, total_force
     Parameters
     ----------
     ed : Electrodynamics
-    pos_eci, vel_eci : ndarray, shape (n_nodes, 3)
+    pos_eci_m, vel_eci_m_s : ndarray, shape (n_nodes, 3)
         Node positions (m) and inertial velocities (m/s), ECI; node 0 = main satellite = anode.
         The dumbbell has 2 nodes.
     t_s : float
@@ -465,13 +465,13 @@ def closed_circuit_force(ed, pos_eci, vel_eci, t_s, work, force_eci, total_force
     current_mean_a : float
         I_av = (1/L) Int_0^L I ds, A, L the current-path length.
     """
-    element_fields(ed, pos_eci, vel_eci, t_s, work)
+    element_fields(ed, pos_eci_m, vel_eci_m_s, t_s, work)
     status, anode_v, cathode_a, zero_potential_m, mean_a = solve_oml_profile(
         work.em_v_m, work.length_m, work.density_m3, ed.collection_width_m, ed.resistance_ohm_m,
         ed.ion_mass_kg, ed.cathode_drop_v, ed.emitter_impedance_ohm, ed.oml_steps,
         _anode_guess(work.warm_start, t_s), work.i_mean_a, work.i_first_a, work.i_node_a,
         work.phi_node_v, work.guess_slope)
-    n = pos_eci.shape[0]
+    n = pos_eci_m.shape[0]
     for k in range(n):
         for j in range(3):
             force_eci[k, j] = 0.0
@@ -505,23 +505,23 @@ def closed_circuit_force(ed, pos_eci, vel_eci, t_s, work, force_eci, total_force
 
 
 @kernel
-def applied_force(closed_force_eci, switch_closed, out_force_eci):
+def applied_force(closed_force_eci_n, switch_closed, out_force_eci):
     """The Lorentz force actually applied, N: the closed-circuit force if the switch is closed,
     zero if it is open (MODEL.md "EMF, current and Lorentz force": switch open, I = 0).
 
     Parameters
     ----------
-    closed_force_eci : ndarray, shape (n_nodes, 3)
+    closed_force_eci_n : ndarray, shape (n_nodes, 3)
         From :func:`closed_circuit_force`, N.
     switch_closed : bool
         State of the tether's switch.
     out_force_eci : ndarray, shape (n_nodes, 3)
-        Written, N; may be ``closed_force_eci`` itself.
+        Written, N; may be ``closed_force_eci_n`` itself.
     """
     scale = 1.0 if switch_closed else 0.0
-    for k in range(closed_force_eci.shape[0]):
+    for k in range(closed_force_eci_n.shape[0]):
         for j in range(3):
-            out_force_eci[k, j] = scale * closed_force_eci[k, j]
+            out_force_eci[k, j] = scale * closed_force_eci_n[k, j]
 
 
 @dataclass(frozen=True)
@@ -548,13 +548,13 @@ class LorentzState:
     phi_node_v: np.ndarray  # (n_elem + 1,) V
 
 
-def lorentz_state(ed, pos_eci, vel_eci, t_s, work=None):
+def lorentz_state(ed, pos_eci_m, vel_eci_m_s, t_s, work=None):
     """Evaluate :func:`closed_circuit_force` and return everything as a :class:`LorentzState`.
 
     Parameters
     ----------
     ed : Electrodynamics
-    pos_eci, vel_eci : array_like, shape (n_nodes, 3)
+    pos_eci_m, vel_eci_m_s : array_like, shape (n_nodes, 3)
         m and m/s, ECI (2 nodes for the dumbbell).
     t_s : float
         Time since the epoch, s.
@@ -566,13 +566,13 @@ def lorentz_state(ed, pos_eci, vel_eci, t_s, work=None):
     InputError
         If the arrays are not (n_nodes, 3) with n_nodes >= 2 (exactly 2 for the dumbbell).
     """
-    pos = np.ascontiguousarray(pos_eci, dtype=np.float64)
-    vel = np.ascontiguousarray(vel_eci, dtype=np.float64)
+    pos = np.ascontiguousarray(pos_eci_m, dtype=np.float64)
+    vel = np.ascontiguousarray(vel_eci_m_s, dtype=np.float64)
     if pos.ndim != 2 or pos.shape[1] != 3 or pos.shape[0] < 2 or vel.shape != pos.shape:
-        raise InputError(f"pos_eci {pos.shape} and vel_eci {vel.shape}: must both be "
+        raise InputError(f"pos_eci_m {pos.shape} and vel_eci_m_s {vel.shape}: must both be "
                          "(n_nodes, 3) with n_nodes >= 2")
     if ed.kind == DUMBBELL and pos.shape[0] != 2:
-        raise InputError(f"pos_eci {pos.shape}: the dumbbell has exactly 2 nodes")
+        raise InputError(f"pos_eci_m {pos.shape}: the dumbbell has exactly 2 nodes")
     if work is None:
         work = workspace(pos.shape[0])
     force = np.zeros_like(pos)

@@ -1,7 +1,7 @@
 """The mechanical system as numba kernels see it: one immutable record of flat arrays and floats.
 
-Both models share one state layout: node positions ``pos_eci`` and velocities ``vel_eci``, each
-an ``(n_nodes, 3)`` float64 array in ECI, m and m/s; node 0 is the main satellite, the last node
+Both models share one state layout: node positions ``pos_eci_m`` and velocities
+``vel_eci_m_s``, each an ``(n_nodes, 3)`` float64 array in ECI, m and m/s; node 0 is the main satellite, the last node
 the sub-satellite.  The ANCF tether has ``N + 1`` nodes (MODEL.md "Tether discretisation"); the
 dumbbell has 2 (MODEL.md "Dumbbell model").
 

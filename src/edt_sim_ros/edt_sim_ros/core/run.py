@@ -62,8 +62,8 @@ def sample_row(sim, libration_angles=None):
     in_plane, out_of_plane, paper = (sim.libration_angles() if libration_angles is None
                                      else libration_angles)
     row = np.empty(len(TRACE_COLUMNS))
-    fill_row(row, sim.time_s, paper, in_plane, out_of_plane, sim.energy_j(), sim.pos_eci,
-              sim.vel_eci, sim.current_a, sim.current_available_a, sim.applied_force_eci,
+    fill_row(row, sim.time_s, paper, in_plane, out_of_plane, sim.energy_j(), sim.pos_eci_m,
+              sim.vel_eci_m_s, sim.current_a, sim.current_available_a, sim.applied_force_eci_n,
               1.0 if sim.switch_closed else 0.0)
     return row
 
@@ -118,7 +118,7 @@ class RunTracker:
         extremes = np.degrees(self._extremes)
         return RunSummary(
             model=sim.scenario.model,
-            elements=sim.pos_eci.shape[0] - 1,
+            elements=sim.pos_eci_m.shape[0] - 1,
             sim_time_s=sim.time_s,
             wall_time_s=time.perf_counter() - self._start_wall,
             steps=sim.steps - self._steps0,

@@ -169,7 +169,7 @@ def advance_samples(stepper, mech, ed, pos, vel, f_ext, ed_work, state, max_step
                                                                           v_com, batch.work)
         available = state.scalars[CURRENT_AVAILABLE_A]
         fill_row(row, t, paper, in_plane, out_of_plane, total_energy(mech, pos, vel), pos, vel,
-                 switch_fraction * available, available, state.applied_force_eci,
+                 switch_fraction * available, available, state.applied_force_eci_n,
                  1.0 if switch_fraction > 0.0 else 0.0)
         bad = track_row(row, batch.extremes)
         if bad >= 0:

@@ -1,6 +1,6 @@
 """One simulation: the model built from a scenario, its state, and stepping with events.
 
-:class:`Simulation` is what the command line and the ROS sim node drive.  ``nodal_force_eci``
+:class:`Simulation` is what the command line and the ROS sim node drive.  ``nodal_force_eci_n``
 is the hook for external generalised nodal forces: an (n_nodes, 3) array in N, ECI, held
 constant through each RK4 step.  With ``electro.enabled`` the closed-circuit Lorentz force is
 recomputed inside the numba loop (:mod:`edt_sim_ros.core.coupling`) and applied on top of the
@@ -74,8 +74,8 @@ _OML_OK = OmlStatus.OK.value
 class ClosedLorentz(NamedTuple):
     """The closed circuit's load now (:meth:`Simulation.closed_lorentz_now_eci`)."""
 
-    force_n: np.ndarray  #: (3,) total closed-circuit Lorentz force F_l, N, ECI
-    moment_nm: np.ndarray  #: (3,) its moment about the centre of mass, N m, ECI
+    force_eci_n: np.ndarray  #: (3,) total closed-circuit Lorentz force F_l, N, ECI
+    moment_eci_nm: np.ndarray  #: (3,) its moment about the centre of mass, N m, ECI
 
 
 def section(tether):
@@ -182,27 +182,28 @@ class Simulation:
 
     Attributes
     ----------
-    nodal_force_eci : ndarray, shape (n_nodes, 3)
+    nodal_force_eci_n : ndarray, shape (n_nodes, 3)
         External generalised nodal force, N, ECI, added on top of the Lorentz force.
-    closed_force_eci : ndarray, shape (n_nodes, 3)
+    closed_force_eci_n : ndarray, shape (n_nodes, 3)
         Nodal Lorentz force the closed circuit gives, N, ECI, as last computed (RK4: at the
         start of the latest step; generalized_alpha: at its predicted end, by default; or at
         t = 0); zeros without ``electro.enabled``.
-    applied_force_eci : ndarray, shape (n_nodes, 3)
-        The Lorentz force the next step applies: ``closed_force_eci`` while ``switch_closed``,
+    applied_force_eci_n : ndarray, shape (n_nodes, 3)
+        The Lorentz force the next step applies: ``closed_force_eci_n`` while ``switch_closed``,
         zeros while it is open.
     """
 
     def __init__(self, scenario):
         self.scenario = scenario
         self.mechanics = build_mechanics(scenario)
-        self.pos_eci, self.vel_eci, self.orbit_rate_rad_s = initial_state(scenario, self.mechanics)
-        self.nodal_force_eci = np.zeros_like(self.pos_eci)
+        self.pos_eci_m, self.vel_eci_m_s, self.orbit_rate_rad_s = initial_state(scenario,
+                                                                                self.mechanics)
+        self.nodal_force_eci_n = np.zeros_like(self.pos_eci_m)
         self.max_step_s = max_step_s(scenario)
         self.time_s = 0.0
         self.steps = 0
         self.capture_pending = scenario.capture.enabled
-        n_nodes = self.pos_eci.shape[0]
+        n_nodes = self.pos_eci_m.shape[0]
         self.integrator_method = integrator_method(scenario)
         integrator = scenario.integrator
         self._stepper = stepper(self.integrator_method, n_nodes, integrator.max_strain,
@@ -226,7 +227,7 @@ class Simulation:
         if self.electro_enabled:
             self.electrodynamics = build_electro(scenario, self.mechanics)
             self._ed_work = ed_workspace(n_nodes)
-            status = cp.update_force(self.electrodynamics, self.pos_eci, self.vel_eci, 0.0,
+            status = cp.update_force(self.electrodynamics, self.pos_eci_m, self.vel_eci_m_s, 0.0,
                                      self._ed_work, self._coupling)
             raise_for_status(status, "t = 0 s")
             cp.refresh_applied(self._coupling, self.switch_closed)
@@ -236,15 +237,15 @@ class Simulation:
         (:func:`~edt_sim_ros.core.jit.entry_point`: typed once, not on every call).
 
         The records passed are this simulation's own, built once; the public arrays a user might
-        replace (:attr:`pos_eci`, :attr:`vel_eci`, :attr:`nodal_force_eci`) retype every kernel
-        when one of them is replaced.
+        replace (:attr:`pos_eci_m`, :attr:`vel_eci_m_s`, :attr:`nodal_force_eci_n`) retype every
+        kernel when one of them is replaced.
         """
         entries, typed = self._entries, self._entries_state
-        if not (self.pos_eci is typed[0] and self.vel_eci is typed[1]
-                and self.nodal_force_eci is typed[2]):
+        if not (self.pos_eci_m is typed[0] and self.vel_eci_m_s is typed[1]
+                and self.nodal_force_eci_n is typed[2]):
             entries.clear()
             self._types.clear()
-            self._entries_state = (self.pos_eci, self.vel_eci, self.nodal_force_eci)
+            self._entries_state = (self.pos_eci_m, self.vel_eci_m_s, self.nodal_force_eci_n)
         entry = entries.get(func)
         if entry is None:
             entry = entries[func] = entry_point(func, args, self._typeof)
@@ -264,12 +265,12 @@ class Simulation:
 
     # --- electrodynamics ------------------------------------------------------------------
     @property
-    def closed_force_eci(self):
-        return self._coupling.closed_force_eci
+    def closed_force_eci_n(self):
+        return self._coupling.closed_force_eci_n
 
     @property
-    def applied_force_eci(self):
-        return self._coupling.applied_force_eci
+    def applied_force_eci_n(self):
+        return self._coupling.applied_force_eci_n
 
     @property
     def switch_closed(self):
@@ -325,17 +326,17 @@ class Simulation:
         return self._switch_fraction * self.current_available_a
 
     @property
-    def closed_total_force_eci(self):
+    def closed_total_force_eci_n(self):
         """F_l, the sum of the closed-circuit nodal forces, N, ECI (MODEL.md "Control law")."""
         return self._coupling.closed_total_eci.copy()
 
-    def closed_total_force_now_eci(self):
+    def closed_total_force_now_eci_n(self):
         """F_l evaluated at the present state, N, ECI (:meth:`closed_lorentz_now_eci`'s force).
 
         Each call is one closed-circuit evaluation (it advances the OML warm start): a caller
         that also needs the moment takes both from one :meth:`closed_lorentz_now_eci`.
         """
-        return self.closed_lorentz_now_eci().force_n
+        return self.closed_lorentz_now_eci().force_eci_n
 
     def closed_lorentz_now_eci(self):
         """Closed-circuit Lorentz force and its moment about G at the present state, ECI.
@@ -351,14 +352,14 @@ class Simulation:
           moment Int (r(s) - r_G) x f(s) ds of the current profile I(s), not that of a uniform
           load.
 
-        :attr:`closed_total_force_eci` is the value held through the latest step (computed at
+        :attr:`closed_total_force_eci_n` is the value held through the latest step (computed at
         its start); this one is computed now, without changing what the next step applies.
         Zeros without ``electro.enabled``.
 
         Returns
         -------
         ClosedLorentz
-            ``force_n`` (3,), N, and ``moment_nm`` (3,), N m, both ECI.
+            ``force_eci_n`` (3,), N, and ``moment_eci_nm`` (3,), N m, both ECI.
 
         Raises
         ------
@@ -368,19 +369,19 @@ class Simulation:
         total = np.zeros(3)
         moment = np.zeros(3)
         if self.electro_enabled:
-            nodal = np.zeros_like(self.pos_eci)
-            status = self._call(closed_circuit_force, self.electrodynamics, self.pos_eci,
-                                self.vel_eci, self.time_s, self._ed_work, nodal, total)[0]
+            nodal = np.zeros_like(self.pos_eci_m)
+            status = self._call(closed_circuit_force, self.electrodynamics, self.pos_eci_m,
+                                self.vel_eci_m_s, self.time_s, self._ed_work, nodal, total)[0]
             if status != _OML_OK:  # format the message only for a failure
                 raise_for_status(status, f"t = {self.time_s:g} s")
-            self._call(moment_about_center_of_mass, self.mechanics, self.pos_eci, self.vel_eci,
-                       nodal, moment)
+            self._call(moment_about_center_of_mass, self.mechanics, self.pos_eci_m,
+                       self.vel_eci_m_s, nodal, moment)
         return ClosedLorentz(total, moment)
 
     @property
-    def applied_total_force_eci(self):
+    def applied_total_force_eci_n(self):
         """Sum of the applied nodal Lorentz forces, N, ECI."""
-        return self._coupling.applied_force_eci.sum(axis=0)
+        return self._coupling.applied_force_eci_n.sum(axis=0)
 
     def electro_integrals(self):
         """Time integrals over every step taken so far (left-point: exact for held values).
@@ -413,7 +414,7 @@ class Simulation:
     @property
     def capture_node(self):
         """Index of the node that captures the debris."""
-        return 0 if self.scenario.capture.node == "main" else self.pos_eci.shape[0] - 1
+        return 0 if self.scenario.capture.node == "main" else self.pos_eci_m.shape[0] - 1
 
     def advance(self, duration_s):
         """Step the simulation ``duration_s`` seconds on, applying a due capture on the way.
@@ -450,7 +451,8 @@ class Simulation:
         """:meth:`advance` with the switch held as ``_closed_now`` says."""
         end = self.time_s + duration_s
         while True:
-            if self.capture_pending and self.scenario.capture.time_s <= self.time_s + _TIME_TOLERANCE_S:
+            if (self.capture_pending
+                    and self.scenario.capture.time_s <= self.time_s + _TIME_TOLERANCE_S):
                 self.apply_capture()
             stop = end
             if self.capture_pending and self.scenario.capture.time_s < end:
@@ -489,7 +491,7 @@ class Simulation:
         batch.counts[sampling.STEPS] = self.steps
         taken, stop = self._call(
             sampling.advance_samples, self._stepper, self.mechanics, self.electrodynamics,
-            self.pos_eci, self.vel_eci, self.nodal_force_eci, self._ed_work, self._coupling,
+            self.pos_eci_m, self.vel_eci_m_s, self.nodal_force_eci_n, self._ed_work, self._coupling,
             self.max_step_s, float(self.scenario.electro.update_period_s), self._closed_now,
             self._force_at_end, self._switch_fraction, self.capture_pending,
             float(self.scenario.capture.time_s), float(sample_s), float(end_s), int(count),
@@ -507,8 +509,9 @@ class Simulation:
         """Capture the scenario's debris now (MODEL.md "Debris capture")."""
         capture = self.scenario.capture
         node = self.capture_node
-        v_debris = debris_velocity(self.vel_eci[node], capture.speed_mps, capture.speed_frame)
-        apply_capture(self.mechanics, self.pos_eci, self.vel_eci, node, capture.mass_kg, v_debris)
+        v_debris = debris_velocity(self.vel_eci_m_s[node], capture.speed_mps, capture.speed_frame)
+        apply_capture(self.mechanics, self.pos_eci_m, self.vel_eci_m_s, node, capture.mass_kg,
+                      v_debris)
         ga.request_restart(self._stepper.ga)  # the mass matrix changed
         self.capture_pending = False
 
@@ -529,12 +532,12 @@ class Simulation:
         if self.electro_enabled:
             done, status = self._call(
                 cp.propagate_electrodynamic, self._stepper, self.mechanics, self.electrodynamics,
-                self.pos_eci, self.vel_eci, self.nodal_force_eci, self.time_s, dt, steps,
+                self.pos_eci_m, self.vel_eci_m_s, self.nodal_force_eci_n, self.time_s, dt, steps,
                 self.scenario.electro.update_period_s, self._closed_now, self._ed_work,
                 self._coupling, self._force_at_end)
         else:
-            done, status = self._call(propagate, self._stepper, self.mechanics, self.pos_eci,
-                                      self.vel_eci, self.nodal_force_eci, dt, steps)
+            done, status = self._call(propagate, self._stepper, self.mechanics, self.pos_eci_m,
+                                      self.vel_eci_m_s, self.nodal_force_eci_n, dt, steps)
         self.steps += done
         if status == guards.FINITE:
             self.time_s += interval_s
@@ -574,35 +577,35 @@ class Simulation:
     # --- diagnostics of the present state -------------------------------------------------
     def libration_angles(self):
         """The :class:`LibrationAngles` (in-plane, out-of-plane, paper angle), rad."""
-        return LibrationAngles(*self._call(libration_angles, self.mechanics, self.pos_eci,
-                                           self.vel_eci))
+        return LibrationAngles(*self._call(libration_angles, self.mechanics, self.pos_eci_m,
+                                           self.vel_eci_m_s))
 
     def energy_j(self):
-        return self._call(total_energy, self.mechanics, self.pos_eci, self.vel_eci)
+        return self._call(total_energy, self.mechanics, self.pos_eci_m, self.vel_eci_m_s)
 
     def center_of_mass_and_libration(self):
         """``(r_com, v_com, LibrationAngles)`` of the present state, m, m/s, rad, in one kernel
         call (:meth:`center_of_mass`, :meth:`libration_angles`)."""
         r_com, v_com = np.empty(3), np.empty(3)
-        angles = self._call(center_of_mass_and_libration, self.mechanics, self.pos_eci,
-                            self.vel_eci, r_com, v_com)
+        angles = self._call(center_of_mass_and_libration, self.mechanics, self.pos_eci_m,
+                            self.vel_eci_m_s, r_com, v_com)
         return r_com, v_com, LibrationAngles(*angles)
 
     def angular_momentum(self):
-        return angular_momentum(self.mechanics, self.pos_eci, self.vel_eci)
+        return angular_momentum(self.mechanics, self.pos_eci_m, self.vel_eci_m_s)
 
     def linear_momentum(self):
-        return linear_momentum(self.mechanics, self.vel_eci)
+        return linear_momentum(self.mechanics, self.vel_eci_m_s)
 
     def center_of_mass(self):
-        return center_of_mass(self.mechanics, self.pos_eci, self.vel_eci)
+        return center_of_mass(self.mechanics, self.pos_eci_m, self.vel_eci_m_s)
 
     def drag_power_w(self):
         """Power of the drag on the tether, sum_k F_k . v_k, W (<= 0): the drag the latest step
         applied (held for ``environment.update_period_s``) at the present velocities; 0 before
         the first step and without an atmosphere."""
-        return float(np.vdot(self._stepper.drag_eci, self.vel_eci))
+        return float(np.vdot(self._stepper.drag_eci, self.vel_eci_m_s))
 
     def tensions_n(self):
-        return tensions(self.mechanics, self.pos_eci, self.vel_eci,
-                        self.nodal_force_eci + self.applied_force_eci)
+        return tensions(self.mechanics, self.pos_eci_m, self.vel_eci_m_s,
+                        self.nodal_force_eci_n + self.applied_force_eci_n)

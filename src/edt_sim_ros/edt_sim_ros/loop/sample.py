@@ -86,10 +86,10 @@ def sample_of(sim, switch_fraction):
     r_com, v_com, (in_plane, out_of_plane, paper) = sim.center_of_mass_and_libration()
     lorentz = sim.closed_lorentz_now_eci()  # one closed-circuit evaluation per state
     return Sample(
-        stamp_ns=seconds_to_ns(sim.time_s), r_nodes_eci_m=_frozen(sim.pos_eci.copy()),
+        stamp_ns=seconds_to_ns(sim.time_s), r_nodes_eci_m=_frozen(sim.pos_eci_m.copy()),
         r_com_eci_m=_frozen(r_com), v_com_eci_mps=_frozen(v_com),
-        f_lorentz_closed_eci_n=_frozen(lorentz.force_n),
-        tau_lorentz_closed_eci_nm=_frozen(lorentz.moment_nm),
+        f_lorentz_closed_eci_n=_frozen(lorentz.force_eci_n),
+        tau_lorentz_closed_eci_nm=_frozen(lorentz.moment_eci_nm),
         libration_in_plane_rad=float(in_plane), libration_out_of_plane_rad=float(out_of_plane),
         libration_rad=float(paper), current_a=float(sim.current_a),
         switch_fraction=float(switch_fraction))

@@ -96,9 +96,9 @@ def controller_state(sim):
     in_plane, out_of_plane, angle = sim.libration_angles()
     r_com, v_com = sim.center_of_mass()
     lorentz = sim.closed_lorentz_now_eci()
-    return ControllerState(round(sim.time_s * 1e9), sim.time_s, sim.pos_eci, r_com, v_com,
-                           lorentz.force_n, lorentz.moment_nm, in_plane, out_of_plane, angle,
-                           sim.current_a)
+    return ControllerState(round(sim.time_s * 1e9), sim.time_s, sim.pos_eci_m, r_com, v_com,
+                           lorentz.force_eci_n, lorentz.moment_eci_nm, in_plane, out_of_plane,
+                           angle, sim.current_a)
 
 
 def run_law(scenario, law, duration_s, control_period_s=1.0, sample_period_s=10.0):
@@ -127,7 +127,7 @@ def run_law(scenario, law, duration_s, control_period_s=1.0, sample_period_s=10.
 
     def sample(duty):
         r_com, v_com = sim.center_of_mass()
-        pos, vel = sim.pos_eci, sim.vel_eci
+        pos, vel = sim.pos_eci_m, sim.vel_eci_m_s
         theta, phi, _, _, energy = chord_libration(r_com, v_com, pos[0], vel[0], pos[-1],
                                                    vel[-1])
         rows.append((sim.time_s, *r_com, *v_com, sim.libration_angles().paper_rad, theta, phi,
