@@ -18,6 +18,7 @@ the recursion runs down each column m keeping two previous values.
 import functools
 import importlib.resources
 import math
+from datetime import datetime, timezone
 
 import numpy as np
 
@@ -33,6 +34,7 @@ __all__ = [
     "GENERATIONS",
     "coefficients",
     "span",
+    "seconds_to_span_end",
     "field_spherical",
     "field_ecef",
     "field_eci",
@@ -115,6 +117,31 @@ def _table_igrf14():
 def span(generation):
     """(first, last) decimal year of an IGRF generation (:data:`GENERATIONS`), inclusive."""
     return GENERATIONS[generation]
+
+
+def seconds_to_span_end(epoch, generation):
+    """Seconds from ``epoch`` to the end of ``generation``'s span (its last year, 1 January
+    00:00 UTC: IGRF-14's 2030.0): how long a run from ``epoch`` stays within the model.
+
+    The coefficients of a run are those of its epoch, held; a run that goes on past the span
+    would stand for dates the model does not cover, so the loops stop there
+    (:func:`edt_sim_ros.core.run.field_range_end_s`).
+
+    Parameters
+    ----------
+    epoch : datetime
+        Timezone-aware UTC date-time.
+    generation : str
+        A key of :data:`GENERATIONS`.
+
+    Returns
+    -------
+    float
+        s (negative if ``epoch`` is past the end).
+    """
+    last = GENERATIONS[generation][1]
+    end = datetime(int(last), 1, 1, tzinfo=timezone.utc)
+    return (end - epoch).total_seconds()
 
 
 def coefficients(epoch, where="epoch", generation="igrf13"):

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from edt_sim_ros.core.errors import SimulationError
+from edt_sim_ros.core.frames import parse_epoch
+from edt_sim_ros.core.igrf import seconds_to_span_end
 from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.orbit_record import AltitudeStop, OrbitAverager
 
@@ -51,7 +53,9 @@ class RunSummary:
     current_available_mean_a: float  # time mean of the closed-circuit I_av, A
     force_mean_n: float  # time mean of |applied total Lorentz force|, N
     orbits_completed: int  # revolutions of the centre of mass completed (orbit records)
-    stop_reason: str  # "duration", "altitude" (the mean perigee fell below the limit), "error"
+    stop_reason: str  # "duration", "altitude" (the mean perigee fell below the limit),
+    #                   "field_range" (the field model's span ended first: field_range_end_s),
+    #                   "error"
     deorbit_time_s: float | None  # when the mean perigee crossed the limit, s; None: not reached
 
 
@@ -164,6 +168,17 @@ class RunTracker:
         )
 
 
+def field_range_end_s(scenario):
+    """The simulated time at which the scenario's field model stops covering the date, s from
+    its epoch (t = 0): IGRF-14 from a 2027 epoch ends at 2030.0.  A run is stopped there
+    (``stop_reason`` "field_range"), not carried on with the epoch's coefficients into dates
+    the model does not cover.  ``inf`` without electrodynamics (no field)."""
+    if not scenario.electro.enabled:
+        return math.inf
+    return seconds_to_span_end(parse_epoch(scenario.electro.epoch, "electro.epoch"),
+                               scenario.field.model)
+
+
 def run(sim, duration_s, sample_s=1.0, on_sample=None, until_altitude_m=0.0, on_orbit=None):
     """Advance ``sim`` by ``duration_s`` seconds, sampling every ``sample_s`` seconds.
 
@@ -191,6 +206,9 @@ def run(sim, duration_s, sample_s=1.0, on_sample=None, until_altitude_m=0.0, on_
     stop = AltitudeStop(until_altitude_m)
     stop_reason = "duration"
     end = sim.time_s + duration_s
+    field_end = field_range_end_s(sim.scenario)
+    if field_end < end:
+        end, duration_s, stop_reason = field_end, max(field_end - sim.time_s, 0.0), "field_range"
     samples = max(1, math.ceil(duration_s / sample_s - 1e-9))
     for index in range(samples + 1):
         if index:

@@ -30,7 +30,10 @@ The protocol (lockstep)
 After every step the loop feeds an :class:`~edt_sim_ros.core.orbit_record.OrbitAverager`;
 the record of each orbit that ends goes to the transport (the graph: ``/edt/orbit``) and the
 recorder, and with ``settings.until_altitude_m`` the run stops at the end of the first orbit
-whose mean perigee altitude is below it (``stop_reason`` "altitude", ``deorbit_time_s``).
+whose mean perigee altitude is below it (``stop_reason`` "altitude", ``deorbit_time_s``).  A
+run never goes past the end of its field model's span (IGRF-14: 2030.0; its coefficients are
+the epoch's, held): it stops there with ``stop_reason`` "field_range"
+(:func:`~edt_sim_ros.core.run.field_range_end_s`).
 
 The circuit is open until the first command.  A run that stops on an error (the state turned
 non-finite, a lost or second controller) still returns its summary, with the message in
@@ -58,7 +61,7 @@ from typing import NamedTuple, Protocol
 from edt_msgs_py.values import CURRENT_CMD_NAME, seconds_to_ns
 from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.orbit_record import AltitudeStop, OrbitAverager
-from edt_sim_ros.core.run import RunTracker
+from edt_sim_ros.core.run import RunTracker, field_range_end_s
 from edt_sim_ros.loop.sample import sample_of
 from edt_sim_ros.loop.status import WALL_PARTS, status_of
 from edt_sim_ros.progress import StatusLine, sim_time_text
@@ -355,7 +358,7 @@ class ClosedLoop:
         -------
         dict
             The :class:`~edt_sim_ros.core.run.RunSummary` fields (``stop_reason``: "duration",
-            "altitude" or "error"), then ``commands`` (applied),
+            "altitude", "field_range" or "error"), then ``commands`` (applied),
             ``late_commands`` (dropped), ``missed_commands``, ``controller_lost``, ``error``,
             ``switch_on_fraction`` (the time mean of u), ``real_time_factor``, ``wall_time_s``
             and ``wall_<part>_s`` for each of :data:`~edt_sim_ros.loop.status.WALL_PARTS`.
@@ -370,7 +373,11 @@ class ClosedLoop:
             raise SimulationError(
                 f"no controller connected within {s.connect_timeout_s:g} s "
                 "(lockstep needs one: start a controller, or set lockstep:=false)")
-        end = self._end_s = self.sim.time_s + s.duration_s
+        end = self.sim.time_s + s.duration_s
+        field_end = field_range_end_s(self.sim.scenario)
+        if field_end < end:  # the field model's span ends first: stop there, saying so
+            end, self.stop_reason = max(field_end, self.sim.time_s), "field_range"
+        self._end_s = end
         start_wall = self._start_wall = time.monotonic()
         progress = StatusLine(enabled=s.progress)
         next_status = start_wall if self.report is not None else math.inf
