@@ -136,3 +136,63 @@ def test_bad_inputs_are_refused():
         ad.deorbit_curve(table, 1.5, 449e3, 401e3)
     with pytest.raises(InputError, match="table"):
         ad.deorbit_curve(table, 0.0, 449e3, 300e3)
+
+
+# --- a tether turned in the orbit plane (the tumbling check of the deorbit report) -----------
+# Oracles: the closed forms of the OML current's two limits. The along-track force of a rigid
+# tether turned by theta in the orbit plane is I(theta) L B cos(theta) and E_m = E_m(0) cos(theta)
+# (B normal to the plane at the equator, v along-track); long against L* (ohmic: I = sigma A
+# E_m) it goes as cos^2, short against L* (no ohmic drop: the bias E_m x along the tether, the
+# OML current per length ~ sqrt(bias), I ~ E_m^(1/2) L^(3/2)) as cos^(3/2); past 90 deg the
+# bias reverses and no electrons are emitted at the upper end: no current.
+OHMIC = ["environment.plasma=constant", "electro.electron_density_m3=1e12",
+         "electro.conductivity_s_m=3.5e6", "environment.atmosphere=none"]
+SHORT = ["environment.plasma=constant", "electro.electron_density_m3=1e10",
+         "electro.conductivity_s_m=3.5e9", "environment.atmosphere=none"]
+TILT_SAMPLES = {"psi_samples": 1, "u_samples": 6, "ut_samples": 2}
+
+
+def _tilt_ratio(overrides, tilt_deg):
+    scenario = load("case1", CASE1_AT_MAIN + ["orbit.inclination_rad=0.0"] + overrides)
+    ratio = []
+    for tilt in (0.0, math.radians(tilt_deg)):
+        table = ad.rate_table(scenario, [400e3, 410e3], tilt_rad=tilt, **TILT_SAMPLES)
+        ratio.append(table.lorentz_m_s[0, 0])
+    return ratio[1] / ratio[0]
+
+
+@pytest.mark.parametrize("overrides, power", [(OHMIC, 2.0), (SHORT, 1.5)])
+@pytest.mark.parametrize("tilt_deg", [30.0, 60.0])
+def test_a_tilted_tethers_force_follows_the_oml_limits(overrides, power, tilt_deg):
+    # 2 %: the ends' altitudes change by L/2 (1 - cos theta) with the tilt (B ~ r^-3, v ~ r),
+    # and the limits are approached, not reached
+    assert _tilt_ratio(overrides, tilt_deg) == pytest.approx(
+        math.cos(math.radians(tilt_deg)) ** power, rel=0.02)
+
+
+def test_an_upside_down_tether_carries_no_current():
+    assert abs(_tilt_ratio(OHMIC, 150.0)) < 1e-6
+
+
+def _pendulum_mean_cos2(energy_s2, n_rad_s):
+    """scipy: theta'' = -3 n^2 sin(theta) cos(theta) from theta = 0 with 1/2 theta'^2 = H over
+    a long time, the time mean of cos^2(theta)."""
+    from scipy.integrate import solve_ivp
+
+    def rhs(_t, y):
+        return [y[1], -3 * n_rad_s ** 2 * math.sin(y[0]) * math.cos(y[0]), math.cos(y[0]) ** 2]
+
+    span = 40 * 2 * math.pi / n_rad_s
+    solution = solve_ivp(rhs, (0, span), [0.0, math.sqrt(2 * energy_s2), 0.0], rtol=1e-10,
+                         atol=1e-12)
+    return solution.y[2, -1] / span
+
+
+@pytest.mark.parametrize("share", [0.3, 0.9, 1.2, 4.0])
+def test_planar_angle_weights_are_the_pendulums_time(share):
+    n = 1.13e-3
+    energy = share * 1.5 * n ** 2  # below 1: librating; above: tumbling
+    tilts, weights = ad.planar_angle_weights(energy, n)
+    assert weights.sum() == pytest.approx(1.0)
+    assert float(np.dot(weights, np.cos(tilts) ** 2)) == pytest.approx(
+        _pendulum_mean_cos2(energy, n), abs=3e-3)

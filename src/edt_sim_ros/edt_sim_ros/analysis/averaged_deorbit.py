@@ -62,8 +62,9 @@ from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.oml import OmlStatus
 from edt_sim_ros.core.simulation import build_atmosphere, build_electro, build_mechanics
 
-__all__ = ["DeorbitCurve", "RateTable", "deorbit_curve", "psi_at_start", "psi_of", "rate_m_s",
-           "rate_table", "start_semi_major_axis_m", "system_masses"]
+__all__ = ["DeorbitCurve", "RateTable", "angle_mean_factor", "deorbit_curve",
+           "planar_angle_weights", "psi_at_start", "psi_of", "rate_m_s", "rate_table",
+           "start_semi_major_axis_m", "system_masses", "tilt_factors"]
 
 #: the simulator's grids repeat one day of universal time, s
 DAY_S = 86400.0
@@ -148,13 +149,21 @@ def _body_drag_along(atmosphere, x, y, z, vx, vy, vz, t_s, drag_area_m2, ax, ay,
 
 @kernel
 def _mean_rates(ed, atmosphere, mu, a_m, inc_rad, psi_rad, above_m, below_m, length_m,
-                mass_kg, u_samples, ut_samples, tether_points, work, pos, vel, force, total):
-    """Orbit- and day-averaged (da/dt Lorentz, da/dt drag, I_av, worst OML status)."""
+                mass_kg, u_samples, ut_samples, tether_points, tilt_rad, work, pos, vel, force,
+                total):
+    """Orbit- and day-averaged (da/dt Lorentz, da/dt drag, I_av, worst OML status).
+
+    ``tilt_rad``: the tether turned in the orbit plane by this angle from the local vertical
+    (the main satellite's end towards the flight direction for a positive angle), every point
+    in the rigid rotation of the orbit frame (v = n h x r, no spin of its own); 0 is the
+    model's vertical tether."""
     n = math.sqrt(mu / a_m ** 3)
     gain = 2.0 / (n * mass_kg)  # Gauss, circular: da/dt = 2 F_t / (n m)
     ci = math.cos(inc_rad)
     si = math.sin(inc_rad)
     omega = ed.earth_rotation_rad_s
+    ct = math.cos(tilt_rad)
+    st = math.sin(tilt_rad)
     lorentz = 0.0
     drag = 0.0
     current = 0.0
@@ -173,12 +182,14 @@ def _mean_rates(ed, atmosphere, mu, a_m, inc_rad, psi_rad, above_m, below_m, len
             su = math.sin(u)
             rx, ry, rz = co * cu - so * ci * su, so * cu + co * ci * su, si * su
             tx, ty, tz = -co * su - so * ci * cu, -so * su + co * ci * cu, si * cu
-            r_main = a_m + above_m
-            r_sub = a_m - below_m
-            pos[0, 0], pos[0, 1], pos[0, 2] = r_main * rx, r_main * ry, r_main * rz
-            pos[1, 0], pos[1, 1], pos[1, 2] = r_sub * rx, r_sub * ry, r_sub * rz
-            vel[0, 0], vel[0, 1], vel[0, 2] = n * r_main * tx, n * r_main * ty, n * r_main * tz
-            vel[1, 0], vel[1, 1], vel[1, 2] = n * r_sub * tx, n * r_sub * ty, n * r_sub * tz
+            # the ends at (x r + y t) from the centre of the Earth, moving at n (x t - y r)
+            for e in range(2):
+                x = a_m + above_m * ct if e == 0 else a_m - below_m * ct
+                y = above_m * st if e == 0 else -below_m * st
+                pos[e, 0], pos[e, 1], pos[e, 2] = x * rx + y * tx, x * ry + y * ty, x * rz + y * tz
+                vel[e, 0] = n * (x * tx - y * rx)
+                vel[e, 1] = n * (x * ty - y * ry)
+                vel[e, 2] = n * (x * tz - y * rz)
             work.plasma_due_s[0] = math.nan  # N_e at this point, not one held from another
             status, _, _, _, mean_a = closed_circuit_force(ed, pos, vel, t, work, force, total)
             if status != 0:
@@ -192,10 +203,10 @@ def _mean_rates(ed, atmosphere, mu, a_m, inc_rad, psi_rad, above_m, below_m, len
                 f += _body_drag_along(atmosphere, pos[1, 0], pos[1, 1], pos[1, 2], vel[1, 0],
                                       vel[1, 1], vel[1, 2], t, atmosphere.body_drag_area_m2[1],
                                       tx, ty, tz)
-                if width > 0.0:
+                if width > 0.0 and tilt_rad == 0.0:  # the cross-flow of the vertical tether
                     ds = length_m / tether_points
                     for p in range(tether_points):
-                        r = r_main - (p + 0.5) * ds
+                        r = a_m + above_m - (p + 0.5) * ds
                         f += _body_drag_along(atmosphere, r * rx, r * ry, r * rz, n * r * tx,
                                               n * r * ty, n * r * tz, t, width * ds, tx, ty, tz)
                 drag += gain * f
@@ -209,7 +220,7 @@ def _electrodynamics(scenario):
 
 
 def rate_table(scenario, altitudes_m, psi_samples=None, u_samples=U_SAMPLES,
-               ut_samples=UT_SAMPLES, tether_points=TETHER_POINTS):
+               ut_samples=UT_SAMPLES, tether_points=TETHER_POINTS, tilt_rad=0.0):
     """The averaged rates of ``scenario`` (module docstring) at the altitudes of G.
 
     Parameters
@@ -223,6 +234,10 @@ def rate_table(scenario, altitudes_m, psi_samples=None, u_samples=U_SAMPLES,
         Points of psi over [0, 2 pi); default 1 for an equatorial orbit, 8 otherwise.
     u_samples, ut_samples, tether_points : int
         The averages' sampling (module docstring).
+    tilt_rad : float
+        The tether turned in the orbit plane by this angle from the vertical, rad (0: the
+        model's; :func:`tilt_factors`). A tilted table's drag is the bodies' only (the
+        tether's cross-flow is the vertical tether's alone): use its Lorentz part.
 
     Returns
     -------
@@ -260,7 +275,7 @@ def rate_table(scenario, altitudes_m, psi_samples=None, u_samples=U_SAMPLES,
             lorentz[i, j], drag[i, j], current[i, j], status = _mean_rates(
                 ed, air, mu, radius + h, inclination, p, length * sub / mass,
                 length * main / mass, length, mass, int(u_samples), int(ut_samples),
-                int(tether_points), work, pos, vel, force, total)
+                int(tether_points), float(tilt_rad), work, pos, vel, force, total)
             if status:
                 raise InputError(f"averaged deorbit: the OML solve failed ({OmlStatus(status)}) "
                                  f"at altitude {h / 1e3:g} km, psi {math.degrees(p):g} deg")
@@ -313,7 +328,7 @@ def rate_m_s(table, altitude_m, psi_rad, switch_fraction):
 
 
 def deorbit_curve(table, switch_fraction, start_altitude_m, stop_altitude_m, start_psi_rad=0.0,
-                  horizon_s=100 * 365.25 * DAY_S):
+                  horizon_s=100 * 365.25 * DAY_S, lorentz_factor=None):
     """Integrate a(t) (and psi(t)) of the averaged model down to ``stop_altitude_m``.
 
     Parameters
@@ -328,6 +343,9 @@ def deorbit_curve(table, switch_fraction, start_altitude_m, stop_altitude_m, sta
         psi at the start (:func:`psi_at_start`), rad.
     horizon_s : float
         Longest time integrated, s.
+    lorentz_factor : callable, optional
+        t (s from the start) -> a factor in [0, 1] of the Lorentz part besides u: the tilt's
+        (:func:`angle_mean_factor` of a run's libration); None: 1 (the vertical tether).
 
     Returns
     -------
@@ -345,8 +363,9 @@ def deorbit_curve(table, switch_fraction, start_altitude_m, stop_altitude_m, sta
         raise InputError(f"altitudes {stop_altitude_m:g} to {start_altitude_m:g} m: must lie "
                          f"in the table's [{low:g}, {high:g}] m, the stop below the start")
 
-    def rhs(_t, y):
-        return [rate_m_s(table, y[0], y[1], switch_fraction),
+    def rhs(t, y):
+        u = switch_fraction if lorentz_factor is None else switch_fraction * lorentz_factor(t)
+        return [rate_m_s(table, y[0], y[1], u),
                 float(np.interp(y[0], table.altitude_m, table.psi_rate_rad_s))]
 
     def reached(_t, y):
@@ -360,3 +379,57 @@ def deorbit_curve(table, switch_fraction, start_altitude_m, stop_altitude_m, sta
     crossing = solution.t_events[0]
     return DeorbitCurve(solution.t, solution.y[0], solution.y[1] % (2 * math.pi),
                         float(crossing[0]) if crossing.size else math.nan, float(switch_fraction))
+
+
+#: the tilts of :func:`tilt_factors`, rad: a full turn in the orbit plane
+TILTS_RAD = 2 * math.pi * np.arange(36) / 36
+
+
+def tilt_factors(scenario, altitudes_m, tilts_rad=TILTS_RAD, psi_samples=None):
+    """The Lorentz part's da/dt of a tether turned in the orbit plane by each tilt, over the
+    vertical tether's: (n_alt, n_tilt), psi-averaged (:func:`rate_table` with ``tilt_rad``).
+
+    From the OML current of the tilted tether (E_m and the force turn with it; beyond 90 deg
+    the emitter end is above and the bias reverses), not from a closed form. The limits: short
+    against L* (I ~ E_m^(1/2)) cos^(3/2) of the tilt, long (ohmic, I = sigma A E_m) cos^2, both
+    zero past 90 deg (tests/test_averaged_deorbit.py); their means over a uniform turn are
+    0.278 and 0.250.
+    """
+    tilts = np.asarray(tilts_rad, float)
+    vertical = rate_table(scenario, altitudes_m, psi_samples).lorentz_m_s.mean(axis=1)
+    out = np.empty((len(altitudes_m), tilts.size))
+    for k, tilt in enumerate(tilts):
+        tilted = rate_table(scenario, altitudes_m, psi_samples, tilt_rad=float(tilt))
+        out[:, k] = tilted.lorentz_m_s.mean(axis=1) / vertical
+    return out
+
+
+def planar_angle_weights(energy_s2, n_rad_s, samples=720):
+    """Tilts and their shares of time for a rigid tether librating or tumbling in the orbit
+    plane with the libration energy H per unit inertia (H = 1/2 theta'^2 + 3/2 n^2 sin^2 theta,
+    MODEL.md "Libration energy" without roll): (tilts in [0, 2 pi), weights summing to 1).
+
+    Tumbling (H > 3/2 n^2): theta on a uniform grid, dt ~ d theta / sqrt(2H - 3 n^2 sin^2
+    theta). Librating: sin theta = k sin phi, k = sin of the amplitude (k^2 = 2H / (3 n^2)),
+    phi on a uniform grid and dt ~ d phi / sqrt(1 - k^2 sin^2 phi) (no turning-point
+    singularity).
+    """
+    grid = 2 * math.pi * (np.arange(samples) + 0.5) / samples
+    separatrix = 1.5 * n_rad_s ** 2
+    if energy_s2 > separatrix:
+        tilts = grid
+        weights = 1.0 / np.sqrt(2 * energy_s2 - 3 * n_rad_s ** 2 * np.sin(grid) ** 2)
+    else:
+        k = math.sqrt(max(energy_s2, 0.0) / separatrix)
+        tilts = np.arcsin(k * np.sin(grid)) % (2 * math.pi)
+        weights = 1.0 / np.sqrt(1.0 - (k * np.sin(grid)) ** 2)
+    return tilts, weights / weights.sum()
+
+
+def angle_mean_factor(factors, tilts_rad, energy_s2, n_rad_s):
+    """The time mean of a tilt factor (one row of :func:`tilt_factors`, periodic linear in the
+    tilt) over the planar motion of energy ``energy_s2`` (:func:`planar_angle_weights`)."""
+    at, weights = planar_angle_weights(energy_s2, n_rad_s)
+    period = 2 * math.pi
+    values = np.interp(at, np.append(tilts_rad, period), np.append(factors, factors[0]))
+    return float(np.dot(weights, values))
