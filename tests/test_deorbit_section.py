@@ -53,11 +53,52 @@ def test_check_against_a_constant_rate():
     assert check.difference == pytest.approx((expected_days - run_days) / run_days, rel=1e-6)
     assert check.judged_on == "deorbit time"
     assert check.model_drop_km == pytest.approx(check.run_drop_km, rel=1e-6)
+    # the tilted model: a factor of one half on the Lorentz part whatever the libration (the
+    # model's drag is zero here) takes twice the time
+    half = np.full((2, ad.TILTS_RAD.size), 0.5)
+    tilted = d.check_run(row, table, scenario, half)
+    assert tilted.tilt_factor == pytest.approx(0.5, rel=1e-9)
+    assert tilted.tilted_deorbit_days == pytest.approx(
+        (mid[0] + (440e3 - stop) / (0.5 * u * rate)) / d.DAY_S, rel=1e-6)
+    assert tilted.model_deorbit_days == pytest.approx(expected_days, rel=1e-6)
     # no deorbit in the horizon: judged on the drop, which here agrees
     row["summary"] = {"deorbit_time_s": None}
     check = d.check_run(row, table, scenario)
     assert check.judged_on == "altitude drop over the horizon"
     assert abs(check.difference) < 1e-6 and check.holds
+    assert check.final_altitude_km == pytest.approx(height[-1] / 1e3)
+
+
+def test_largest_angle_is_not_folded():
+    # a tumbling run's largest angle from the vertical reaches 179.8 deg: the report shows it,
+    # not the 90 deg at which the tilt bound clips it
+    scenario = load(d.SCENARIO, d.SETTINGS)
+    radius = scenario.earth.equatorial_radius_m
+    table = ad.RateTable(np.array([240e3, 460e3]), np.array([0.0]), np.full((2, 1), -0.05),
+                         np.zeros((2, 1)), np.ones((2, 1)), np.zeros(2))
+    records = _records(np.array([2500.0, 8000.0]), np.array([440e3, 439e3]),
+                       np.array([1.0, 1.0]), radius, np.array([5000.0, 6000.0]))
+    angle = d.ORBIT_FIELDS.index("angle_from_vertical_max_deg")
+    records[0][angle], records[1][angle] = 12.0, 179.8
+    check = d.check_run({"records": records, "summary": {}}, table, scenario)
+    assert check.angle_max_deg == pytest.approx(179.8)
+
+
+def test_ensemble_spread_and_the_one_second_runs():
+    def row(label, days):
+        return {"group": "ensemble", "label": label,
+                "summary": {"deorbit_time_s": None if days is None else days * d.DAY_S}}
+
+    rows = [row(f"ensemble, step 10 s, capture +{k} mm/s", days)
+            for k, days in enumerate([110.0, 130.0, 120.0, None])]
+    rows += [row("ensemble, step 1 s, capture +0 mm/s", 135.0)]
+    spread = d.spread(rows[:4])
+    assert spread.days == (110.0, 130.0, 120.0)
+    assert (spread.median, spread.low, spread.high) == (120.0, 110.0, 130.0)
+    text = d.ensemble_text(rows)
+    assert "3 of 4 members" in text and "median 120.0 days" in text
+    assert "0 of 1 inside the 10 s range" in text
+    assert f"{d.EARLIER_ONE_SECOND_DAYS:g} days (outside" in text
 
 
 @pytest.mark.slow
