@@ -14,10 +14,9 @@ What is measured and what is projected:
   axis per orbit from orbit :data:`SETTLED_FROM` on (the loop's per-orbit records,
   :mod:`edt_sim_ros.core.orbit_record`).  Always-on, the libration grows until the tether
   tumbles (from orbit ~5 here) and then decays the orbit more slowly: from a fresh start the
-  first three orbits give 160 m/orbit at 450 km, orbits 10-20 99 m/orbit.  The projection from
-  orbits 10-20 (1,386 orbits, the dumbbell) is 13 % under the whole dumbbell deorbit measured
-  with 1 s steps (1,593 orbits, 101.4 days; the commit that set deorbit2027's 10 s dumbbell
-  step), the one from the first three orbits 46 % under (857);
+  first three orbits overstate the decay.  The dumbbell's projection from orbits 10-20
+  (1,337 orbits at deorbit2027's 1 s steps) is 16 % under its whole deorbit (1,593 orbits,
+  101.38 days; docs/benchmarks.md);
 * projected: the orbits of the deorbit, the integral of dh / (decay per orbit) from the first
   orbit's mean perigee altitude h (the loop's stop criterion; about 9 km below the 450 km start
   at i = 51.6 deg, J2 making the mean orbit slightly eccentric) down to 250 km, the decay of a
@@ -85,7 +84,7 @@ START_KM, END_KM = 450.0, 250.0
 START_ALTITUDES_KM = (450.0, 350.0, 260.0)  # measured starts (260: the sub stays above 250)
 ORBITS = 20  # per start
 SETTLED_FROM = 10  # the decay from this orbit on (tumbling), the orbits before it settle
-WHOLE_RUN_LIMIT_S = 180.0  # run the whole deorbit when it is projected to take less
+WHOLE_RUN_LIMIT_S = 300.0  # run the whole deorbit when it is projected to take less
 
 
 def _run(overrides, altitude_km, orbits=None, until_altitude_m=0.0):

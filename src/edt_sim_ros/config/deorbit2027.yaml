@@ -27,11 +27,15 @@ capture:
   speed_mps: 7800.0
   speed_frame: inertial
 integrator:
-  # the dumbbell's step for a mission-length run (the paper's scenarios keep 1 s): RK4 at 10 s
-  # is n dt = 0.011 rad of the orbit and 0.02 rad of the pitch libration per step; over 20
-  # orbits of this setting (always-on, tumbling from orbit ~10) the mean semi-major axis agrees
-  # with 1 s steps to 5 m of its 2.7 km decay (0.2 %), at a tenth of the cost
-  dumbbell_step_s: 10.0
+  # The dumbbell steps at the paper's 1 s. 10 s (this file's setting until 2026-12-18) is not
+  # converged once the always-on tether tumbles: RK4 at 10 s damps the spin (0.036 rad/s in
+  # every member of a 10 s ensemble, 0.195 rad/s at 1 s), and the deorbit came down in
+  # 120.0 days at 10 s against 101.4 days at 1 s (reproduction/DEORBIT.md, its ensemble).
+  # The ANCF's error-controlled generalized-alpha (integrator.step_control: adaptive, not the
+  # default) at 1 mm, not the default 1 cm: at 1 cm the tumbling tether settled upside down
+  # where RK4's kept tumbling; at 1 mm its mean a is within 2 m of RK4's at orbit 7 and 59 m
+  # at orbit 26 of a 6.1 km decay (bench/deorbit.py). RK4 ignores it.
+  step_tolerance_m: 0.001
 electro:
   enabled: true
   epoch: "2027-03-01T00:00:00Z"

@@ -94,7 +94,8 @@ ENSEMBLE_SWITCHING = Switching("always-on", "always_on", {}, 10.0, HORIZON_S)
 #: capture, so a trajectory whose deorbit time moves with it is not conditioned better than the
 #: spread it gives.
 ENSEMBLE_SPEED_STEPS_MPS = tuple(1e-3 * k for k in range(6))
-#: the dumbbell's RK4 steps of the ensemble: deorbit2027's 10 s for every member, 1 s for two
+#: the dumbbell's RK4 steps of the ensemble: 10 s (deorbit2027's step until 2026-12-18; it is 1 s
+#: now) for every member, 1 s for two
 ENSEMBLE_STEPS_S = ((10.0, ENSEMBLE_SPEED_STEPS_MPS), (1.0, ENSEMBLE_SPEED_STEPS_MPS[:2]))
 #: the ANCF (generalized-alpha with error control, bench/deorbit.py's setting)
 ANCF_SETTINGS = ("model=ancf", "integrator.method=generalized_alpha",
