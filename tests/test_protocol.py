@@ -388,6 +388,11 @@ def test_a_stalled_controllers_late_answer_is_dropped_and_every_state_is_whole(t
             command_timeout_s=GENEROUS_COMMAND_TIMEOUT_S, bag=str(bag),
             summary_path=str(summary_path)), log=tmp_path / "sim.log")
         assert sim.wait(timeout=TIMEOUT_S) == 0, (tmp_path / "sim.log").read_text()
+        # the sim waits for the final state's acknowledgement before it exits; the controller's
+        # thread may still be handing it to the law (a hang guard, not a timing)
+        deadline = time.monotonic() + TIMEOUT_S
+        while ns(8) not in law_here.currents and time.monotonic() < deadline:
+            time.sleep(0.01)
     finally:
         controller.close()
         watch.close()

@@ -24,8 +24,10 @@ services on every wake-up.  Timers are not run; the sim and the controllers have
 
 import time
 
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.qos import ReliabilityPolicy
 from rclpy.signals import SignalHandlerGuardCondition
 from rclpy.utilities import timeout_sec_to_nsec
 
@@ -158,3 +160,15 @@ class SubscriptionWaiter:
         while True:
             for sub, msg in self.wait():
                 sub.callback(msg)
+
+
+def wait_for_acks(publishers, timeout_s, ok=lambda: True):
+    """Wait until every matched subscriber has acknowledged what each RELIABLE publisher of
+    ``publishers`` sent, at most ``timeout_s`` of wall clock in all (while ``ok()``): a process
+    that exits right after its last publish otherwise drops what DDS has not delivered yet."""
+    deadline = time.monotonic() + timeout_s
+    for publisher in publishers:
+        remaining = deadline - time.monotonic()
+        if remaining > 0 and ok() and \
+                publisher.qos_profile.reliability == ReliabilityPolicy.RELIABLE:
+            publisher.wait_for_all_acked(Duration(nanoseconds=int(remaining * 1e9)))

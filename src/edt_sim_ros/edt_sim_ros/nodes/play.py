@@ -19,14 +19,13 @@ import contextlib
 import time
 from dataclasses import dataclass
 
-from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
 
 from edt_msgs_py.session import RosSession
 from edt_msgs_py.topics import CLOCK
+from edt_msgs_py.waiting import wait_for_acks
 from edt_sim_ros.bag import BagReader, message_class, offer_for_replay
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.launcher import StopSignals
@@ -249,12 +248,7 @@ def play(bag_path, *, rate=1.0, wait_for_subscribers_s=0.0, ack_timeout_s=ACK_TI
                 bag.messages(), publish,
                 publish_clock if node.clock_publisher is not None else None, rate, ok=ok,
                 on_published=show_progress)
-            deadline = time.monotonic() + ack_timeout_s
-            for publisher in node.all_publishers():
-                remaining = deadline - time.monotonic()
-                if remaining > 0 and ok() and \
-                        publisher.qos_profile.reliability == ReliabilityPolicy.RELIABLE:
-                    publisher.wait_for_all_acked(Duration(nanoseconds=int(remaining * 1e9)))
+            wait_for_acks(node.all_publishers(), ack_timeout_s, ok)
         stats.stopped = session.stopped or stop.signum is not None
     log(f"play: {stats.messages} of {bag.message_count} messages, {stats.clock_ticks} /clock "
         f"ticks from {bag_path}" + (" (stopped)" if stats.stopped else ""))

@@ -36,7 +36,7 @@ from edt_msgs_py.qos import COMMAND_LIVELINESS_LEASE_S
 from edt_msgs_py.session import RosSession
 from edt_msgs_py.topics import (CONTROLLER_STATE_TOPICS, CURRENT_CMD, DIAGNOSTICS, ORBIT, SCENARIO,
                                 SIM_PER_ORBIT)
-from edt_msgs_py.waiting import SubscriptionWaiter
+from edt_msgs_py.waiting import SubscriptionWaiter, wait_for_acks
 from edt_sim_ros.loop.settings import LoopSettings
 from edt_sim_ros.nodes.messages import StateEncoder, answer_of, orbit_bytes, published_topics
 from edt_sim_ros.nodes.recording import SIM_NODE_NAME, run_recorded, scenario_yaml
@@ -204,6 +204,11 @@ def summary_line(summary):
             f"switch closed {100 * s['switch_on_fraction']:.0f} %")
 
 
+#: at the end of a run, the longest the sim waits for its subscribers to acknowledge what it
+#: published, s of wall clock (a subscriber that is gone or stuck costs this once)
+FINAL_ACK_TIMEOUT_S = 2.0
+
+
 def run_node(node):
     """Build the simulation from the node's parameters, publish the scenario (latched), run it,
     log and write the summary (also of a run stopped by an error: its ``error`` says why); the
@@ -218,6 +223,9 @@ def run_node(node):
         summary = run_recorded(sim, transport, loop_settings(s, sim.orbital_period_s), s.bag,
                                s.scenario, namespace=node.get_namespace(),
                                report=transport.report, encoder=encoder, view=view)
+    # the final state (and orbit record) reach a controller or a recorder before the process
+    # exits: DDS drops what a writer that is gone has not delivered
+    wait_for_acks(node.pubs.values(), FINAL_ACK_TIMEOUT_S, node.context.ok)
     node.get_logger().info(summary_line(summary))
     if s.summary_path:
         with open(s.summary_path, "w") as stream:
