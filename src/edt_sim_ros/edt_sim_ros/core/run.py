@@ -67,8 +67,8 @@ def sample_row(sim, libration_angles=None):
                                      else libration_angles)
     row = np.empty(len(TRACE_COLUMNS))
     fill_row(row, sim.time_s, paper, in_plane, out_of_plane, sim.energy_j(), sim.pos_eci_m,
-              sim.vel_eci_m_s, sim.current_a, sim.current_available_a, sim.applied_force_eci_n,
-              1.0 if sim.switch_closed else 0.0)
+             sim.vel_eci_m_s, sim.current_a, sim.current_available_a, sim.applied_force_eci_n,
+             1.0 if sim.switch_closed else 0.0)
     return row
 
 
