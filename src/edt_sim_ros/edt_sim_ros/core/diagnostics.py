@@ -60,14 +60,21 @@ def _center_of_mass(mech, pos, vel, r_c, v_c):
 def moment_about(pos, r_c, force):
     """sum_k (r_k - r_c) x F_k, N m: the moment of nodal forces ``force`` (n, 3), N, at the nodes
     ``pos`` (n, 3), m, about the point ``r_c`` (3,), m (ECI)."""
-    moment = np.zeros(3)
+    moment = np.empty(3)
+    moment_about_into(pos, r_c, force, moment)
+    return moment
+
+
+@kernel
+def moment_about_into(pos, r_c, force, moment):
+    """:func:`moment_about` into ``moment`` (3,), N m: allocation-free."""
+    moment[:] = 0.0
     for k in range(pos.shape[0]):
         dx, dy, dz = pos[k, 0] - r_c[0], pos[k, 1] - r_c[1], pos[k, 2] - r_c[2]
         fx, fy, fz = force[k, 0], force[k, 1], force[k, 2]
         moment[0] += dy * fz - dz * fy
         moment[1] += dz * fx - dx * fz
         moment[2] += dx * fy - dy * fx
-    return moment
 
 
 def linear_momentum(mech, vel):
@@ -159,7 +166,7 @@ def moment_about_center_of_mass(mech, pos, vel, force, moment):
     r_c = np.empty(3)
     v_c = np.empty(3)
     _center_of_mass(mech, pos, vel, r_c, v_c)
-    moment[:] = moment_about(pos, r_c, force)
+    moment_about_into(pos, r_c, force, moment)
 
 
 @kernel

@@ -92,6 +92,7 @@ class RunTracker:
         self._steps0 = sim.steps
         self._electro0 = sim.electro_integrals()
         self._extremes = np.zeros(3)
+        self._n_nodes = sim.pos_eci_m.shape[0]
 
     def sample(self, sim, libration_angles=None):
         """The trace row of the present state (checked finite); updates the extremes.
@@ -108,7 +109,7 @@ class RunTracker:
         """A :class:`~edt_sim_ros.core.sampling.SampleBatch` of ``capacity`` rows that raises
         this tracker's extremes and feeds ``orbits`` (an
         :class:`~edt_sim_ros.core.orbit_record.OrbitAverager`)."""
-        return sample_batch(self._extremes, orbits.arrays(), capacity)
+        return sample_batch(self._extremes, orbits.arrays(), capacity, self._n_nodes)
 
     def summary(self, sim, orbits_completed=0, stop_reason="duration", deorbit_time_s=None):
         """The :class:`RunSummary` from the start to the present state (the last three fields

@@ -20,9 +20,11 @@ import numpy as np
 from edt_sim_ros.core.atmosphere import NONE
 from edt_sim_ros.core.coupling import CURRENT_AVAILABLE_A, propagate_electrodynamic
 from edt_sim_ros.core.diagnostics import (LIBRATION_WORK_ROWS, center_of_mass_and_libration_into,
-                                          total_energy)
+                                          moment_about_into, total_energy)
+from edt_sim_ros.core.electrodynamics import closed_circuit_force
 from edt_sim_ros.core.guards import FINITE
 from edt_sim_ros.core.jit import kernel
+from edt_sim_ros.core.oml import OmlStatus
 from edt_sim_ros.core.orbit_record import ENDED, add_state, write_state
 from edt_sim_ros.core.stepping import propagate
 
@@ -50,6 +52,9 @@ class Stop(enum.IntEnum):
     SINGLE = 2  #: the next sample must go through Simulation.advance (a capture is due in it)
     NON_FINITE = 3  #: the next sample's row has a non-finite entry (column: ``counts[BAD]``)
     FAILED = 4  #: a step of the next sample failed (``counts[STATUS]``, ``[DONE_STEPS]``, dt)
+    #: the closed-circuit evaluation of the sample just stepped to failed (its OmlStatus in
+    #: ``counts[STATUS]``); the sample is not taken (no row), the clock is at it
+    LORENTZ_FAILED = 5
 
 
 # SampleBatch.counts: the simulation's steps, the samples taken (rows written), and what
@@ -68,6 +73,10 @@ class SampleBatch(NamedTuple):
     counts: np.ndarray  #: (5,) int64, see STEPS, TAKEN, STATUS, DONE_STEPS, BAD
     com: np.ndarray  #: (2, 3) scratch: r_G (m) and v_G (m/s)
     work: np.ndarray  #: (LIBRATION_WORK_ROWS, 3) scratch of the libration angles
+    #: (2, 3) with ``closed_lorentz``: the last sample's closed-circuit total Lorentz force (N)
+    #: and its moment about the centre of mass (N m), ECI
+    lorentz: np.ndarray
+    nodal: np.ndarray  #: (n_nodes, 3) scratch: the closed-circuit nodal forces, N
     acc: np.ndarray  #: the OrbitAverager's arrays (OrbitAverager.arrays), in add_state's order
     orbit_state: np.ndarray
     exact_last: np.ndarray
@@ -76,13 +85,14 @@ class SampleBatch(NamedTuple):
     carried: np.ndarray
 
 
-def sample_batch(extremes, orbit_arrays, capacity):
-    """A :class:`SampleBatch` of ``capacity`` rows over a run's ``extremes`` (3,) and its
-    orbit averager's arrays (:meth:`~edt_sim_ros.core.orbit_record.OrbitAverager.arrays`, mu
-    left out)."""
+def sample_batch(extremes, orbit_arrays, capacity, n_nodes):
+    """A :class:`SampleBatch` of ``capacity`` rows for a state of ``n_nodes`` nodes over a
+    run's ``extremes`` (3,) and its orbit averager's arrays
+    (:meth:`~edt_sim_ros.core.orbit_record.OrbitAverager.arrays`, mu left out)."""
     return SampleBatch(np.zeros((capacity, len(TRACE_COLUMNS))), extremes, np.zeros(2),
                        np.zeros(5, dtype=np.int64), np.zeros((2, 3)),
-                       np.zeros((LIBRATION_WORK_ROWS, 3)), *orbit_arrays[:6])
+                       np.zeros((LIBRATION_WORK_ROWS, 3)), np.zeros((2, 3)),
+                       np.zeros((n_nodes, 3)), *orbit_arrays[:6])
 
 
 @kernel
@@ -119,7 +129,7 @@ def track_row(row, extremes):
 @kernel
 def advance_samples(stepper, mech, ed, pos, vel, f_ext, ed_work, state, max_step_s,
                     update_period_s, closed, predicted_end, switch_fraction, capture_pending,
-                    capture_time_s, sample_s, end_s, count, mu, batch):
+                    capture_time_s, sample_s, end_s, count, mu, closed_lorentz, batch):
     """Take up to ``count`` samples of ``sample_s`` seconds (the last one cut at ``end_s``).
 
     Each sample is ``Simulation.advance(min(sample_s, end_s - t))`` with the switch held
@@ -128,7 +138,11 @@ def advance_samples(stepper, mech, ed, pos, vel, f_ext, ed_work, state, max_step
     accumulator raised (:func:`~edt_sim_ros.core.orbit_record.add_state`, the drag power
     sum_k F_k . v_k as ``Simulation.drag_power_w`` computes it).  ``ed`` and ``ed_work`` are
     None without electrodynamics.  ``batch.clock[TIME]`` and ``batch.counts[STEPS]`` are the
-    simulation's time (s) and steps, in and out.
+    simulation's time (s) and steps, in and out.  With ``closed_lorentz`` each sample also
+    gets the closed-circuit Lorentz force and its moment about the centre of mass
+    (``Simulation.closed_lorentz_now_eci``'s evaluation: one OML solve on the run's warm start)
+    into ``batch.lorentz``, before its row (zeros without electrodynamics): the closed loop's
+    sample (:mod:`edt_sim_ros.loop.sample`).
 
     Returns
     -------
@@ -167,6 +181,15 @@ def advance_samples(stepper, mech, ed, pos, vel, f_ext, ed_work, state, max_step
         r_com, v_com = batch.com[0], batch.com[1]
         in_plane, out_of_plane, paper = center_of_mass_and_libration_into(mech, pos, vel, r_com,
                                                                           v_com, batch.work)
+        if closed_lorentz:
+            batch.lorentz[:] = 0.0
+            if ed is not None:
+                status = closed_circuit_force(ed, pos, vel, t, ed_work, batch.nodal,
+                                              batch.lorentz[0])[0]
+                if status != OmlStatus.OK.value:
+                    counts[STATUS] = status
+                    return i, Stop.LORENTZ_FAILED.value
+                moment_about_into(pos, r_com, batch.nodal, batch.lorentz[1])
         available = state.scalars[CURRENT_AVAILABLE_A]
         fill_row(row, t, paper, in_plane, out_of_plane, total_energy(mech, pos, vel), pos, vel,
                  switch_fraction * available, available, state.applied_force_eci_n,

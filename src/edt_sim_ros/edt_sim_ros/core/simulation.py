@@ -462,7 +462,7 @@ class Simulation:
             self._integrate(stop - self.time_s)
         self.time_s = max(self.time_s, end)
 
-    def advance_samples(self, sample_s, end_s, count, batch):
+    def advance_samples(self, sample_s, end_s, count, batch, closed_lorentz=False):
         """Up to ``count`` samples, each one :meth:`advance` ``(min(sample_s, end_s -
         time_s))`` step for step, observed into ``batch``, in one kernel call.
 
@@ -470,7 +470,9 @@ class Simulation:
         (its trace row, the libration extremes, the orbit accumulator: see
         :class:`~edt_sim_ros.core.sampling.SampleBatch`).  A sample with a capture due in it
         is left to :meth:`advance`, and so is every sample while 0 < ``switch_fraction`` < 1
-        (the pulse-width modulation): they stop the batch with ``Stop.SINGLE``.
+        (the pulse-width modulation): they stop the batch with ``Stop.SINGLE``.  With
+        ``closed_lorentz`` each sample's :meth:`closed_lorentz_now_eci` goes into
+        ``batch.lorentz`` (force, moment) too.
 
         Returns
         -------
@@ -482,7 +484,9 @@ class Simulation:
         Raises
         ------
         SimulationError
-            As :meth:`advance`; the samples before the failed one are taken and observed.
+            As :meth:`advance`, or as :meth:`closed_lorentz_now_eci` (the clock is then at the
+            sample, which is not observed); the samples before the failed one are taken and
+            observed.
         """
         batch.counts[sampling.TAKEN] = 0
         if 0.0 < self._switch_fraction < 1.0:
@@ -495,10 +499,12 @@ class Simulation:
             self.max_step_s, float(self.scenario.electro.update_period_s), self._closed_now,
             self._force_at_end, self._switch_fraction, self.capture_pending,
             float(self.scenario.capture.time_s), float(sample_s), float(end_s), int(count),
-            float(self.scenario.earth.mu_m3_s2), batch)
+            float(self.scenario.earth.mu_m3_s2), bool(closed_lorentz), batch)
         self.time_s = float(batch.clock[sampling.TIME])
         self.steps = int(batch.counts[sampling.STEPS])
         stop = sampling.Stop(stop)
+        if stop == sampling.Stop.LORENTZ_FAILED:
+            raise_for_status(int(batch.counts[sampling.STATUS]), f"t = {self.time_s:g} s")
         if stop == sampling.Stop.FAILED:
             self._stop_at_failure(int(batch.counts[sampling.STATUS]),
                                   int(batch.counts[sampling.DONE_STEPS]),

@@ -61,8 +61,9 @@ from typing import NamedTuple, Protocol
 from edt_msgs_py.values import CURRENT_CMD_NAME, seconds_to_ns
 from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.orbit_record import AltitudeStop, OrbitAverager
-from edt_sim_ros.core.run import RunTracker, field_range_end_s
-from edt_sim_ros.loop.sample import sample_of
+from edt_sim_ros.core.run import RunTracker, field_range_end_s, raise_non_finite
+from edt_sim_ros.core.sampling import BAD, Stop
+from edt_sim_ros.loop.sample import sample_of, sample_of_batch
 from edt_sim_ros.loop.status import WALL_PARTS, status_of
 from edt_sim_ros.progress import StatusLine, sim_time_text
 
@@ -175,6 +176,7 @@ class ClosedLoop:
         self.switch_on_s = 0.0  # Int u dt
         self.wall = dict.fromkeys(WALL_PARTS, 0.0)
         self.sample = None  # the last state sent
+        self._batch = self.tracker.batch(self.orbits, 1)  # one control period's sample
         self._with_marker = False  # whether it carried the marker
         self._answered_ns = None  # stamp of the last applied command
         self._drop_warned = -math.inf  # wall clock of the last warning about a dropped command
@@ -191,10 +193,44 @@ class ClosedLoop:
         """The stamp of the present state, integer ns of sim time."""
         return self.sample.stamp_ns
 
-    def publish(self, switch_applied):
-        """Sample the present state once; send it, then record it."""
+    def step(self, duration_s, u):
+        """Advance ``duration_s`` with the switch fraction ``u`` set, sample the state reached
+        and track it; the :class:`~edt_sim_ros.loop.sample.Sample` and the record of an orbit
+        that ended in the step (None if none did).
+
+        One kernel call steps, samples (:func:`~edt_sim_ros.loop.sample.sample_of_batch`),
+        tracks the extremes and feeds the orbit averager; a period with a capture due in it or a
+        switch fraction strictly between 0 and 1 goes through ``sim.advance`` and the same
+        evaluations from Python (:func:`~edt_sim_ros.loop.sample.sample_of`).  Both count as
+        physics in the wall-clock parts.
+
+        Raises
+        ------
+        SimulationError
+            A step or the sample's closed-circuit evaluation failed, or the state turned
+            non-finite (before it is sent).
+        """
         start = time.perf_counter()
-        sample = self.sample = sample_of(self.sim, switch_applied)
+        try:
+            sim, batch = self.sim, self._batch
+            _, stop = sim.advance_samples(duration_s, self._end_s, 1, batch, closed_lorentz=True)
+            if stop == Stop.SINGLE:
+                sim.advance(duration_s)
+                sample = sample_of(sim, u)
+                self.tracker.sample(sim, sample.libration_angles)
+                return sample, self.orbits.add(sim, sample.libration_angles,
+                                               (sample.r_com_eci_m, sample.v_com_eci_mps))
+            if stop == Stop.NON_FINITE:
+                raise_non_finite(batch.rows[0], int(batch.counts[BAD]))
+            record = self.orbits.end_orbit() if stop == Stop.ORBIT_ENDED else None
+            return sample_of_batch(sim, batch, u), record
+        finally:
+            self.wall["physics"] += time.perf_counter() - start
+
+    def publish(self, sample):
+        """Send ``sample``, the present state's, then record it."""
+        start = time.perf_counter()
+        self.sample = sample
         with_marker = self._with_marker = (self._marker_period_ns > 0
                                            and sample.stamp_ns >= self._next_marker_ns)
         if with_marker:
@@ -310,12 +346,10 @@ class ClosedLoop:
             f"controller lost at t = {self.sim.time_s:g} s: no publisher of "
             f"{CURRENT_CMD_NAME} came back within {s.connect_timeout_s:g} s")
 
-    def take_orbit(self):
-        """After a step: the record of an orbit that ended in it (if one did) to the transport
-        and the recorder; True when it ends the run (``settings.until_altitude_m``)."""
+    def take_orbit(self, record):
+        """After a step: the ``record`` of an orbit that ended in it (None: none did) to the
+        transport and the recorder; True when it ends the run (``settings.until_altitude_m``)."""
         sample = self.sample
-        record = self.orbits.add(self.sim, sample.libration_angles,
-                                 (sample.r_com_eci_m, sample.v_com_eci_mps))
         if record is None:
             return False
         self.transport.send_orbit(record)
@@ -382,7 +416,7 @@ class ClosedLoop:
         progress = StatusLine(enabled=s.progress)
         next_status = start_wall if self.report is not None else math.inf
         try:
-            self.publish(switch_applied=0.0)
+            self.publish(sample_of(self.sim, 0.0))
             while self.sim.time_s < end - _TIME_EPS_S:
                 if s.lockstep:
                     self.check_one_controller()
@@ -398,14 +432,10 @@ class ClosedLoop:
                 u = self.command
                 if u != self.sim.switch_fraction:  # setting it refreshes the applied force
                     self.sim.switch_fraction = u
-                start = time.perf_counter()
-                self.sim.advance(step)
-                self.wall["physics"] += time.perf_counter() - start
+                sample, record = self.step(step, u)
                 self.switch_on_s += step * u
-                self.publish(switch_applied=u)
-                # while the controller works on the state
-                self.tracker.sample(self.sim, self.sample.libration_angles)
-                if self.take_orbit():
+                self.publish(sample)
+                if self.take_orbit(record):
                     break
                 if time.monotonic() >= next_status:
                     next_status = time.monotonic() + s.status_period_s

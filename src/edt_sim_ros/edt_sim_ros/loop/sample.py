@@ -4,7 +4,10 @@
 (one closed-circuit Lorentz evaluation, one libration evaluation); the run's tracker, the
 in-process controller and the sim node's message encoder
 (:mod:`edt_sim_ros.nodes.messages`) all read this one sample.  Its arrays are read-only
-copies, so a law can keep them.
+copies, so a law can keep them.  :func:`sample_of_batch` is the same sample from what the
+kernel that stepped to the state evaluated there
+(:meth:`~edt_sim_ros.core.simulation.Simulation.advance_samples` with ``closed_lorentz``): the
+closed loop's every control period in one kernel call instead of several from Python.
 """
 
 import dataclasses
@@ -13,6 +16,7 @@ import numpy as np
 
 from edt_msgs_py.values import NS_PER_S, seconds_to_ns
 from edt_sim_ros.core.diagnostics import LibrationAngles
+from edt_sim_ros.core.sampling import TRACE_COLUMNS
 
 
 def _frozen(array):
@@ -93,3 +97,24 @@ def sample_of(sim, switch_fraction):
         libration_in_plane_rad=float(in_plane), libration_out_of_plane_rad=float(out_of_plane),
         libration_rad=float(paper), current_a=float(sim.current_a),
         switch_fraction=float(switch_fraction))
+
+
+_IN_PLANE, _OUT_OF_PLANE, _PAPER, _CURRENT = (
+    TRACE_COLUMNS.index(name) for name in ("libration_in_plane_rad", "libration_out_of_plane_rad",
+                                           "libration_rad", "current_a"))
+
+
+def sample_of_batch(sim, batch, switch_fraction):
+    """:func:`sample_of` of ``sim``'s present state from what ``sim.advance_samples`` observed
+    of it with ``closed_lorentz`` (the one sample of ``batch``; the same values bit for bit:
+    the same kernels on the same state)."""
+    row = batch.rows[0]
+    com, lorentz = batch.com, batch.lorentz
+    return Sample(
+        stamp_ns=seconds_to_ns(sim.time_s), r_nodes_eci_m=_frozen(sim.pos_eci_m.copy()),
+        r_com_eci_m=_frozen(com[0].copy()), v_com_eci_mps=_frozen(com[1].copy()),
+        f_lorentz_closed_eci_n=_frozen(lorentz[0].copy()),
+        tau_lorentz_closed_eci_nm=_frozen(lorentz[1].copy()),
+        libration_in_plane_rad=float(row[_IN_PLANE]),
+        libration_out_of_plane_rad=float(row[_OUT_OF_PLANE]), libration_rad=float(row[_PAPER]),
+        current_a=float(row[_CURRENT]), switch_fraction=float(switch_fraction))
