@@ -95,21 +95,25 @@ def state(k):
             "current": I0_A if closed else 0.0, "switch": closed, "nodes": nodes}
 
 
-def write_bag(path, states, log_time_ns=None, skip=()):
-    """A bag of contract messages in the sim's order; ``skip``: (k, topic name) pairs left out."""
+def write_bag(path, states, log_time_ns=None, skip=(), unstamped_first=False):
+    """A bag of contract messages in the sim's order (a state's stamped messages, then its
+    unstamped ones; ``unstamped_first``: the order of the sim before 2026-12-18); ``skip``:
+    (k, topic name) pairs left out."""
     with BagWriter(path) as bag:
         for topic in SIM_PUBLISHES:
             bag.add_topic(topic.name, topic.type_string, [topic.qos])
         for k, s in enumerate(states):
             stamp = convert.stamp_from_seconds(s["t"])
             messages = [
-                (CURRENT, convert.float64(s["current"])),
-                (SWITCH_STATE, convert.boolean(s["switch"])),
                 (TETHER_NODES, convert.pose_array(s["nodes"], stamp)),
                 (COM, convert.odometry(s["r"], s["v"], stamp)),
                 (LORENTZ_FORCE, convert.vector3_stamped(s["force"], stamp)),
                 (LIBRATION, convert.libration(*s["libration"], stamp)),
+                (CURRENT, convert.float64(s["current"])),
+                (SWITCH_STATE, convert.boolean(s["switch"])),
             ]
+            if unstamped_first:
+                messages = messages[4:] + messages[:4]
             for j, (topic, message) in enumerate(messages):
                 if (k, topic.name) in skip:
                     continue
@@ -292,6 +296,21 @@ def test_unstamped_topics_join_their_state_whatever_the_log_times(tmp_path):
     assert series.switch_closed.tolist() == [s["switch"] for s in kept]
     assert series.nodes_eci_m.shape == (39, 5, 3)
     assert load_run(path, with_nodes=False).nodes_eci_m is None
+
+
+@pytest.mark.parametrize("unstamped_first", [False, True])
+def test_in_the_sims_own_bag_unstamped_topics_join_the_state_of_their_log_time(tmp_path,
+                                                                               unstamped_first):
+    """Log time = sim time: the state is the log time's, in the sim's order of now and of
+    before 2026-12-18 (its unstamped values first)."""
+    states = [state(k) for k in range(40)]
+    path = write_bag(tmp_path / "sim.mcap", states, skip={(7, LIBRATION.name)},
+                     unstamped_first=unstamped_first)
+    series = load_run(path)
+    kept = [s for k, s in enumerate(states) if k != 7]
+    assert series.t_s == pytest.approx([s["t"] for s in kept])
+    assert series.current_a.tolist() == [s["current"] for s in kept]
+    assert series.switch_closed.tolist() == [s["switch"] for s in kept]
 
 
 def _png_ok(path):

@@ -8,11 +8,18 @@ Times
 -----
 Every state is identified by its simulated time, the ``header.stamp`` shared by the stamped
 topics (``/edt/libration``, ``/edt/com``, ``/edt/lorentz_force``, ``/edt/tether/nodes``). The
-unstamped ``/edt/current`` and ``/edt/switch_state`` carry no time of their own: the sim publishes
-them just before the stamped messages of the same state (``SIM_PUBLISHES``), so each unstamped
-message belongs to the state of the next stamped message in the bag's log-time order (ties in
-log time keep the order of the file). That holds whatever the log times are: the sim's own bag
-(log time = sim time), ``record --use-sim-time`` (the last ``/clock``) or wall-clock recordings.
+unstamped ``/edt/current`` and ``/edt/switch_state`` carry no time of their own:
+
+- in the sim's own bag every message's log time is its state's sim time, so each unstamped
+  message belongs to the state stamped with its log time (whatever the order of the messages:
+  the sim's bags of every version);
+- in any other recording (``./edt record``, wall clock or ``--use-sim-time``) it belongs to the
+  state of the stamped message before it in the bag's log-time order (ties in log time keep the
+  order of the file): the sim publishes a state's stamped messages first, then ``/clock`` and
+  its unstamped values (``SIM_PUBLISHES``).  Before 2026-12-18 the sim published the unstamped
+  values first: such a recording (not the sim's own bag) reads them one state late.
+
+A bag is read as the sim's own when the log time of every stamped message is its stamp.
 
 The states kept are those for which every required topic has a message (a recording that started
 late or lost a sample keeps the states it has complete); a topic with two messages for one stamp
@@ -169,7 +176,9 @@ def _read_states(bag, topics):
     """``{topic name: {stamp ns: value}}`` with the unstamped topics attached to their state."""
     by_name = {t.name: t for t in topics}
     values = {t.name: {} for t in topics}
-    pending = {}  # unstamped topic name -> value, waiting for the next stamped message
+    unstamped = []  # (topic name, log time ns, stamp of the stamped message before it, value)
+    previous_ns = None
+    logged_at_stamp = True  # every stamped message's log time is its stamp: the sim's own bag
     for record in bag.messages(topics=list(by_name)):  # values read from the CDR bytes
         topic = by_name[record.topic]
         try:
@@ -178,12 +187,15 @@ def _read_states(bag, topics):
             raise InputError(f"{bag.path}: a {topic.name} message does not follow the contract "
                              f"({error})") from None
         if not topic.stamped:
-            pending[topic.name] = value
+            unstamped.append((topic.name, record.log_time_ns, previous_ns, value))
             continue
         values[topic.name][stamp_ns] = value
-        for name, held in pending.items():
-            values[name][stamp_ns] = held
-        pending.clear()
+        previous_ns = stamp_ns
+        logged_at_stamp = logged_at_stamp and record.log_time_ns == stamp_ns
+    for name, log_time_ns, before_ns, value in unstamped:
+        stamp_ns = log_time_ns if logged_at_stamp else before_ns
+        if stamp_ns is not None:  # in a recording: before the first stamped message, no state
+            values[name][stamp_ns] = value
     return values
 
 
