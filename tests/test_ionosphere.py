@@ -17,7 +17,9 @@ import pytest
 
 from conftest import EDT
 from edt_sim_ros.core import ionosphere
-from edt_sim_ros.core.electrodynamics import lorentz_state
+from edt_sim_ros.core.electrodynamics import (build_electrodynamics, element_fields,
+                                              lorentz_state, workspace)
+from edt_sim_ros.core.mechanics import ANCF
 from edt_sim_ros.core.frames import eci_to_ecef
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.scenarios import load
@@ -105,6 +107,9 @@ def test_the_cache_gives_the_grid_back(grids, iri_cache, monkeypatch):
 
 @pytest.mark.parametrize("model", ["ancf", "dumbbell"])
 def test_each_element_gets_the_density_at_its_midpoint(model):
+    """IRI at each midpoint: exactly for the dumbbell and at the ANCF's first midpoint (its
+    layer parameters are the ends' interpolated, electrodynamics._densities_along), within
+    0.3 % at the others."""
     sim = Simulation(load("reference", [f"model={model}", "tether.elements=10",
                                         "environment.plasma=iri", "orbit.inclination_rad=0.9",
                                         "electro.epoch=2024-03-10T06:30:00Z"]))
@@ -112,13 +117,9 @@ def test_each_element_gets_the_density_at_its_midpoint(model):
     ed = sim.electrodynamics
     state = lorentz_state(ed, sim.pos_eci_m, sim.vel_eci_m_s, sim.time_s)
     theta = (ed.gmst_epoch_rad + ed.earth_rotation_rad_s * sim.time_s) % (2 * math.pi)
-    scratch = np.empty(11)
-    for mid, density in zip(state.mid_pos_eci, state.density_m3):
-        ecef = np.empty(3)
-        eci_to_ecef(mid, theta, ecef)
-        expected = ionosphere.electron_density(ed.iri, *ionosphere.geodetic(*ecef),
-                                               6.5 + sim.time_s / 3600.0, scratch)
-        assert density == expected
+    expected = iri_at_midpoints(ed, state.mid_pos_eci, theta, 6.5 + sim.time_s / 3600.0)
+    assert state.density_m3[0] == expected[0]
+    assert state.density_m3 == pytest.approx(expected, rel=3e-3)
     assert np.ptp(state.density_m3) > 0.0 if model == "ancf" else state.density_m3.size == 1
     # the OML current follows the local density: the constant plasma at the rod's value
     # gives the same current when the density is uniform (dumbbell)
@@ -128,6 +129,46 @@ def test_each_element_gets_the_density_at_its_midpoint(model):
             f"electro.electron_density_m3={float(state.density_m3[0])!r}"]))
         same = lorentz_state(constant.electrodynamics, sim.pos_eci_m, sim.vel_eci_m_s, sim.time_s)
         assert same.current_mean_a == pytest.approx(state.current_mean_a, rel=1e-9)
+
+
+def iri_at_midpoints(ed, mid_pos_eci, theta_rad, ut_h):
+    """IRI's density at every midpoint (ECI), evaluated at each one whole, m^-3."""
+    scratch, ecef, out = np.empty(11), np.empty(3), []
+    for mid in mid_pos_eci:
+        eci_to_ecef(mid, theta_rad, ecef)
+        out.append(ionosphere.electron_density(ed.iri, *ionosphere.geodetic(*ecef), ut_h,
+                                               scratch))
+    return np.array(out)
+
+
+def test_the_layers_from_the_ends_give_every_midpoints_density_within_0_3_percent():
+    """The ANCF's densities (layer parameters at the end midpoints, linear in between, the
+    profile at each midpoint's altitude) against IRI evaluated whole at every midpoint: 900
+    random 20-element tethers of 5, 10 or 20 km, straight or bowed, at any attitude, their
+    centre 255-1000 km up, at three dates and solar inputs."""
+    rng = np.random.default_rng(1)
+    errors = []
+    for epoch, f107 in (("2024-03-10T06:30:00Z", 150.0), ("2027-03-01T00:00:00Z", 70.0),
+                        ("2027-07-01T12:00:00Z", 250.0)):
+        ed = build_electrodynamics(ANCF, 1e-3, epoch=epoch, plasma="iri", f107_sfu=f107,
+                                   field_generation="igrf14")
+        for _ in range(300):
+            length_m = rng.choice([5e3, 10e3, 20e3])
+            centre = rng.normal(size=3)
+            centre *= (6378e3 + rng.uniform(255e3, 1000e3)) / np.linalg.norm(centre)
+            along = rng.normal(size=3)
+            along /= np.linalg.norm(along)
+            s = np.linspace(-0.5, 0.5, 21)
+            pos = (centre + np.outer(s, length_m * along)
+                   + np.outer(1 - 4 * s**2, rng.normal(size=3) * 0.05 * length_m))
+            t_s = rng.uniform(0.0, 86400.0)
+            work = workspace(21)
+            element_fields(ed, pos, np.zeros_like(pos), t_s, work)
+            theta = (ed.gmst_epoch_rad + ed.earth_rotation_rad_s * t_s) % (2 * math.pi)
+            expected = iri_at_midpoints(ed, work.mid_pos_eci, theta, ed.epoch_ut_h + t_s / 3600)
+            assert work.density_m3[0] == expected[0]
+            errors.extend(np.abs(work.density_m3 / expected - 1.0))
+    assert max(errors) <= 3e-3 and np.median(errors) <= 1e-4
 
 
 def test_f107_out_of_range_is_one_line_and_exit_2():

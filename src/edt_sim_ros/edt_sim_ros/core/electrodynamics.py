@@ -57,7 +57,8 @@ from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.frames import OMEGA_EARTH_RAD_S, gmst_rad, parse_epoch
 from edt_sim_ros.core.igrf import coefficients, field_eci
 from edt_sim_ros.core.ionosphere import (IriGrid, build_iri_grid, electron_density,
-                                         empty_iri_grid, geodetic)
+                                         empty_iri_grid, geodetic, layer_parameters,
+                                         profile_density)
 from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.mechanics import ANCF, DUMBBELL
 from edt_sim_ros.core.oml import (
@@ -101,6 +102,16 @@ PLASMA_CONSTANT = 0  # N_e = electron_density_m3 everywhere (MODEL.md's choice)
 PLASMA_IRI = 1  # IRI-2020 (PyIRI) at each element's midpoint (core/ionosphere.py)
 PLASMA_MODELS = {"constant": PLASMA_CONSTANT, "iri": PLASMA_IRI}
 _GRADIENT_STEP_M = 100.0  # forward-difference step of grad B, m (error O(h D) << O(D^2))
+# IRI on a tether of more elements than this: PyIRI's layer parameters (peak densities, heights,
+# thicknesses: what the grid interpolates horizontally and in time, the costly part of an
+# evaluation) at the two end midpoints only, linear in between, and the vertical profile at
+# every midpoint's own altitude.  The parameters vary over hundreds of km (the grid's steps are
+# 2.5 deg and 5 deg) and the ends are at most a tether length apart: against IRI at every
+# midpoint the density differs by at most 0.3 % (900 random 20-element tethers of 5-20 km,
+# straight or bowed, at any attitude, 255-1000 km, three dates and F10.7: max 2.1e-3, 99th
+# percentile 6e-4, median 4e-5; tests/test_ionosphere.py), for 2 evaluations of the
+# parameters instead of N (the grid itself is within 1.3 % of PyIRI above 250 km).
+_IRI_AT_EVERY_MIDPOINT_UP_TO = 2
 
 _TWO_PI = 2.0 * math.pi
 
@@ -144,7 +155,7 @@ class Workspace(NamedTuple):
     tangent_eci: np.ndarray  # (n_elem, 3) unit tangent e_t, sub-satellite toward main satellite
     em_v_m: np.ndarray  # (n_elem,) motional field E_m = (v_rel x B) . e_t, V/m
     density_m3: np.ndarray  # (n_elem,) plasma density N_e at the midpoints, m^-3
-    iri_scratch: np.ndarray  # (11,) IRI's interpolated layer parameters
+    iri_scratch: np.ndarray  # (3, 11) IRI's layer parameters: first and last midpoint, scratch
     plasma_due_s: np.ndarray  # (1,) time the IRI densities are next due, s (nan: now)
     length_m: np.ndarray  # (n_elem,) current-path (stretched) lengths |r_(e+1) - r_e|, m
     i_mean_a: np.ndarray  # (n_elem,) (1/l_e) Int_e I ds, A
@@ -171,7 +182,7 @@ def workspace(n_nodes):
     return Workspace(
         mid_pos_eci=np.zeros((n_elem, 3)), v_rel_eci=np.zeros((n_elem, 3)),
         b_eci=np.zeros((n_elem, 3)), tangent_eci=np.zeros((n_elem, 3)),
-        em_v_m=np.zeros(n_elem), density_m3=np.zeros(n_elem), iri_scratch=np.zeros(11),
+        em_v_m=np.zeros(n_elem), density_m3=np.zeros(n_elem), iri_scratch=np.zeros((3, 11)),
         plasma_due_s=np.full(1, math.nan),
         length_m=np.zeros(n_elem),
         i_mean_a=np.zeros(n_elem),
@@ -316,6 +327,22 @@ def _linearised_field(ed, theta_rad, work):
 
 
 @kernel
+def _densities_along(work):
+    """IRI's density at every midpoint from the layer parameters of the end midpoints
+    (``work.iri_scratch`` rows 0 and 1), interpolated linearly in the element index, and each
+    midpoint's own altitude (km, in ``work.density_m3`` on entry); see
+    :data:`_IRI_AT_EVERY_MIDPOINT_UP_TO`.  F1 is taken absent along the tether when an end
+    lacks it (its parameters NaN there)."""
+    n_elem = work.density_m3.shape[0]
+    first, last, p = work.iri_scratch[0], work.iri_scratch[1], work.iri_scratch[2]
+    for e in range(n_elem):
+        w = e / (n_elem - 1)
+        for k in range(p.shape[0]):
+            p[k] = (1.0 - w) * first[k] + w * last[k]
+        work.density_m3[e] = profile_density(p, work.density_m3[e])
+
+
+@kernel
 def element_fields(ed, pos_eci_m, vel_eci_m_s, t_s, work):
     """Fill the element quantities of ``work`` for the present state (MODEL.md, Section 2).
 
@@ -346,6 +373,7 @@ def element_fields(ed, pos_eci_m, vel_eci_m_s, t_s, work):
     if refresh_plasma:
         work.plasma_due_s[0] = t_s + ed.plasma_update_period_s
     n_elem = pos_eci_m.shape[0] - 1
+    along = n_elem > _IRI_AT_EVERY_MIDPOINT_UP_TO  # IRI's layers from the end midpoints
     linearised = ed.field_model == FIELD_LINEARISED and n_elem > 4
     for e in range(n_elem):
         mid = work.mid_pos_eci[e]
@@ -369,12 +397,20 @@ def element_fields(ed, pos_eci_m, vel_eci_m_s, t_s, work):
             x = cos_theta * mid[0] + sin_theta * mid[1]
             y = cos_theta * mid[1] - sin_theta * mid[0]
             lat_deg, lon_deg, alt_km = geodetic(x, y, mid[2])
-            work.density_m3[e] = electron_density(ed.iri, lat_deg, lon_deg, alt_km, ut_h,
-                                                  work.iri_scratch)
+            if not along:
+                work.density_m3[e] = electron_density(ed.iri, lat_deg, lon_deg, alt_km, ut_h,
+                                                      work.iri_scratch[0])
+            else:
+                work.density_m3[e] = alt_km  # the profile comes once the layers are known
+                if e == 0 or e == n_elem - 1:
+                    layer_parameters(ed.iri, lat_deg, lon_deg, ut_h,
+                                     work.iri_scratch[0 if e == 0 else 1])
         elif ed.plasma_model != PLASMA_IRI:
             work.density_m3[e] = ed.electron_density_m3
         if not linearised:
             field_eci(mid, theta, ed.igrf_g, ed.igrf_h, work.b_eci[e])
+    if refresh_plasma and along:
+        _densities_along(work)
     if linearised:
         _linearised_field(ed, theta, work)
     for e in range(n_elem):

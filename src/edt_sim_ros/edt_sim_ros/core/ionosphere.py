@@ -32,7 +32,8 @@ from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.jit import kernel
 
 __all__ = ["IriGrid", "build_iri_grid", "cache_dir", "electron_density", "empty_iri_grid",
-           "geodetic", "F107_RANGE_SFU", "LAYER_PARAMETERS"]
+           "geodetic", "layer_parameters", "profile_density", "F107_RANGE_SFU",
+           "LAYER_PARAMETERS"]
 
 # Order of the layer parameters in IriGrid.parameters (EDP_builder's order)
 LAYER_PARAMETERS = ("NmF2", "NmF1", "NmE", "hmF2", "hmF1", "hmE", "B_F2_bot", "B_F2_top",
@@ -226,7 +227,7 @@ def _epstein_top(amplitude, hm, thickness, alt):
 
 
 @kernel
-def _profile(p, alt):
+def profile_density(p, alt):
     """Electron density (m^-3) at ``alt`` (km) from the 11 layer parameters ``p`` (linear Nm),
     as ``PyIRI.main_library.EDP_builder`` builds it (its branches, in its order)."""
     nm_f2, nm_f1, nm_e = p[_NM_F2], p[_NM_F1], p[_NM_E]
@@ -278,10 +279,8 @@ def _catmull_rom(w):
 def electron_density(grid, lat_deg, lon_deg, alt_km, ut_h, scratch):
     """IRI electron density at a point, m^-3 (module docstring).
 
-    The layer parameters are interpolated in UT (periodic over the day), geodetic latitude
-    (clamped at the poles) and longitude (periodic): tricubic (Catmull-Rom) for the F2 and E
-    parameters, trilinear for the F1 ones (PyIRI leaves them NaN where F1 is absent: any NaN
-    corner makes the point F1-free), then PyIRI's Epstein profile is evaluated at the altitude.
+    :func:`layer_parameters` there, then PyIRI's Epstein profile at the altitude
+    (:func:`profile_density`).
 
     Parameters
     ----------
@@ -297,6 +296,20 @@ def electron_density(grid, lat_deg, lon_deg, alt_km, ut_h, scratch):
         Universal time of the grid's day, h (any value; wrapped to [0, 24)).
     scratch : ndarray, shape (11,)
         Written with the interpolated layer parameters (m^-3 and km).
+    """
+    layer_parameters(grid, lat_deg, lon_deg, ut_h, scratch)
+    return profile_density(scratch, alt_km)
+
+
+@kernel
+def layer_parameters(grid, lat_deg, lon_deg, ut_h, scratch):
+    """The 11 layer parameters (:data:`LAYER_PARAMETERS`; m^-3 and km) at a place and time into
+    ``scratch``.
+
+    Interpolated in UT (periodic over the day), geodetic latitude (clamped at the poles) and
+    longitude (periodic): tricubic (Catmull-Rom) for the F2 and E parameters (the peak
+    densities in log), trilinear for the F1 ones (PyIRI leaves them NaN where F1 is absent: any
+    NaN corner makes the point F1-free).  Arguments as :func:`electron_density`'s.
     """
     par = grid.parameters
     ax = grid.axes
@@ -341,4 +354,3 @@ def electron_density(grid, lat_deg, lon_deg, alt_km, ut_h, scratch):
                 scratch[_B_F1_BOT] += w * par[i, j, m, _B_F1_BOT]
     for k in (_NM_F2, _NM_F1, _NM_E):
         scratch[k] = math.exp(scratch[k])
-    return _profile(scratch, alt_km)
