@@ -22,7 +22,9 @@ What is measured and what is projected:
   at i = 51.6 deg, J2 making the mean orbit slightly eccentric) down to 250 km, the decay of a
   standing for the perigee's (the mean eccentricity changes little), interpolated linearly in h
   between the measured starts' first-orbit perigees, times the median wall time per orbit;
-* measured again, when the projection is under :data:`WHOLE_RUN_LIMIT_S`: the whole deorbit,
+* measured again, for the models that have ``whole`` set and a projection within
+  :data:`WHOLE_RUN_FACTOR` times their target (a near miss is measured, not projected): the
+  whole deorbit,
   ``until_altitude_m = 250 km`` (the loop's stop at the end of the first orbit whose mean
   perigee is below it), its wall time and its deorbit time.
 
@@ -72,19 +74,21 @@ SETTING = ["capture.node=main"]
 # which RK4 and 1 mm do not; 1 mm follows RK4 (module docstring)
 ANCF = ["model=ancf", "integrator.method=generalized_alpha", "integrator.step_control=adaptive",
         "integrator.step_tolerance_m=0.001"]
-# the ANCF again with the environment held 10 s (an option: within 3e-3 of the every-step
-# refresh over an orbit, tests/test_environment_period.py), generalized-alpha's whole step
-# being 1 s and the default hold 1 s
-MODELS = (("dumbbell", ["model=dumbbell"], 2.0),
-          ("ANCF", ANCF, 15.0),
-          ("ANCF, environment held 10 s", ANCF + ["environment.update_period_s=10"], 15.0))
+# (name, overrides, target min, whether to run the whole deorbit when it is projected near the
+# target).  The third: the ANCF again with the environment held 10 s (an option: within 3e-3 of
+# the every-step refresh over an orbit, tests/test_environment_period.py; generalized-alpha's
+# whole step being 1 s and the default hold 1 s), projected only, beside the default's
+MODELS = (("dumbbell", ["model=dumbbell"], 2.0, True),
+          ("ANCF", ANCF, 15.0, True),
+          ("ANCF, environment held 10 s", ANCF + ["environment.update_period_s=10"], 15.0,
+           False))
 CONTROLLER = "always_on"
 CONTROL_PERIOD_S = 10.0
 START_KM, END_KM = 450.0, 250.0
 START_ALTITUDES_KM = (450.0, 350.0, 260.0)  # measured starts (260: the sub stays above 250)
 ORBITS = 20  # per start
 SETTLED_FROM = 10  # the decay from this orbit on (tumbling), the orbits before it settle
-WHOLE_RUN_LIMIT_S = 300.0  # run the whole deorbit when it is projected to take less
+WHOLE_RUN_FACTOR = 1.5  # run the whole deorbit when projected within this times the target
 
 
 def _run(overrides, altitude_km, orbits=None, until_altitude_m=0.0):
@@ -130,7 +134,7 @@ def run():
           "largest angle from vertical deg |")
     print("|---|---|---|---|---|---|---|---|")
     projections = []
-    for name, overrides, limit_min in MODELS:
+    for name, overrides, limit_min, whole in MODELS:
         _run(overrides, START_KM, orbits=0.01)  # compile and load the grids: not timed
         walls, cpus, perigees_km, decays = [], [], [], []
         for altitude_km in START_ALTITUDES_KM:
@@ -145,17 +149,18 @@ def run():
             print(f"| {name} | {altitude_km:g} | {perigees_km[-1]:.1f} | {walls[-1]:.3f} | "
                   f"{cpus[-1]:.3f} | {decays[-1]:.1f} | {current_a:.2f} | {angle_deg:.0f} |")
         orbits = _projected_orbits(perigees_km, decays)
-        projections.append((name, overrides, limit_min, orbits, statistics.median(walls),
-                            statistics.median(cpus)))
+        projections.append((name, overrides, limit_min, whole, orbits,
+                            statistics.median(walls), statistics.median(cpus)))
     print()
-    for name, overrides, limit_min, orbits, wall_per_orbit_s, cpu_per_orbit_s in projections:
+    for name, overrides, limit_min, whole, orbits, wall_per_orbit_s, cpu_per_orbit_s in \
+            projections:
         projected_s = orbits * wall_per_orbit_s
         print(f"- {name}: projected {orbits:.0f} orbits from {START_KM:g} km to a mean perigee "
               f"of {END_KM:g} km, "
               f"{wall_per_orbit_s:.3f} s per orbit: {projected_s / 60:.1f} min (projected; "
               f"{orbits * cpu_per_orbit_s / 60:.1f} min of CPU at {cpu_per_orbit_s:.3f} s per "
               "orbit)")
-        if projected_s < WHOLE_RUN_LIMIT_S:
+        if whole and projected_s <= WHOLE_RUN_FACTOR * limit_min * 60.0:
             wall_s, _, records, summary, cpu_s = _run(overrides, START_KM,
                                                       until_altitude_m=END_KM * 1e3)
             print(f"- {name}: whole deorbit run: {summary['stop_reason']} after "

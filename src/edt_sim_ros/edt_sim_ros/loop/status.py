@@ -2,7 +2,8 @@
 
 from typing import NamedTuple
 
-#: where a run's wall time goes: the physics, the transport (building, publishing and answering
+#: where a run's wall time goes: the physics (the steps and the sample's evaluation: its
+#: Lorentz force, centre of mass and angles), the transport (encoding, publishing and answering
 #: the states; named "ros" as in the graph), the bag
 WALL_PARTS = ("physics", "ros", "recording")
 #: the summary keys a :class:`LoopStatus` carries (``/diagnostics`` values), in its order
