@@ -53,6 +53,7 @@ settled orbits so that a turned-over tether is seen.
 Run from the repository root: ``python -m bench.deorbit`` (or through ``python -m bench.run``).
 """
 
+import math
 import statistics
 import time
 from pathlib import Path
@@ -93,7 +94,8 @@ WHOLE_RUN_FACTOR = 1.5  # run the whole deorbit when projected within this times
 
 def _run(overrides, altitude_km, orbits=None, until_altitude_m=0.0):
     """The closed loop from ``altitude_km``: (wall s, orbits simulated, records, summary, CPU s
-    of this process)."""
+    of this process, the simulation at the end).  A run that stops on an error raises, unless
+    ``until_altitude_m`` is set (a whole deorbit: its summary says why it stopped)."""
     scenario = load(SCENARIO, SETTING + overrides + [f"orbit.altitude_m={altitude_km * 1e3!r}"])
     sim = Simulation(scenario)
     duration_s = (orbits or 10_000) * sim.orbital_period_s  # a horizon when stopping at altitude
@@ -104,9 +106,28 @@ def _run(overrides, altitude_km, orbits=None, until_altitude_m=0.0):
     summary = loop.run()
     wall_s = time.perf_counter() - start
     cpu_s = time.process_time() - cpu_start
-    if summary["error"] is not None:
+    if summary["error"] is not None and not until_altitude_m:
         raise RuntimeError(f"{overrides} from {altitude_km:g} km: {summary['error']}")
-    return wall_s, sim.time_s / sim.orbital_period_s, loop.orbits.records, summary, cpu_s
+    return wall_s, sim.time_s / sim.orbital_period_s, loop.orbits.records, summary, cpu_s, sim
+
+
+def _whole_run_text(summary, sim):
+    """How a whole deorbit ended, and the tether's spin and tension there: always-on, the
+    tumbling tether spins up (a bare tether's current flows in one sense along it, so the
+    Lorentz torque about the centre of mass keeps one sign while the current flows), and a
+    spin of omega needs a tension of about m_red omega^2 L, which the 1 mm tether cannot carry
+    long (docs/deorbit.md)."""
+    rel = sim.pos_eci_m[-1] - sim.pos_eci_m[0]
+    rel_v = sim.vel_eci_m_s[-1] - sim.vel_eci_m_s[0]
+    spin = float(np.linalg.norm(np.cross(rel, rel_v)) / np.dot(rel, rel))
+    tension = float(np.max(sim.tensions_n()))
+    area = math.pi * sim.scenario.tether.diameter_m ** 2 / 4.0
+    why = summary["error"] or summary["stop_reason"]
+    ended = (f"down, deorbit time {summary['deorbit_time_s'] / 86400:.2f} days"
+             if summary["stop_reason"] == "altitude" else
+             f"stopped at day {sim.time_s / 86400:.2f} ({why})")
+    return (f"{ended}; at the end the tether spins at {spin:.3f} rad/s and its largest tension is "
+            f"{tension:.0f} N ({tension / area / 1e6:.0f} MPa on the section)")
 
 
 def _decay_per_orbit_m(records):
@@ -138,7 +159,7 @@ def run():
         _run(overrides, START_KM, orbits=0.01)  # compile and load the grids: not timed
         walls, cpus, perigees_km, decays = [], [], [], []
         for altitude_km in START_ALTITUDES_KM:
-            wall_s, orbits, records, _, cpu_s = _run(overrides, altitude_km, orbits=ORBITS)
+            wall_s, orbits, records, _, cpu_s, _ = _run(overrides, altitude_km, orbits=ORBITS)
             walls.append(wall_s / orbits)
             cpus.append(cpu_s / orbits)
             perigees_km.append(records[0].perigee_altitude_m / 1e3)
@@ -161,13 +182,16 @@ def run():
               f"{orbits * cpu_per_orbit_s / 60:.1f} min of CPU at {cpu_per_orbit_s:.3f} s per "
               "orbit)")
         if whole and projected_s <= WHOLE_RUN_FACTOR * limit_min * 60.0:
-            wall_s, _, records, summary, cpu_s = _run(overrides, START_KM,
-                                                      until_altitude_m=END_KM * 1e3)
-            print(f"- {name}: whole deorbit run: {summary['stop_reason']} after "
-                  f"{len(records)} orbits, deorbit time {summary['deorbit_time_s'] / 86400:.2f} "
-                  f"days, {wall_s / 60:.2f} min wall, {cpu_s / 60:.2f} min CPU (measured)")
-            targets.append(Target(f"{name} deorbit {START_KM:g} -> {END_KM:g} km (measured)",
-                                  wall_s / 60, "min", limit_min))
+            wall_s, _, records, summary, cpu_s, sim = _run(overrides, START_KM,
+                                                           until_altitude_m=END_KM * 1e3)
+            print(f"- {name}: whole deorbit run: {_whole_run_text(summary, sim)} after "
+                  f"{len(records)} orbits, {wall_s / 60:.2f} min wall, {cpu_s / 60:.2f} min CPU "
+                  "(measured)")
+            came_down = summary["stop_reason"] == "altitude"
+            targets.append(Target(
+                f"{name} deorbit {START_KM:g} -> {END_KM:g} km (measured"
+                f"{'' if came_down else ': it did not come down, ' + summary['stop_reason']})",
+                wall_s / 60 if came_down else math.inf, "min", limit_min))
         else:
             targets.append(Target(f"{name} deorbit {START_KM:g} -> {END_KM:g} km (projected "
                                   "from the measured orbits)", projected_s / 60, "min",
