@@ -34,7 +34,7 @@ STATES = 60
 T0_S = 500.0
 ORBIT_S = 480.0
 R_M = 6.8e6
-TOPICS = (CURRENT, SWITCH_STATE, TETHER_NODES, COM, LORENTZ_FORCE, LIBRATION)  # sim's order
+TOPICS = (TETHER_NODES, COM, LORENTZ_FORCE, LIBRATION, CURRENT, SWITCH_STATE)  # sim's order
 # The contract's lockstep QoS as rosbags writes it (keep_last 100, reliable, volatile).
 OFFERED = Qos(QosHistory.KEEP_LAST, 100, QosReliability.RELIABLE, QosDurability.VOLATILE,
               QosTime(0, 0), QosTime(0, 0), QosLiveliness.SYSTEM_DEFAULT, QosTime(0, 0), False)
