@@ -26,7 +26,8 @@ from scipy.spatial.transform import Rotation
 
 from oracles import pyigrf_b_eci
 from edt_sim_ros.core.electrodynamics import (
-    DEFAULT_OML_STEPS, applied_force, build_electrodynamics, lorentz_state, workspace)
+    DEFAULT_OML_STEPS, _anode_guess, _remember_anode, applied_force, build_electrodynamics,
+    lorentz_state, workspace)
 from edt_sim_ros.core.errors import InputError
 from edt_sim_ros.core.frames import OMEGA_EARTH_RAD_S, gmst_rad
 from edt_sim_ros.core.mechanics import ANCF, DUMBBELL
@@ -376,9 +377,32 @@ def test_warm_start_extrapolates_and_gives_the_cold_solution():
         assert hot.current_mean_a == pytest.approx(cold.current_mean_a, rel=1e-8)
         assert warm.warm_start[0] == t_s and warm.warm_start[1] == hot.anode_potential_v
     assert warm.warm_start[2] == pytest.approx(0.034 * 4)
-    # time going back (a new run in the same workspace) forgets the older solve
+    assert warm.warm_start[4] == pytest.approx(0.034 * 3)
+    # time going back (a new run in the same workspace) forgets the older solves
     lorentz_state(ed, pos0, np.cross([0.0, 0.0, rate], pos0), 0.0, warm)
-    assert warm.warm_start[0] == 0.0 and math.isnan(warm.warm_start[3])
+    assert warm.warm_start[0] == 0.0
+    assert math.isnan(warm.warm_start[3]) and math.isnan(warm.warm_start[5])
+
+
+def test_anode_guess_extrapolates_a_quadratic_exactly():
+    """Oracle: Lagrange interpolation is exact for a polynomial of its degree.  Phi(0)(t) =
+    500 - 3 t + 0.2 t^2 V at unequal times 10, 10.5, 11.7 s is extrapolated to 12.7 s (and
+    12.2 s) exactly; with two solves only, linearly; a time before the last solve, or more
+    than 4 intervals after it, gives the last value."""
+    def phi(t_s):
+        return 500.0 - 3.0 * t_s + 0.2 * t_s * t_s
+
+    warm = np.full(6, math.nan)
+    for t_s in (10.0, 10.5):
+        _remember_anode(warm, t_s, phi(t_s))
+    assert _anode_guess(warm, 11.0) == pytest.approx(2.0 * phi(10.5) - phi(10.0), rel=1e-14)
+    _remember_anode(warm, 11.7, phi(11.7))
+    for t_s in (12.7, 12.2):
+        assert _anode_guess(warm, t_s) == pytest.approx(phi(t_s), rel=1e-13)
+    assert _anode_guess(warm, 11.0) == phi(11.7)
+    assert _anode_guess(warm, 11.7 + 4.1 * 1.2) == phi(11.7)
+    _remember_anode(warm, 11.7, phi(11.7) + 1.0)  # a second solve at the same time replaces it
+    assert warm[1] == phi(11.7) + 1.0 and warm[2] == 10.5 and warm[4] == 10.0
 
 
 def test_no_current_in_a_retrograde_orbit():
@@ -425,9 +449,9 @@ def test_bad_input_is_named():
 def test_kernel_allocates_nothing_per_call_or_per_element():
     """Oracle: numba's runtime allocation counter (NUMBA_NRT_STATS=1, in a fresh process).
 
-    A call from Python only wraps its array arguments (24, some inside the two records; issue
+    A call from Python only wraps its array arguments (25, some inside the two records; issue
     18 added the workspace's plasma density per element, IRI scratch and IRI clock, and the
-    record's IRI grid and axes, then the OML warm start's slope); any
+    record's IRI grid and axes, then the OML warm start's slope, then its shot counter); any
     scratch array inside the kernels would add allocations per call or per element.  Counted
     for 20 and 200 elements, both field models, and for 1 and 50 calls.
     """
@@ -456,4 +480,4 @@ print(*counts)
     done = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True,
                           check=True, timeout=300)
     counts = [float(word) for word in done.stdout.split()]
-    assert len(set(counts)) == 1 and counts[0] <= 24
+    assert len(set(counts)) == 1 and counts[0] <= 25

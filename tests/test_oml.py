@@ -11,8 +11,9 @@ from scipy.optimize import brentq
 
 from edt_sim_ros.cli import oml as oml_cli
 from edt_sim_ros.core.errors import InputError, SimulationError
+from bench.oml import solve_sequence
 from edt_sim_ros.core.oml import (
-    DEFAULT_STEPS, ELECTRON_MASS_KG, ELEMENTARY_CHARGE_C, ION_MASS_O_PLUS_KG, OmlStatus,
+    DEFAULT_STEPS, ELECTRON_MASS_KG, ELEMENTARY_CHARGE_C, ION_MASS_O_PLUS_KG, OmlStatus, _shoot,
     raise_for_status, solve_oml, solve_oml_profile, solve_straight_tether)
 
 # Reference system of MODEL.md with a typical LEO motional field.
@@ -235,13 +236,15 @@ def test_warm_start_gives_the_cold_solution(guess_factor):
     (20.0 * DENSITY_M3, 0.0, 0.0),  # ideal emitter, l = L/L* ~ 18: F jumps at the root
 ], ids=["smooth", "jump"])
 @pytest.mark.parametrize("slope", [math.nan, 0.0, 1.0, 12.0, 1e9])
+@pytest.mark.parametrize("error_v", [math.nan, 0.0, 1e-6, 1e3])
 @pytest.mark.parametrize("guess_factor", [1.0 + 1e-6, 1.06, 0.5])
 def test_warm_start_slope_memory_gives_the_cold_solution(density_m3, cathode_drop_v,
                                                           emitter_impedance_ohm, slope,
-                                                          guess_factor):
-    """Oracle: the cold-start solution without the slope memory; whatever slope the memory
-    holds (none, below the bound dF/dPhi(0) >= 1, right, far too large), the warm solve must
-    reach the same root within the solver tolerance, and leave a positive finite slope.
+                                                          error_v, guess_factor):
+    """Oracle: the cold-start solution without the memory; whatever slope and guess error the
+    memory holds (none, below the bound dF/dPhi(0) >= 1, right, far too large; no error,
+    zero, tiny, huge), the warm solve must reach the same root within the solver tolerance,
+    and leave a positive finite slope and this guess's error.
 
     Where F jumps at the root, the ends of the final bracket differ by an ion-collecting
     tail (solve_oml's Notes: the mean current low by up to 7e-4 at l = 16), so which end a
@@ -261,7 +264,7 @@ def test_warm_start_slope_memory_gives_the_cold_solution(density_m3, cathode_dro
         return result, arrays[2]
 
     cold, cold_nodes = solve(math.nan)
-    memory = np.array([slope])
+    memory = np.array([slope, error_v])
     warm, warm_nodes = solve(guess_factor * cold[1], memory)
     assert warm[0] == OmlStatus.OK
     emf_v = FIELD_V_M * LENGTH_M
@@ -272,6 +275,7 @@ def test_warm_start_slope_memory_gives_the_cold_solution(density_m3, cathode_dro
     if emitter_impedance_ohm:
         assert warm[3] == pytest.approx(cold[3], rel=1e-7)
     assert 0.0 < memory[0] < math.inf
+    assert memory[1] == abs(warm[1] - guess_factor * cold[1])
 
 
 def test_saturated_tether_reaches_the_short_circuit_current():
@@ -345,3 +349,76 @@ def test_cli_rejects_non_positive_values(option, value):
     args = cli_args(*[f"{key}={item}" for key, item in argv.items()])
     with pytest.raises(InputError, match=option):
         oml_cli.run(args)
+
+
+def brentq_anode_potential(field, lengths, density, resistance, ion_mass_kg, cathode_drop_v,
+                           emitter_impedance_ohm, steps):
+    """Oracle: scipy's brentq, tightly, on the residual of the kernel's own shot (_shoot)."""
+    arrays = [np.empty(field.size), np.empty(field.size), np.empty(field.size + 1),
+              np.empty(field.size + 1)]
+    ion_ratio = math.sqrt(M_E / ion_mass_kg)
+    total_m = 0.0
+    for length_m in lengths:  # summed in the kernel's order: ceil(steps l_e / L) must agree
+        total_m += length_m
+
+    def residual(phi_a):
+        cur, phi, _ = _shoot(phi_a, field, lengths, steps / total_m, density, DIAMETER_M,
+                             ion_ratio, resistance, *arrays)
+        return phi + cathode_drop_v + emitter_impedance_ohm * cur
+
+    emf_v = np.sum(np.maximum(field, 0.0) * lengths)
+    low, high = -2.0 * emf_v - cathode_drop_v, 2.0 * emf_v
+    return brentq(residual, low, high, xtol=1e-14 * emf_v, rtol=1e-15, maxiter=500), emf_v
+
+
+def test_secant_solve_equals_brentq_at_random_states():
+    """Oracle: scipy.optimize.brentq over the same shot, converged to 1e-14 EMF+.  At 200
+    random states (E_m profiles, N_e 1e9-2e12 m^-3 log-uniform, 1-20 km, 1-20 elements, the
+    emitter ideal or not, ions on or off), the dense and the ideal emitter with l = L/L* > 4
+    among them (F jumps at the root), solved cold and warm (a guess off by up to 1e-2 of
+    the root, with a slope memory right or wrong): Phi(0) within the solver's tolerance
+    1e-9 EMF+ of brentq's root (2e-9: the tolerance of either end of the final bracket)."""
+    rng = np.random.default_rng(20261218)
+    resistance = 4.0 / (SIGMA_S_M * math.pi * DIAMETER_M ** 2)
+    checked = 0
+    for _ in range(200):
+        n_elem = int(rng.integers(1, 21))
+        lengths = np.full(n_elem, rng.uniform(1e3, 2e4) / n_elem)
+        field = rng.uniform(0.05, 0.25) + rng.uniform(-0.05, 0.05) * np.linspace(-1, 1, n_elem)
+        density = 10.0 ** rng.uniform(9.0, math.log10(2e12)) * rng.uniform(0.8, 1.2, n_elem)
+        ideal = rng.random() < 0.5
+        cathode_drop_v, impedance = ((0.0, 0.0) if ideal
+                                     else (rng.uniform(0.0, 50.0), rng.uniform(0.0, 200.0)))
+        ion_mass = ION_MASS_O_PLUS_KG if rng.random() < 0.7 else math.inf
+        root, emf_v = brentq_anode_potential(field, lengths, density, resistance, ion_mass,
+                                             cathode_drop_v, impedance, 40)
+        for guess, slope, error in (
+                (math.nan, math.nan, math.nan),
+                (root * (1.0 + rng.uniform(-1e-2, 1e-2)), math.nan, math.nan),
+                (root * (1.0 + rng.uniform(-1e-5, 1e-5)), 10.0 ** rng.uniform(0, 5),
+                 10.0 ** rng.uniform(-9, -2) * emf_v)):
+            arrays = [np.empty(n_elem), np.empty(n_elem), np.empty(n_elem + 1),
+                      np.empty(n_elem + 1)]
+            status, anode_v, cathode_a, _, _ = solve_oml_profile(
+                field, lengths, density, DIAMETER_M, resistance, ion_mass, cathode_drop_v,
+                impedance, 40, guess, *arrays, np.array([slope, error]))
+            assert status == OmlStatus.OK
+            if cathode_a > 0.0:
+                assert abs(anode_v - root) <= 2e-9 * emf_v, (anode_v, root, emf_v)
+                checked += 1
+    assert checked > 500
+
+
+@pytest.mark.parametrize("n_elem, density_m3, most_shots", [
+    (1, 3e11, 2.0), (20, 3e11, 2.0), (1, 1e12, 4.8), (20, 1e12, 4.25),
+], ids=["dumbbell", "ancf", "dumbbell_dense", "ancf_dense"])
+def test_shots_per_solve_along_a_smooth_sequence(n_elem, density_m3, most_shots):
+    """Oracle: a count (deterministic).  Warm-started as the simulator does
+    (electrodynamics._anode_guess, _remember_anode, the solve's memory), the solves of
+    bench/oml.py's smoothly varying sequence on the deorbit's Case 1 tether (10 km, d = 1 mm,
+    ideal emitter, 40 steps; every solve must succeed) take at most ``most_shots`` shots on
+    average.  Measured 2026-12-18: 1.76 and 1.70 (the target is 3), and where the plasma is
+    denser and F jumps at the root (l > 4) 4.54 and 4.06; with the linear guess and the
+    bracketing steps that came before, 2.47, 2.42, 5.92 and 5.58."""
+    shots, solves = solve_sequence(n_elem, density_m3)
+    assert shots / solves <= most_shots

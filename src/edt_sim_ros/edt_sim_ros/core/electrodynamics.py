@@ -18,7 +18,7 @@ element e (nodes e and e + 1; the dumbbell's rod is one element):
 
 Then one OML solve over the elements (:func:`edt_sim_ros.core.oml.solve_oml_profile`, with the
 plasma density of each element's midpoint and the section's perimeter and area), warm-started from
-the anode potentials of the previous two calls extrapolated in time (kept in the workspace),
+the anode potentials of the previous three calls extrapolated in time (kept in the workspace),
 gives I(s), and the Lorentz
 force per unit length f = I(s) e_t x B is put on the nodes:
 
@@ -133,9 +133,9 @@ class Workspace(NamedTuple):
     """Caller-owned scratch and per-element results of one call (n_elem = n_nodes - 1).
 
     After :func:`closed_circuit_force` the arrays hold that call's element quantities (ECI).
-    ``warm_start`` = [t_1, Phi_1, t_2, Phi_2]: the times (s) and anode potentials (V) of the
-    last two successful solves, latest first (nan: none); the next solve starts from their
-    linear extrapolation in time (see :func:`closed_circuit_force`).
+    ``warm_start`` = [t_1, Phi_1, t_2, Phi_2, t_3, Phi_3]: the times (s) and anode potentials
+    (V) of the last three successful solves, latest first (nan: none); the next solve starts
+    from their quadratic extrapolation in time (see :func:`closed_circuit_force`).
     """
 
     mid_pos_eci: np.ndarray  # (n_elem, 3) element midpoints, m
@@ -152,9 +152,11 @@ class Workspace(NamedTuple):
     i_node_a: np.ndarray  # (n_elem + 1,) current at the nodes, A
     phi_node_v: np.ndarray  # (n_elem + 1,) tether minus plasma potential at the nodes, V
     field_scratch: np.ndarray  # (4, 3) linearised field: r_c, B(r_c), shifted point, B there
-    warm_start: np.ndarray  # (4,) [t_1 s, Phi_1 V, t_2 s, Phi_2 V] of the last two solves
-    guess_slope: np.ndarray  # (1,) |F(guess)| / |Phi(0) - guess| of the last warm solve, V/V
-    #                          (oml.solve_oml_profile; nan: none)
+    warm_start: np.ndarray  # (6,) [t_1 s, Phi_1 V, t_2 s, Phi_2 V, t_3 s, Phi_3 V] of the last
+    #                         three solves
+    guess_memory: np.ndarray  # (2,) [|F(guess)| / |Phi(0) - guess| V/V, |Phi(0) - guess| V]
+    #                           of the last warm solve (oml.solve_oml_profile; nan: none)
+    oml_shots: np.ndarray  # (1,) shots of all the OML solves so far (oml.solve_oml_profile)
 
 
 def workspace(n_nodes):
@@ -177,7 +179,8 @@ def workspace(n_nodes):
         i_mean_a=np.zeros(n_elem),
         i_first_a=np.zeros(n_elem), i_node_a=np.zeros(n_elem + 1),
         phi_node_v=np.zeros(n_elem + 1), field_scratch=np.zeros((4, 3)),
-        warm_start=np.full(4, math.nan), guess_slope=np.full(1, math.nan))
+        warm_start=np.full(6, math.nan), guess_memory=np.full(2, math.nan),
+        oml_shots=np.zeros(1))
 
 
 def build_electrodynamics(kind, diameter_m, epoch=DEFAULT_EPOCH,
@@ -389,33 +392,47 @@ def element_fields(ed, pos_eci_m, vel_eci_m_s, t_s, work):
 
 @kernel
 def _anode_guess(warm, t_s):
-    """Start value of Phi(0), V: the last two solves extrapolated linearly to ``t_s``.
+    """Start value of Phi(0), V: the last solves extrapolated to ``t_s`` in time.
 
-    The last value alone when there is only one, when time did not advance between them or
-    when ``t_s`` lies before the last solve or more than 4 of their intervals after it; nan
-    (cold start) when there is none.
+    Quadratic through the last three (Lagrange, any spacing), linear through the last two
+    when there are only two, the last value alone when there is only one, when time did not
+    advance between the last two or when ``t_s`` lies before the last solve or more than 4 of
+    their intervals after it; nan (cold start) when there is none.  Along deorbit2027's
+    dumbbell at 1 s steps (6000 solves from t = 2000 s, IRI plasma, measured 2026-12-18) the
+    median error of the quadratic is 2.6e-8 EMF+ against 2.8e-6 for the linear one (Phi(0)
+    moves by about 1e-3 of EMF+ per step).
     """
     t_1 = warm[0]
     phi_1 = warm[1]
     t_2 = warm[2]
     phi_2 = warm[3]
+    t_3 = warm[4]
+    phi_3 = warm[5]
     if math.isnan(phi_1) or math.isnan(phi_2) or not t_1 > t_2:
         return phi_1
     ahead = (t_s - t_1) / (t_1 - t_2)
     if ahead < 0.0 or ahead > 4.0:
         return phi_1
-    return phi_1 + ahead * (phi_1 - phi_2)
+    if math.isnan(phi_3) or not t_2 > t_3:
+        return phi_1 + ahead * (phi_1 - phi_2)
+    return (phi_1 * (t_s - t_2) * (t_s - t_3) / ((t_1 - t_2) * (t_1 - t_3))
+            + phi_2 * (t_s - t_1) * (t_s - t_3) / ((t_2 - t_1) * (t_2 - t_3))
+            + phi_3 * (t_s - t_1) * (t_s - t_2) / ((t_3 - t_1) * (t_3 - t_2)))
 
 
 @kernel
 def _remember_anode(warm, t_s, phi_v):
-    """Store a successful solve's Phi(0) for the next warm start (nan ``phi_v``: forget all)."""
+    """Store a successful solve's Phi(0) for the next warm start (nan ``phi_v``: forget all).
+
+    Time going back (a new run, a step retried) forgets the older solves; a second solve at
+    the same time replaces the latest.
+    """
     if math.isnan(phi_v) or not t_s >= warm[0]:  # failure, no current or time went back
-        warm[2] = math.nan
-        warm[3] = math.nan
+        for k in range(2, 6):
+            warm[k] = math.nan
     elif t_s > warm[0]:
-        warm[2] = warm[0]
-        warm[3] = warm[1]
+        for k in range(5, 1, -1):
+            warm[k] = warm[k - 2]
     warm[0] = t_s
     warm[1] = phi_v
 
@@ -428,12 +445,13 @@ def closed_circuit_force(ed, pos_eci_m, vel_eci_m_s, t_s, work, force_eci, total
     :func:`edt_sim_ros.core.oml.solve_oml_profile`), then the nodal assembly of f = I(s) e_t x B
     (module docstring; MODEL.md "EMF, current and Lorentz force" and "Dumbbell model").
 
-    The solve is warm-started from ``work.warm_start``: the anode potentials of the last two
-    successful calls extrapolated linearly in time (one call per RK4 step moves Phi(0) smoothly
-    along the orbit, so the first shot is usually within the solver's tolerance).  A failure or
-    no current resets it to a cold start.  ``work.guess_slope`` carries the secant slope of
-    the last warm solve, which scales the first bracketing step (``guess_slope`` of
-    :func:`edt_sim_ros.core.oml.solve_oml_profile`).
+    The solve is warm-started from ``work.warm_start``: the anode potentials of the last three
+    successful calls extrapolated quadratically in time (one call per step moves Phi(0) smoothly
+    along the orbit, so the first shot is close to the root).  A failure or
+    no current resets it to a cold start.  ``work.guess_memory`` carries the secant slope and
+    the guess's error of the last warm solve, which scale and limit the first secant step
+    (``guess_memory`` of :func:`edt_sim_ros.core.oml.solve_oml_profile`), and
+    ``work.oml_shots`` counts the shots.
 
     Parameters
     ----------
@@ -470,7 +488,7 @@ def closed_circuit_force(ed, pos_eci_m, vel_eci_m_s, t_s, work, force_eci, total
         work.em_v_m, work.length_m, work.density_m3, ed.collection_width_m, ed.resistance_ohm_m,
         ed.ion_mass_kg, ed.cathode_drop_v, ed.emitter_impedance_ohm, ed.oml_steps,
         _anode_guess(work.warm_start, t_s), work.i_mean_a, work.i_first_a, work.i_node_a,
-        work.phi_node_v, work.guess_slope)
+        work.phi_node_v, work.guess_memory, work.oml_shots)
     n = pos_eci_m.shape[0]
     for k in range(n):
         for j in range(3):

@@ -9,7 +9,8 @@ length s from the anode A (s = 0, main satellite) to the cathode C (s = L, emitt
     dPhi/ds = I / (sigma_c A) - E_m(s),   A = pi d^2 / 4,   mu_i = sqrt(m_e / m_i)
 
 with I(0) = 0 and Phi(L) = -(V_CC + Z_T I(L)).  :func:`solve_oml` shoots on the anode
-potential Phi(0) with Brent's bracketing method; each shot is a classical RK4 integration.
+potential Phi(0) with secant steps from the guess, then Brent's bracketing method; each shot
+is a classical RK4 integration.
 """
 
 import math
@@ -40,6 +41,8 @@ ALUMINIUM_CONDUCTIVITY_S_M = 3.5e7  # sigma_c (MODEL.md, Reference system, choic
 DEFAULT_STEPS = 160
 
 _TOL_REL = 1e-9  # tolerance on Phi(0) and on the boundary residual, relative to EMF+
+_MAX_SECANT = 6  # secant shots after the first before the doubling steps (solve_oml's Notes)
+_REACH = 2.0  # the first secant step: at most this times the last guess's error (Notes)
 _MAX_EXPAND = 60  # bracketing shots before giving up
 _MAX_ITER = 100  # Brent iterations before giving up (a bisection bound is about 40)
 _EPS = 2.220446049250313e-16  # float64 machine epsilon
@@ -121,6 +124,22 @@ def _shoot(phi_a, em_v_m, length_m, steps_per_m, density_m3, collection_width_m,
 
 
 @kernel
+def _residual(phi_a, em_v_m, length_m, steps_per_m, density_m3, collection_width_m, ion_ratio,
+              g, cathode_drop_v, emitter_impedance_ohm, i_mean_a, i_first_a, i_node_a,
+              phi_node_v, shot_count):
+    """One shot (:func:`_shoot`) and its boundary residual F = Phi(L) + V_CC + Z_T I(L) (V).
+
+    Returns F, I(L) (A) and s_B (m); ``shot_count`` (float64[1] or None) counts the shot.
+    """
+    if shot_count is not None:
+        shot_count[0] += 1.0
+    cur, phi, s_b = _shoot(phi_a, em_v_m, length_m, steps_per_m, density_m3,
+                           collection_width_m, ion_ratio, g, i_mean_a, i_first_a, i_node_a,
+                           phi_node_v)
+    return phi + cathode_drop_v + emitter_impedance_ohm * cur, cur, s_b
+
+
+@kernel
 def _no_current(i_mean_a, i_first_a, i_node_a, phi_node_v):
     """Zero every output: the status-OK answer when the emitter cannot drive current."""
     i_mean_a[:] = 0.0
@@ -134,7 +153,7 @@ def _no_current(i_mean_a, i_first_a, i_node_a, phi_node_v):
 def solve_oml_profile(em_v_m, length_m, density_m3, collection_width_m, resistance_ohm_m,
                       ion_mass_kg, cathode_drop_v, emitter_impedance_ohm, steps,
                       anode_potential_guess_v, i_mean_a, i_first_a, i_node_a, phi_node_v,
-                      guess_slope=None):
+                      guess_memory=None, shot_count=None):
     """:func:`solve_oml` with a plasma density per element and any cross-section.
 
     The OML equations with the perimeter p of the section and its area A (issue 18, tape
@@ -158,17 +177,21 @@ def solve_oml_profile(em_v_m, length_m, density_m3, collection_width_m, resistan
         As :func:`solve_oml`.
     i_mean_a, i_first_a, i_node_a, phi_node_v
         Out, as :func:`solve_oml`.
-    guess_slope : float64[1] or None
-        In and out, a warm start's memory (None: :func:`solve_oml`'s bracketing): the secant
-        slope |F(guess)| / |Phi(0) - guess| of the previous warm solve (nan: none), replaced
-        by this one's.  The bracketing steps become F(x) / slope, doubled at each step,
-        instead of F(x): a secant step with the previous solve's slope.  Since dF/dPhi(0) >= 1
-        the slope is taken no smaller than 1, so the doubling reaches the bound of
-        :func:`solve_oml`'s Notes and the search is as safe; it starts at the scale of the
-        guess's error where dF/dPhi(0) >> 1 (a dense plasma: about 12 at N_e = 2e11 m^-3 on
-        Case 1's 10 km, 1 mm tether) or where F jumps at the root (an ideal emitter on a
-        long tether, l = L/L* > 4: ~100 V over 1e-6 V of Phi(0) at N_e = 1.4e12 m^-3),
-        where a step of F(x) lands that factor beyond the root and Brent has to come back.
+    guess_memory : float64[2] or None
+        In and out, a warm start's memory (None: none): [the secant slope
+        |F(guess)| / |Phi(0) - guess| (V/V), the error |Phi(0) - guess| (V)] of the previous
+        warm solve (nan: none), replaced by this one's.  The first secant step from the guess
+        is F / slope (the slope taken no smaller than 1, the bound of :func:`solve_oml`'s
+        Notes) instead of F, and no longer than 2 times that error or the tolerance, the
+        larger (an error below the tolerance is not known better than that):
+        where dF/dPhi(0) >> 1 (a dense plasma: about 12 at N_e = 2e11 m^-3 on Case 1's
+        10 km, 1 mm tether) a step of F lands that factor beyond the root, and where F jumps
+        at the root (an ideal emitter on a long tether, l = L/L* > 4: ~100 V over 1e-6 V of
+        Phi(0) at N_e = 1.4e12 m^-3) no slope predicts the step, while the guess's error
+        changes little from one solve of a sequence to the next.
+    shot_count : float64[1] or None
+        In and out: incremented by the shots (RK4 integrations along the tether) this solve
+        takes, the solver's cost (bench/oml.py).
 
     Returns
     -------
@@ -194,39 +217,90 @@ def solve_oml_profile(em_v_m, length_m, density_m3, collection_width_m, resistan
     steps_per_m = steps / total_m
 
     tol_v = _TOL_REL * emf_pos_v
-    b = emf_pos_v if math.isnan(anode_potential_guess_v) else anode_potential_guess_v
-    cur, phi, s_b = _shoot(b, em_v_m, length_m, steps_per_m, density_m3,
-                           collection_width_m, ion_ratio, g, i_mean_a, i_first_a,
-                           i_node_a, phi_node_v)
-    fb = phi + cathode_drop_v + emitter_impedance_ohm * cur
-    guess_f = fb
-    a, fa = b, fb
     warm = not math.isnan(anode_potential_guess_v)
-    factor = 1.0
-    if guess_slope is not None:
-        if warm and guess_slope[0] > 1.0:  # nan compares false: none
-            factor = 1.0 / guess_slope[0]
-    for expansion in range(_MAX_EXPAND + 1):
+    b = anode_potential_guess_v if warm else emf_pos_v
+    fb, cur, s_b = _residual(b, em_v_m, length_m, steps_per_m, density_m3, collection_width_m,
+                             ion_ratio, g, cathode_drop_v, emitter_impedance_ohm, i_mean_a,
+                             i_first_a, i_node_a, phi_node_v, shot_count)
+    last = b  # the outputs hold the shot at ``last``
+    guess_f = fb
+    # Secant phase (Notes): a, fa the previous shot; x_neg/x_pos the largest shot with F < 0 and
+    # the smallest with F > 0 (the observed bracket); [low, high] the interval that must hold
+    # the root by dF/dPhi(0) >= 1.
+    a, fa = b, fb
+    x_neg, f_neg, x_pos, f_pos = -math.inf, math.nan, math.inf, math.nan
+    low, high = -math.inf, math.inf
+    slope = 1.0
+    reach = math.inf  # the longest first step (V)
+    if guess_memory is not None:
+        if warm and guess_memory[0] > 1.0:  # nan compares false: none
+            slope = guess_memory[0]
+        if warm and guess_memory[1] >= 0.0:
+            reach = _REACH * max(guess_memory[1], tol_v)
+    converged = False
+    bracketed = False
+    for shot in range(_MAX_SECANT + 1):
         if not math.isfinite(fb):
             return OmlStatus.NON_FINITE.value, 0.0, 0.0, 0.0, 0.0
-        if abs(fb) <= tol_v or (fa < 0.0) != (fb < 0.0):
+        if abs(fb) <= tol_v:
+            converged = True
             break
-        if expansion == _MAX_EXPAND:
-            return OmlStatus.NO_BRACKET.value, 0.0, 0.0, 0.0, 0.0
+        if fb > 0.0:
+            if b < x_pos:
+                x_pos, f_pos = b, fb
+            high = min(high, b)
+            low = max(low, b - fb)
+        else:
+            if b > x_neg:
+                x_neg, f_neg = b, fb
+            low = max(low, b)
+            high = min(high, b - fb)
+        if x_pos < math.inf and x_neg > -math.inf:  # Brent stops at once if it is narrow
+            bracketed = True
+            break
+        if shot == _MAX_SECANT:
+            break
+        if shot > 0:
+            slope = 1.0
+            if b != a and (fb - fa) / (b - a) > 1.0:  # dF/dPhi(0) >= 1
+                slope = (fb - fa) / (b - a)
+        step = -fb / slope
+        if shot == 0:
+            step = max(-reach, min(step, reach))
         a, fa = b, fb
-        b = a - factor * fa  # dF/dPhi(0) >= 1, so the root lies within |F| of the shot
-        factor *= 2.0
-        cur, phi, s_b = _shoot(b, em_v_m, length_m, steps_per_m, density_m3,
-                               collection_width_m, ion_ratio, g, i_mean_a, i_first_a,
-                               i_node_a, phi_node_v)
-        fb = phi + cathode_drop_v + emitter_impedance_ohm * cur
-    last = b  # the outputs hold the shot at ``last``
+        b = min(max(b + step, low), high)
+        fb, cur, s_b = _residual(b, em_v_m, length_m, steps_per_m, density_m3,
+                                 collection_width_m, ion_ratio, g, cathode_drop_v,
+                                 emitter_impedance_ohm, i_mean_a, i_first_a, i_node_a,
+                                 phi_node_v, shot_count)
+        last = b
+    if bracketed:  # Brent from the observed bracket: b the last shot, a its other end
+        if fb > 0.0:
+            a, fa = x_neg, f_neg
+        else:
+            a, fa = x_pos, f_pos
+    elif not converged:  # no bracket: from the last shot, steps of F, doubled (Notes)
+        factor = 1.0
+        for expansion in range(_MAX_EXPAND + 1):
+            if not math.isfinite(fb):
+                return OmlStatus.NON_FINITE.value, 0.0, 0.0, 0.0, 0.0
+            if abs(fb) <= tol_v or (fa < 0.0) != (fb < 0.0):
+                break
+            if expansion == _MAX_EXPAND:
+                return OmlStatus.NO_BRACKET.value, 0.0, 0.0, 0.0, 0.0
+            a, fa = b, fb
+            b = a - factor * fa  # dF/dPhi(0) >= 1, so the root lies within |F| of the shot
+            factor *= 2.0
+            fb, cur, s_b = _residual(b, em_v_m, length_m, steps_per_m, density_m3,
+                                     collection_width_m, ion_ratio, g, cathode_drop_v,
+                                     emitter_impedance_ohm, i_mean_a, i_first_a, i_node_a,
+                                     phi_node_v, shot_count)
+            last = b
 
     # Brent's method (zeroin, as in Numerical Recipes' zbrent): b is the best end, c the other.
     c, fc = a, fa
     d = e_step = b - a
-    converged = False
-    for _ in range(_MAX_ITER):
+    for _ in range(0 if converged else _MAX_ITER):
         if (fb > 0.0 and fc > 0.0) or (fb < 0.0 and fc < 0.0):
             c, fc = a, fa
             d = e_step = b - a
@@ -262,22 +336,25 @@ def solve_oml_profile(em_v_m, length_m, density_m3, collection_width_m, resistan
             e_step = d
         a, fa = b, fb
         b += d if abs(d) > tol else math.copysign(tol, xm)
-        cur, phi, s_b = _shoot(b, em_v_m, length_m, steps_per_m, density_m3,
-                               collection_width_m, ion_ratio, g, i_mean_a, i_first_a,
-                               i_node_a, phi_node_v)
-        fb = phi + cathode_drop_v + emitter_impedance_ohm * cur
+        fb, cur, s_b = _residual(b, em_v_m, length_m, steps_per_m, density_m3,
+                                 collection_width_m, ion_ratio, g, cathode_drop_v,
+                                 emitter_impedance_ohm, i_mean_a, i_first_a, i_node_a,
+                                 phi_node_v, shot_count)
         last = b
         if not math.isfinite(fb):
             return OmlStatus.NON_FINITE.value, 0.0, 0.0, 0.0, 0.0
     if not converged:
         return OmlStatus.NOT_CONVERGED.value, 0.0, 0.0, 0.0, 0.0
-    if guess_slope is not None:
+    if guess_memory is not None:
         if warm and b != anode_potential_guess_v:
-            guess_slope[0] = abs(guess_f / (b - anode_potential_guess_v))
+            guess_memory[0] = abs(guess_f / (b - anode_potential_guess_v))
+        if warm:
+            guess_memory[1] = abs(b - anode_potential_guess_v)
     if last != b:
-        cur, phi, s_b = _shoot(b, em_v_m, length_m, steps_per_m, density_m3,
-                               collection_width_m, ion_ratio, g, i_mean_a, i_first_a,
-                               i_node_a, phi_node_v)
+        fb, cur, s_b = _residual(b, em_v_m, length_m, steps_per_m, density_m3,
+                                 collection_width_m, ion_ratio, g, cathode_drop_v,
+                                 emitter_impedance_ohm, i_mean_a, i_first_a, i_node_a,
+                                 phi_node_v, shot_count)
     if cur <= 0.0:
         return _no_current(i_mean_a, i_first_a, i_node_a, phi_node_v)
     current_length = 0.0  # Int_0^L I ds (A m)
@@ -348,18 +425,28 @@ def solve_oml(em_v_m, length_m, diameter_m, conductivity_s_m, electron_density_m
     solution would need I(L) <= 0, an emitter taking electrons in (MODEL.md: the emitter cannot
     drive current).
 
-    Phi(0) is found by Brent's method on F = Phi(L) + V_CC + Z_T I(L).  For the ODE,
-    dF/dPhi(0) >= 1 (u = dPhi/dPhi(0), w = dI/dPhi(0) start at 1, 0 and obey u' = w/(sigma_c A),
-    w' = (dI/ds)'(Phi) u >= 0), so the root lies within |F(x)| of any shot x: the first shot is
-    at the guess (cold: EMF+), the next at x - F(x), with the step doubled up to 60 times if
-    round-off defeats the bound.  Brent stops when |F| or the bracket is below 1e-9 EMF+ (so
-    Phi(0) is within that of the root), within 100 iterations, keeping the end of smaller
-    |F|.  For an ideal emitter and l = L/L* > 4, F jumps at the root: the exact solution
-    follows Phi = 0, I = I_sc from about 4 L* on, a branch shooting reaches only as a limit.
-    The lower end kept dips below Phi = 0 there and collects ions, so its mean current is low
-    by O(mu_i^2 (l - 4)^4 / l): 2e-5 at l = 5, 8e-5 at l = 8, 7e-4 at l = 16 (O+).  Shots per
-    solve: 7 cold; warm, 3 from a guess 1e-6 off, 5 from the solution of a field 0.1 % weaker,
-    5-6 from a guess 6 % off.
+    Phi(0) is found on F = Phi(L) + V_CC + Z_T I(L).  For the ODE, dF/dPhi(0) >= 1
+    (u = dPhi/dPhi(0), w = dI/dPhi(0) start at 1, 0 and obey u' = w/(sigma_c A),
+    w' = (dI/ds)'(Phi) u >= 0), so the root lies within |F(x)| of any shot x, on the side
+    F(x) points to.  The first shot is at the guess (cold: EMF+), the next at x - F(x) (with
+    a warm start's memory, a step scaled and limited by it: :func:`solve_oml_profile`), then
+    up to 6 secant steps through the last two shots (slope no smaller than 1), each kept
+    inside the interval the bound leaves for the root, until a shot's |F| is within the
+    tolerance or two shots bracket the root.
+    From a bracket, Brent's method; from none after the secant steps, the bracketing of
+    :func:`solve_oml` before 2026-12-18 from the last shot: steps of F(x), doubled up to 60
+    times if round-off defeats the bound.  Both stop when |F| or the bracket is below 1e-9
+    EMF+ (so Phi(0) is within that of the root), Brent within 100 iterations, keeping the
+    end of smaller |F|.  For an ideal emitter and l = L/L* > 4, F jumps at the root: the
+    exact solution follows Phi = 0, I = I_sc from about 4 L* on, a branch shooting reaches
+    only as a limit.  The lower end kept dips below Phi = 0 there and collects ions, so its
+    mean current is low by O(mu_i^2 (l - 4)^4 / l): 2e-5 at l = 5, 8e-5 at l = 8, 7e-4 at
+    l = 16 (O+); the upper end overshoots I_sc by far more, which is why the end of smaller
+    |F| is kept.  Shots per solve: 7 cold; warm without a memory, 3 from a guess 1e-6 off,
+    5 from the solution of a field 0.1 % weaker, 6 from a guess 6 % off.  Along a sequence
+    warm-started as the simulator does (bench/oml.py): 1.7-1.8 per solve at the deorbit's
+    plasma, 4.1-4.5 where it is 3.3 times denser (5.6-5.9 with the bracketing steps and the
+    linear guess that came before).
 
     Resolution: RK4 loses order where sqrt|Phi| is singular (Phi crossing zero at s_B, or
     reaching it at an ideal cathode): the error comes from the steps there and falls as
