@@ -9,8 +9,9 @@ processes, times the run's number of control periods): issue 15 asks the run to 
 :data:`LIMIT_FLOOR_RATIO` times it.  It runs through the repository's ``./edt`` in a
 subprocess with ``ROS_DOMAIN_ID`` set to a domain no test uses, and the figures are the sim
 node's own summary (its wall time starts after the controller connects, so process start-up
-and numba loading are not counted).  By default it is a single run (one orbit takes some
-15-20 s); set ``RUNS`` for a median.
+and numba loading are not counted).  :data:`RUNS` runs (one orbit takes 6-7 s here),
+interleaved with measurements of the floor; the ratio is the median run's over the median
+floor.
 
 On a shared machine the wall clock is also other people's work, so the CPU time of the sim and
 the controller processes is given beside it (read from ``/proc`` while they run), less that of a
@@ -37,7 +38,11 @@ EDT = Path(__file__).resolve().parent.parent / "edt"
 SCENARIO = "case1"
 CONTROLLER = "on_off"
 ROS_DOMAIN_ID = "90"  # a domain no test uses, so a running test cannot answer our sim
-RUNS = 1  # one orbit is some 15-20 s; the median of a single run is that run
+#: runs of the orbit, interleaved with measurements of the floor (one before the first run and
+#: one after each); medians of each.  On a quiet machine within one hour the ratio of one run to
+#: one floor moved between 3.4x and 4.4x, and a floor measured right after a run took up to
+#: 1.5 times one measured alone (408 against 251-273 us)
+RUNS = 3
 LIMIT_WALL_S = 15.0
 LIMIT_REAL_TIME_FACTOR = 370.0
 LIMIT_FLOOR_RATIO = 4.0
@@ -121,7 +126,11 @@ def _median(summaries, key):
 def run():
     """Print the table and return the closed-loop targets."""
     base, base_cpu = _one_run(["--duration-s", "1"])  # start-up and shutdown: one period
-    runs = [_one_run(["--orbits", "1"]) for _ in range(RUNS)]
+    floor_env = dict(os.environ, ROS_DOMAIN_ID=ROS_DOMAIN_ID)
+    runs, floors = [], [round_trip_s(FLOOR_ROUNDS, floor_env)]
+    for _ in range(RUNS):  # interleaved: a floor before the first run and after each
+        runs.append(_one_run(["--orbits", "1"]))
+        floors.append(round_trip_s(FLOOR_ROUNDS, floor_env))
     summaries = [summary for summary, _ in runs]
     wall_s = _median(summaries, "wall_time_s")
     rtf = _median(summaries, "real_time_factor")
@@ -131,8 +140,8 @@ def run():
     loop_periods = periods - (base["commands"] + 1)
     cpu_us = {name: statistics.median(cpu[name] - base_cpu[name] for _, cpu in runs)
               / loop_periods * 1e6 for name in PROCESSES}
-    round_s, ping_cpu_s, answer_cpu_s = round_trip_s(
-        FLOOR_ROUNDS, dict(os.environ, ROS_DOMAIN_ID=ROS_DOMAIN_ID))
+    round_s, ping_cpu_s, answer_cpu_s = (statistics.median(floor[k] for floor in floors)
+                                         for k in range(3))
     floor_s = round_s * periods
     count = "a single run" if RUNS == 1 else f"median of {RUNS} runs"
     print(f"One orbit of {SCENARIO}, {CONTROLLER} in its own process, lockstep 1 s, recorded "
