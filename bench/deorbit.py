@@ -61,6 +61,7 @@ from pathlib import Path
 import numpy as np
 
 from bench.common import Target
+from edt_sim_ros.core.errors import SimulationError
 from edt_sim_ros.core.simulation import Simulation
 from edt_sim_ros.loop.in_process import InProcessTransport, law_from_spec
 from edt_sim_ros.loop.protocol import ClosedLoop
@@ -92,17 +93,25 @@ SETTLED_FROM = 10  # the decay from this orbit on (tumbling), the orbits before 
 WHOLE_RUN_FACTOR = 1.5  # run the whole deorbit when projected within this times the target
 
 
-def _run(overrides, altitude_km, orbits=None, until_altitude_m=0.0):
+def _run(overrides, altitude_km, orbits=None, until_altitude_m=0.0, wall_limit_s=math.inf):
     """The closed loop from ``altitude_km``: (wall s, orbits simulated, records, summary, CPU s
     of this process, the simulation at the end).  A run that stops on an error raises, unless
-    ``until_altitude_m`` is set (a whole deorbit: its summary says why it stopped)."""
+    ``until_altitude_m`` is set (a whole deorbit: its summary says why it stopped).  A run still
+    going after ``wall_limit_s`` of wall clock is stopped there (an error in its summary)."""
     scenario = load(SCENARIO, SETTING + overrides + [f"orbit.altitude_m={altitude_km * 1e3!r}"])
     sim = Simulation(scenario)
     duration_s = (orbits or 10_000) * sim.orbital_period_s  # a horizon when stopping at altitude
     settings = LoopSettings(duration_s=duration_s, control_period_s=CONTROL_PERIOD_S,
                             until_altitude_m=until_altitude_m)
-    loop = ClosedLoop(sim, InProcessTransport(law_from_spec(CONTROLLER)), settings)
     start, cpu_start = time.perf_counter(), time.process_time()
+
+    def stop_at_the_wall_limit(status):  # the loop reports about once a second of wall clock
+        if not status.final and time.perf_counter() - start > wall_limit_s:
+            raise SimulationError(f"stopped by the bench after {wall_limit_s / 60:g} min of wall "
+                                  f"at day {sim.time_s / 86400:.1f}")
+
+    loop = ClosedLoop(sim, InProcessTransport(law_from_spec(CONTROLLER)), settings,
+                      report=stop_at_the_wall_limit)
     summary = loop.run()
     wall_s = time.perf_counter() - start
     cpu_s = time.process_time() - cpu_start
@@ -182,8 +191,9 @@ def run():
               f"{orbits * cpu_per_orbit_s / 60:.1f} min of CPU at {cpu_per_orbit_s:.3f} s per "
               "orbit)")
         if whole and projected_s <= WHOLE_RUN_FACTOR * limit_min * 60.0:
-            wall_s, _, records, summary, cpu_s, sim = _run(overrides, START_KM,
-                                                           until_altitude_m=END_KM * 1e3)
+            wall_s, _, records, summary, cpu_s, sim = _run(
+                overrides, START_KM, until_altitude_m=END_KM * 1e3,
+                wall_limit_s=WHOLE_RUN_FACTOR * limit_min * 60.0)
             print(f"- {name}: whole deorbit run: {_whole_run_text(summary, sim)} after "
                   f"{len(records)} orbits, {wall_s / 60:.2f} min wall, {cpu_s / 60:.2f} min CPU "
                   "(measured)")
