@@ -34,7 +34,9 @@ integrator:
   # The ANCF's error-controlled generalized-alpha (integrator.step_control: adaptive, not the
   # default) at 1 mm, not the default 1 cm: at 1 cm the tumbling tether settled upside down
   # where RK4's kept tumbling; at 1 mm its mean a is within 2 m of RK4's at orbit 7 and 59 m
-  # at orbit 26 of a 6.1 km decay (bench/deorbit.py). RK4 ignores it.
+  # at orbit 26 of a 6.1 km decay (bench/deorbit.py). RK4 ignores it. Even at 1 mm whether a
+  # tumbling tether keeps tumbling or settles upside down is not robust to perturbations far
+  # below the environment's uncertainty (docs/benchmarks.md, "Deorbit").
   step_tolerance_m: 0.001
 electro:
   enabled: true
