@@ -115,8 +115,12 @@ def test_record_of_a_namespaced_graph_keeps_the_contract_names_and_its_clock(tmp
     alone (it publishes nothing until a controller connects), and its controller only once the
     recorder's log says it records every topic: the recording then holds every state of the
     run (it could miss only states published before the sim matched the recorder's readers,
-    and the controller is started after those readers exist: a process start later)."""
-    domain_id, duration_s = 224, 300
+    and the controller is started after those readers exist: a process start later).  The run
+    has fewer states (91, 1 s control period) than the topics' KEEP_LAST 100: a recorder that
+    falls behind by the whole run (a loaded machine) still gets every state, where a longer run
+    lost the oldest unacknowledged ones (1 run in 4 of 300 states at 3 busy processes on 2
+    cores)."""
+    domain_id, duration_s = 224, 90
     recorded = tmp_path / "recorded.mcap"
     topics = SIM_PUBLISHES + (SCENARIO,)
     recorder = edt_process(["record", recorded, "--namespace", "run_c", "--use-sim-time",

@@ -178,13 +178,14 @@ ROSOUT = Topic(
     "(stamp = sim time of the last state)", namespaced=False)
 
 #: Every topic the sim always publishes, in the order it publishes them each control period:
-#: the stamped topics a controller waits for first (CONTROLLER_STATE_TOPICS, in its order), so
-#: that it works on the state while the sim publishes the rest: /clock, then the unstamped
-#: values, which belong to the stamped messages just before them (the analysis reads them so,
-#: edt_sim_ros.analysis.series).  Publishing the unstamped values first, as before, kept the
-#: controller waiting for four more publications every control period.
-SIM_PUBLISHES = (TETHER_NODES, COM, LORENTZ_FORCE, LORENTZ_TORQUE, TETHER_CURRENT, LIBRATION,
-                 CLOCK, CURRENT, LIBRATION_ANGLE, SWITCH_STATE)
+#: /clock first (a recorder on sim time logs the state's messages at the state's time), then the
+#: stamped topics a controller waits for (CONTROLLER_STATE_TOPICS, in its order), so that it
+#: works on the state while the sim publishes the unstamped values, which belong to the stamped
+#: messages just before them (the analysis reads them so, edt_sim_ros.analysis.series).
+#: Publishing the unstamped values before the stamped ones, as before, kept the controller
+#: waiting for three more publications every control period.
+SIM_PUBLISHES = (CLOCK, TETHER_NODES, COM, LORENTZ_FORCE, LORENTZ_TORQUE, TETHER_CURRENT,
+                 LIBRATION, CURRENT, LIBRATION_ANGLE, SWITCH_STATE)
 #: Published by the sim with a state every ``marker_period_s`` of sim time (0: never).
 SIM_OPTIONAL = (TETHER_MARKER,)
 #: Published by the sim once per orbit of the centre of mass (and recorded in its bag).

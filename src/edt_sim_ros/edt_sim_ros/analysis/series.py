@@ -15,8 +15,8 @@ unstamped ``/edt/current`` and ``/edt/switch_state`` carry no time of their own:
   the sim's bags of every version);
 - in any other recording (``./edt record``, wall clock or ``--use-sim-time``) it belongs to the
   state of the stamped message before it in the bag's log-time order (ties in log time keep the
-  order of the file): the sim publishes a state's stamped messages first, then ``/clock`` and
-  its unstamped values (``SIM_PUBLISHES``).  Before 2026-12-18 the sim published the unstamped
+  order of the file): the sim publishes a state's ``/clock``, its stamped messages, then its
+  unstamped values (``SIM_PUBLISHES``).  Before 2026-12-18 the sim published the unstamped
   values first: such a recording (not the sim's own bag) reads them one state late.
 
 A bag is read as the sim's own when the log time of every stamped message is its stamp.
