@@ -16,6 +16,7 @@ from pathlib import Path
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerOptions
 
 import edt_sim_ros
@@ -122,6 +123,9 @@ class StateWatch:
                 self._executor.spin_once(timeout_sec=0.05)
         except ExternalShutdownException:
             pass
+        except _rclpy.RCLError:  # close() shut the context down between the check and the wait
+            if self._context.ok():
+                raise
 
     def wait_for(self, stamp_ns, timeout_s=TIMEOUT_S):
         """Wait until a state stamped ``stamp_ns`` or later has been seen; fail at the timeout
