@@ -40,7 +40,8 @@ from edt_sim_ros.launcher import StopSignals
 
 NODE_NAME = "edt_record"
 DISCOVERY_PERIOD_S = 0.1  # how often the graph is searched for the topics not subscribed yet
-DRAIN_S = 1.0  # at a stop, take what is still queued for at most this long, s
+DRAIN_S = 5.0  # at a stop, take what is still queued for at most this long, s
+DRAIN_QUIET_S = 0.25  # ... ending when nothing was written for this long, s
 
 
 @dataclass(frozen=True)
@@ -210,8 +211,10 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 def spin_until_stopped(node, executor, stop, duration_s=None, *, drain_s=DRAIN_S):
     """Spin until a signal, a shutdown or ``duration_s`` of wall time, then drain.
 
-    Draining spins on while callbacks still write (each quiet 0.05 s ends it; ``drain_s`` at
-    most), so samples already received are not lost at a stop.
+    Draining spins on while callbacks still write (DRAIN_QUIET_S without a write ends it;
+    ``drain_s`` at most), so samples already received are not lost at a stop.  Quiet is measured
+    in time, not in spins: a spin that runs another callback (the discovery timer) or that a
+    loaded machine delays does not end it while messages are still queued.
     """
     deadline = None if duration_s is None else time.monotonic() + duration_s
     while node.context.ok() and stop.signum is None:
@@ -219,11 +222,15 @@ def spin_until_stopped(node, executor, stop, duration_s=None, *, drain_s=DRAIN_S
         if remaining is not None and remaining <= 0:
             break
         executor.spin_once(timeout_sec=0.1 if remaining is None else min(0.1, remaining))
-    end = time.monotonic() + drain_s
+    end = last_write = time.monotonic()
+    end += drain_s
+    count = node.writer.message_count
     while node.context.ok() and time.monotonic() < end:
-        before = node.writer.message_count
         executor.spin_once(timeout_sec=0.05)
-        if node.writer.message_count == before:
+        now = time.monotonic()
+        if node.writer.message_count != count:
+            count, last_write = node.writer.message_count, now
+        elif now - last_write >= DRAIN_QUIET_S:
             break
 
 

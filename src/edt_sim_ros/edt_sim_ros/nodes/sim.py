@@ -205,8 +205,10 @@ def summary_line(summary):
 
 
 #: at the end of a run, the longest the sim waits for its subscribers to acknowledge what it
-#: published, s of wall clock (a subscriber that is gone or stuck costs this once)
-FINAL_ACK_TIMEOUT_S = 2.0
+#: published, s of wall clock (a subscriber that is gone or stuck costs this once).  2 s was too
+#: short for a recorder on a loaded machine (tests/test_ecosystem.py's namespaced recording lost
+#: the last ~90 states of its run in 1 of 4 runs at 2 busy processes; 0 of 5 with 10 s)
+FINAL_ACK_TIMEOUT_S = 10.0
 
 
 def run_node(node):
