@@ -87,16 +87,10 @@ def sample_of(sim, switch_fraction):
     SimulationError
         The closed-circuit evaluation failed (the OML solve).
     """
-    r_com, v_com, (in_plane, out_of_plane, paper) = sim.center_of_mass_and_libration()
+    r_com, v_com, angles = sim.center_of_mass_and_libration()
     lorentz = sim.closed_lorentz_now_eci()  # one closed-circuit evaluation per state
-    return Sample(
-        stamp_ns=seconds_to_ns(sim.time_s), r_nodes_eci_m=_frozen(sim.pos_eci_m.copy()),
-        r_com_eci_m=_frozen(r_com), v_com_eci_mps=_frozen(v_com),
-        f_lorentz_closed_eci_n=_frozen(lorentz.force_eci_n),
-        tau_lorentz_closed_eci_nm=_frozen(lorentz.moment_eci_nm),
-        libration_in_plane_rad=float(in_plane), libration_out_of_plane_rad=float(out_of_plane),
-        libration_rad=float(paper), current_a=float(sim.current_a),
-        switch_fraction=float(switch_fraction))
+    return _sample(sim, r_com, v_com, lorentz.force_eci_n, lorentz.moment_eci_nm, angles,
+                   sim.current_a, switch_fraction)
 
 
 _IN_PLANE, _OUT_OF_PLANE, _PAPER, _CURRENT = (
@@ -110,11 +104,19 @@ def sample_of_batch(sim, batch, switch_fraction):
     the same kernels on the same state)."""
     row = batch.rows[0]
     com, lorentz = batch.com, batch.lorentz
+    return _sample(sim, com[0].copy(), com[1].copy(), lorentz[0].copy(), lorentz[1].copy(),
+                   (row[_IN_PLANE], row[_OUT_OF_PLANE], row[_PAPER]), row[_CURRENT],
+                   switch_fraction)
+
+
+def _sample(sim, r_com, v_com, force, moment, angles, current_a, switch_fraction):
+    """The :class:`Sample` of ``sim``'s present state from its parts (arrays of its own, frozen
+    here; ``angles`` in-plane, out-of-plane, paper)."""
+    in_plane, out_of_plane, paper = angles
     return Sample(
         stamp_ns=seconds_to_ns(sim.time_s), r_nodes_eci_m=_frozen(sim.pos_eci_m.copy()),
-        r_com_eci_m=_frozen(com[0].copy()), v_com_eci_mps=_frozen(com[1].copy()),
-        f_lorentz_closed_eci_n=_frozen(lorentz[0].copy()),
-        tau_lorentz_closed_eci_nm=_frozen(lorentz[1].copy()),
-        libration_in_plane_rad=float(row[_IN_PLANE]),
-        libration_out_of_plane_rad=float(row[_OUT_OF_PLANE]), libration_rad=float(row[_PAPER]),
-        current_a=float(row[_CURRENT]), switch_fraction=float(switch_fraction))
+        r_com_eci_m=_frozen(r_com), v_com_eci_mps=_frozen(v_com),
+        f_lorentz_closed_eci_n=_frozen(force), tau_lorentz_closed_eci_nm=_frozen(moment),
+        libration_in_plane_rad=float(in_plane), libration_out_of_plane_rad=float(out_of_plane),
+        libration_rad=float(paper), current_a=float(current_a),
+        switch_fraction=float(switch_fraction))

@@ -222,8 +222,8 @@ def spin_until_stopped(node, executor, stop, duration_s=None, *, drain_s=DRAIN_S
         if remaining is not None and remaining <= 0:
             break
         executor.spin_once(timeout_sec=0.1 if remaining is None else min(0.1, remaining))
-    end = last_write = time.monotonic()
-    end += drain_s
+    last_write = time.monotonic()
+    end = last_write + drain_s
     count = node.writer.message_count
     while node.context.ok() and time.monotonic() < end:
         executor.spin_once(timeout_sec=0.05)
