@@ -19,8 +19,10 @@ element e (nodes e and e + 1; the dumbbell's rod is one element):
 Then one OML solve over the elements (:func:`edt_sim_ros.core.oml.solve_oml_profile`, with the
 plasma density of each element's midpoint and the section's perimeter and area), warm-started from
 the anode potentials of the previous three calls extrapolated in time (kept in the workspace),
-gives I(s), and the Lorentz
-force per unit length f = I(s) e_t x B is put on the nodes:
+gives I(s); a tether of one element (the dumbbell's rod) with an ideal emitter has the closed
+form of :mod:`edt_sim_ros.core.oml_uniform` instead (exact, where the shooting at
+``oml_steps`` = 40 is off by up to 7e-4 and bisects on a saturated segment; ``oml_steps`` does
+not enter).  The Lorentz force per unit length f = I(s) e_t x B is put on the nodes:
 
 * every element (MODEL.md "(l_e/2) Int N^T f dxi", linear shape functions, e_t and B uniform
   on the element): node e gets l_e (i_mean - i_first) e_t x B, node e + 1 gets
@@ -64,6 +66,7 @@ from edt_sim_ros.core.mechanics import ANCF, DUMBBELL
 from edt_sim_ros.core.oml import (
     ALUMINIUM_CONDUCTIVITY_S_M, ION_MASS_O_PLUS_KG, OmlStatus, check_count, check_non_negative,
     check_positive, solve_oml_profile)
+from edt_sim_ros.core.oml_uniform import solve_uniform_ideal, uniform_ideal_applies
 
 __all__ = [
     "DEFAULT_ELECTRON_DENSITY_M3", "DEFAULT_EPOCH", "DEFAULT_OML_STEPS", "DUMBBELL_LOADS",
@@ -520,11 +523,17 @@ def closed_circuit_force(ed, pos_eci_m, vel_eci_m_s, t_s, work, force_eci, total
         I_av = (1/L) Int_0^L I ds, A, L the current-path length.
     """
     element_fields(ed, pos_eci_m, vel_eci_m_s, t_s, work)
-    status, anode_v, cathode_a, zero_potential_m, mean_a = solve_oml_profile(
-        work.em_v_m, work.length_m, work.density_m3, ed.collection_width_m, ed.resistance_ohm_m,
-        ed.ion_mass_kg, ed.cathode_drop_v, ed.emitter_impedance_ohm, ed.oml_steps,
-        _anode_guess(work.warm_start, t_s), work.i_mean_a, work.i_first_a, work.i_node_a,
-        work.phi_node_v, work.guess_memory, work.oml_shots)
+    if uniform_ideal_applies(work.em_v_m, work.density_m3, ed.cathode_drop_v,
+                             ed.emitter_impedance_ohm):
+        status, anode_v, cathode_a, zero_potential_m, mean_a = solve_uniform_ideal(
+            work.em_v_m, work.length_m, work.density_m3, ed.collection_width_m,
+            ed.resistance_ohm_m, work.i_mean_a, work.i_first_a, work.i_node_a, work.phi_node_v)
+    else:
+        status, anode_v, cathode_a, zero_potential_m, mean_a = solve_oml_profile(
+            work.em_v_m, work.length_m, work.density_m3, ed.collection_width_m,
+            ed.resistance_ohm_m, ed.ion_mass_kg, ed.cathode_drop_v, ed.emitter_impedance_ohm,
+            ed.oml_steps, _anode_guess(work.warm_start, t_s), work.i_mean_a, work.i_first_a,
+            work.i_node_a, work.phi_node_v, work.guess_memory, work.oml_shots)
     n = pos_eci_m.shape[0]
     for k in range(n):
         for j in range(3):

@@ -1,0 +1,191 @@
+"""The OML current of a straight tether in a uniform field and plasma with an ideal emitter, in
+closed form: the dumbbell's rod (one element) when V_CC = Z_T = 0.
+
+The equations of :mod:`edt_sim_ros.core.oml` (MODEL.md, "EMF, current and Lorentz force") with
+one E_m > 0 and one N_e along the tether, I(0) = 0 and Phi(L) = 0, scaled by the
+short-circuit current I_sc = sigma_c A E_m, the length L* = E_m^(1/3) / (k g)^(2/3)
+(k = N_e e (p / pi) sqrt(2 e / m_e), g = 1 / (sigma_c A)) and E_m L*:
+
+    i' = sqrt(phi),   phi' = i - 1,   i(0) = 0,   phi(l) = 0,   l = L / L*.
+
+They have the first integral (1 - i)^2 = c + (4/3) phi^(3/2), c = 1 - (4/3) phi_0^(3/2)
+(Sanmartin, Martinez-Sanchez and Ahedo 1993, whose L* is (4/3)^(2/3) times this one), so with
+y = (4/3) psi^(3/2) and u = y / (c + y) the length and the moment J = Int_0^l phi dxi are
+incomplete beta functions B(x; p, q) = Int_0^x u^(p-1) (1-u)^(q-1) du, reduced by
+x^p (1-x)^q = (p + q) B(x; p, q+1) - q B(x; p, q) to ones with q > 0 (K = (2/3) (3/4)^(2/3)):
+
+    l(c) = K [6 (1-c)^(2/3) - 3 c^(1/6) B(1-c; 2/3, 5/6)],
+    J(c) = (6/5) K (3/4)^(2/3) [(1-c)^(4/3) - (1/2) c^(5/6) B(1-c; 4/3, 1/6)],
+
+and, from i = 1 + phi', Int_0^l i dxi = l - phi_0 and Int_0^l i xi dxi = l^2/2 - J.  c falls
+from 1 (l = 0) to 0 at l_c = 6 K = 3.302 (Sanmartin's 4), where phi and i - 1 vanish together;
+a longer tether follows that solution to xi = l_c and then phi = 0, i = 1 (the saturated
+segment, no collection and no ions).  The ions never enter: phi > 0 before the cathode.
+:func:`solve_uniform_ideal` finds c by Newton's method in v = c^(1/6) (l is linear in v at the
+saturation, dl/dv = -K [6 v^5 (1-c)^(-1/3) + 3 B(1-c; 2/3, 5/6)]) and evaluates the rest.
+The shooting of :func:`edt_sim_ros.core.oml.solve_oml_profile` at 20480 steps agrees with it
+to 1e-5 (tests/test_oml_uniform.py); at the simulator's 40 steps it is off by up to 7e-4.
+"""
+
+import math
+
+from edt_sim_ros.core.jit import kernel
+from edt_sim_ros.core.oml import ELECTRON_MASS_KG, ELEMENTARY_CHARGE_C, OmlStatus
+
+__all__ = ["SATURATION_LENGTH", "solve_uniform_ideal", "uniform_ideal_applies"]
+
+_K = (2.0 / 3.0) * 0.75 ** (2.0 / 3.0)
+SATURATION_LENGTH = 6.0 * _K  # l_c = L_c / L*: a longer tether has a saturated segment
+_PHI0_SATURATED = 0.75 ** (2.0 / 3.0)  # phi_0 at c = 0
+_J_SATURATED = 1.2 * _K * 0.75 ** (2.0 / 3.0)  # J at c = 0
+_SQRT_2E_ME = math.sqrt(2.0 * ELEMENTARY_CHARGE_C / ELECTRON_MASS_KG)
+_CF_EPS = 1e-16  # the continued fraction's relative tolerance
+_CF_ITER = 300  # its terms at most (about 20 are used where it is called here)
+_NEWTON_TOL = 1e-14  # on v
+_NEWTON_ITER = 60
+
+
+@kernel
+def _beta_fraction(p, q, x):
+    """The continued fraction of I_x(p, q) (modified Lentz; Numerical Recipes' betacf)."""
+    tiny = 1e-300
+    qab = p + q
+    qap = p + 1.0
+    qam = p - 1.0
+    c = 1.0
+    d = 1.0 - qab * x / qap
+    d = tiny if abs(d) < tiny else d
+    d = 1.0 / d
+    h = d
+    for m in range(1, _CF_ITER + 1):
+        m2 = 2 * m
+        aa = m * (q - m) * x / ((qam + m2) * (p + m2))
+        d = 1.0 + aa * d
+        d = tiny if abs(d) < tiny else d
+        c = 1.0 + aa / c
+        c = tiny if abs(c) < tiny else c
+        d = 1.0 / d
+        h *= d * c
+        aa = -(p + m) * (qab + m) * x / ((p + m2) * (qap + m2))
+        d = 1.0 + aa * d
+        d = tiny if abs(d) < tiny else d
+        c = 1.0 + aa / c
+        c = tiny if abs(c) < tiny else c
+        d = 1.0 / d
+        delta = d * c
+        h *= delta
+        if abs(delta - 1.0) < _CF_EPS:
+            break
+    return h
+
+
+@kernel
+def _beta_lower(p, q, x):
+    """B(x; p, q) = Int_0^x u^(p-1) (1-u)^(q-1) du for 0 <= x <= 1, p, q > 0."""
+    if x <= 0.0:
+        return 0.0
+    log_complete = math.lgamma(p) + math.lgamma(q) - math.lgamma(p + q)
+    if x >= 1.0:
+        return math.exp(log_complete)
+    front = math.exp(p * math.log(x) + q * math.log1p(-x))
+    if x < (p + 1.0) / (p + q + 2.0):
+        return front * _beta_fraction(p, q, x) / p
+    return math.exp(log_complete) - front * _beta_fraction(q, p, 1.0 - x) / q
+
+
+@kernel
+def _beta_below_one(p, q, c):
+    """B(1 - c; p, q) for 0 <= c <= 1, without forming 1 - c where c is small."""
+    if c < 0.5:
+        return math.exp(math.lgamma(p) + math.lgamma(q) - math.lgamma(p + q)) \
+            - _beta_lower(q, p, c)
+    return _beta_lower(p, q, 1.0 - c)
+
+
+@kernel
+def _length_and_slope(v):
+    """l and dl/dv at v = c^(1/6) (module docstring)."""
+    c = v ** 6
+    beta = _beta_below_one(2.0 / 3.0, 5.0 / 6.0, c)
+    length = _K * (6.0 * (1.0 - c) ** (2.0 / 3.0) - 3.0 * v * beta)
+    if c >= 1.0:
+        return length, -math.inf
+    return length, -_K * (6.0 * v ** 5 * (1.0 - c) ** (-1.0 / 3.0) + 3.0 * beta)
+
+
+@kernel
+def _first_integral(length):
+    """c of the solution of length l < l_c (Newton in v from the line at l_c, kept in a
+    bracket that it narrows)."""
+    low, high = 0.0, 1.0  # l(low) >= length >= l(high): l falls with v
+    v = min(max((SATURATION_LENGTH - length) / (3.0 * SATURATION_LENGTH), 0.0), 1.0)
+    for _ in range(_NEWTON_ITER):
+        value, slope = _length_and_slope(v)
+        error = value - length
+        if error > 0.0:
+            low = v
+        else:
+            high = v
+        step = -error / slope if slope < 0.0 and math.isfinite(slope) else math.nan
+        new_v = v + step
+        if not (low < new_v < high):  # outside the bracket (or no slope): bisect it
+            new_v = 0.5 * (low + high)
+        if abs(new_v - v) <= _NEWTON_TOL:
+            v = new_v
+            break
+        v = new_v
+    return v ** 6
+
+
+@kernel
+def uniform_ideal_applies(em_v_m, density_m3, cathode_drop_v, emitter_impedance_ohm):
+    """Whether :func:`solve_uniform_ideal` solves this tether: one element, an ideal emitter."""
+    return em_v_m.size == 1 and density_m3.size == 1 and cathode_drop_v == 0.0 \
+        and emitter_impedance_ohm == 0.0
+
+
+@kernel
+def solve_uniform_ideal(em_v_m, length_m, density_m3, collection_width_m, resistance_ohm_m,
+                        i_mean_a, i_first_a, i_node_a, phi_node_v):
+    """The OML solution of a one-element tether with an ideal emitter (module docstring).
+
+    Parameters and returns as :func:`edt_sim_ros.core.oml.solve_oml_profile` for one element
+    (its ion mass, emitter, steps, guess and memory do not enter); ``zero_potential_m`` is L,
+    or the start of the saturated segment, l_c L*, on a longer tether.
+    """
+    em = em_v_m[0]
+    total_m = length_m[0]
+    k_e = density_m3[0] * ELEMENTARY_CHARGE_C * collection_width_m * _SQRT_2E_ME
+    g = resistance_ohm_m
+    if not math.isfinite(em + total_m + k_e + g):  # L, N_e, p and g > 0: the caller's
+        return OmlStatus.NON_FINITE.value, 0.0, 0.0, 0.0, 0.0
+    i_mean_a[0] = 0.0
+    i_first_a[0] = 0.0
+    i_node_a[0] = 0.0
+    i_node_a[1] = 0.0
+    phi_node_v[0] = 0.0
+    phi_node_v[1] = 0.0
+    if em <= 0.0:  # the emitter cannot drive current
+        return OmlStatus.OK.value, 0.0, 0.0, 0.0, 0.0
+    scale_m = em ** (1.0 / 3.0) / (k_e * g) ** (2.0 / 3.0)  # L*
+    length = total_m / scale_m
+    short_circuit_a = em / g
+    if length >= SATURATION_LENGTH:
+        phi_0 = _PHI0_SATURATED
+        moment = _J_SATURATED
+        cathode = 1.0
+        zero_m = SATURATION_LENGTH * scale_m
+    else:
+        c = _first_integral(length)
+        phi_0 = (0.75 * (1.0 - c)) ** (2.0 / 3.0)
+        moment = 1.2 * _K * 0.75 ** (2.0 / 3.0) * (
+            (1.0 - c) ** (4.0 / 3.0)
+            - 0.5 * c ** (5.0 / 6.0) * _beta_below_one(4.0 / 3.0, 1.0 / 6.0, c))
+        cathode = 1.0 - math.sqrt(c)
+        zero_m = total_m
+    mean_a = short_circuit_a * (length - phi_0) / length
+    i_mean_a[0] = mean_a
+    i_first_a[0] = short_circuit_a * (0.5 - moment / (length * length))
+    i_node_a[1] = short_circuit_a * cathode
+    phi_node_v[0] = em * scale_m * phi_0
+    return OmlStatus.OK.value, phi_node_v[0], i_node_a[1], zero_m, mean_a
