@@ -181,7 +181,8 @@ class Electro:
     emitter_impedance_ohm: float = 0.0  # Z_T, ohm (MODEL.md: 0 = ideal emitter, choice)
     update_period_s: float = 0.0  # T_ed, s: recompute the force every T_ed (0 = every RK4 step)
     switch: bool = True  # initial switch state: true = circuit closed, current flows
-    oml_steps: int = 40  # RK4 steps of the OML shooting (electrodynamics.DEFAULT_OML_STEPS)
+    oml_steps: int = 40  # RK4 steps of the OML shooting (electrodynamics.DEFAULT_OML_STEPS; a
+    #                      one-element tether with an ideal emitter is solved in closed form)
     field_model: str = "linearised"  # B linearised about the tether's centre, or IGRF at
     #                                   every element midpoint (electrodynamics.FIELD_MODELS)
     dumbbell_load: str = "exact"  # the dumbbell's ends: exact generalised forces of the load,
