@@ -62,7 +62,7 @@ import numpy as np
 
 from bench.common import Target
 from edt_sim_ros.core.errors import SimulationError
-from edt_sim_ros.core.simulation import Simulation
+from edt_sim_ros.core.simulation import Simulation, section
 from edt_sim_ros.loop.in_process import InProcessTransport, law_from_spec
 from edt_sim_ros.loop.protocol import ClosedLoop
 from edt_sim_ros.loop.settings import LoopSettings
@@ -126,11 +126,9 @@ def _whole_run_text(summary, sim):
     Lorentz torque about the centre of mass keeps one sign while the current flows), and a
     spin of omega needs a tension of about m_red omega^2 L, which the 1 mm tether cannot carry
     long (docs/deorbit.md)."""
-    rel = sim.pos_eci_m[-1] - sim.pos_eci_m[0]
-    rel_v = sim.vel_eci_m_s[-1] - sim.vel_eci_m_s[0]
-    spin = float(np.linalg.norm(np.cross(rel, rel_v)) / np.dot(rel, rel))
+    spin = sim.end_to_end_spin_rad_s()
     tension = float(np.max(sim.tensions_n()))
-    area = math.pi * sim.scenario.tether.diameter_m ** 2 / 4.0
+    area = section(sim.scenario.tether)[0]
     why = summary["error"] or summary["stop_reason"]
     ended = (f"down, deorbit time {summary['deorbit_time_s'] / 86400:.2f} days"
              if summary["stop_reason"] == "altitude" else

@@ -115,3 +115,37 @@ def test_quick_section_writes_its_report(tmp_path):
     again, _, _ = d.run_section(tmp_path / "runs", tmp_path / "report", quick=True,
                                 report_only=True, command="pytest --report-only")
     assert again.read_text().count("|") == text.count("|")
+
+
+def test_end_state_of_a_tether_hanging_vertical():
+    """Oracle: a rigid tether hanging along the local vertical of a circular orbit turns with
+    it, at the orbital rate n (the initial state's own), and carries the gravity-gradient
+    tension 3 n^2 L m_red (tests/test_tension_and_capture.py, 2 %); the stress is that tension
+    over the wire's section pi d^2 / 4."""
+    from edt_sim_ros.core.simulation import Simulation
+
+    sim = Simulation(load("reference", ["model=dumbbell", "electro.enabled=false"]))
+    end = d.end_state(sim)
+    n = sim.orbit_rate_rad_s
+    scenario = sim.scenario
+    m_main, m_sub = scenario.main.mass_kg, scenario.sub.mass_kg
+    m_red = m_main * m_sub / (m_main + m_sub)
+    assert end["spin_rad_s"] == pytest.approx(n, rel=1e-6)
+    assert end["tension_n"] == pytest.approx(3 * n ** 2 * scenario.tether.length_m * m_red,
+                                             rel=0.02)
+    area_m2 = math.pi * scenario.tether.diameter_m ** 2 / 4
+    assert end["stress_pa"] == pytest.approx(end["tension_n"] / area_m2, rel=1e-12)
+
+
+def test_load_text_gives_each_switchings_spin_and_stress():
+    """Oracle: the rows' end states, written in the test: the range of each switching's."""
+    rows = [{"switching": "always-on", "end_state": {"spin_rad_s": 0.19, "stress_pa": 2.3e10}},
+            {"switching": "always-on", "end_state": {"spin_rad_s": 0.1, "stress_pa": 5e9}},
+            {"switching": "current off", "end_state": {"spin_rad_s": 0.0011,
+                                                       "stress_pa": 1e6}},
+            {"switching": "damping law", "end_state": None}]
+    text = d.load_text(rows)
+    assert "always-on: 2 runs end spinning at 0.1-0.19 rad/s" in text
+    assert "tension 5-23 GPa" in text
+    assert "current off: 1 runs end spinning at 0.0011-0.0011 rad/s" in text
+    assert "damping law" not in text.split(". A bare")[0]

@@ -612,6 +612,15 @@ class Simulation:
         the first step and without an atmosphere."""
         return float(np.vdot(self._stepper.drag_eci, self.vel_eci_m_s))
 
+    def end_to_end_spin_rad_s(self):
+        """Inertial rotation rate of the line from the main satellite to the sub-satellite,
+        |r x v| / |r|^2 with r and v the sub-satellite's position and velocity relative to
+        the main satellite, rad/s (the orbital rate, about 1.1e-3 rad/s, for a tether that
+        hangs vertical; a spinning tether needs a tension of about m_red omega^2 L)."""
+        rel = self.pos_eci_m[-1] - self.pos_eci_m[0]
+        rel_v = self.vel_eci_m_s[-1] - self.vel_eci_m_s[0]
+        return float(np.linalg.norm(np.cross(rel, rel_v)) / np.dot(rel, rel))
+
     def tensions_n(self):
         return tensions(self.mechanics, self.pos_eci_m, self.vel_eci_m_s,
                         self.nodal_force_eci_n + self.applied_force_eci_n)

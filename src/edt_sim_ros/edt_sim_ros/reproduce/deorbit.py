@@ -206,7 +206,7 @@ def run_one(run, partial=None):
            "overrides": list(run.overrides), "horizon_s": run.switching.horizon_s,
            "control_period_s": run.switching.control_period_s, "error": None,
            "summary": None, "records": [], "cpu_time_s": None}
-    loop = None
+    loop = sim = None
     next_partial = [start + PARTIAL_PERIOD_S]
 
     def keep_partial(status):
@@ -236,11 +236,23 @@ def run_one(run, partial=None):
         row["error"] = summary.get("error")
     except (InputError, SimulationError) as error:
         row["error"] = str(error).splitlines()[0]
+    if sim is not None:
+        row["end_state"] = end_state(sim)
     row["wall_time_s"] = time.perf_counter() - start
     row["cpu_time_s"] = time.process_time() - cpu_start
     if partial is not None:
         Path(partial).unlink(missing_ok=True)
     return row
+
+
+def end_state(sim):
+    """What the tether carries at the run's end: the spin of its end-to-end line (rad/s,
+    inertial), its largest tension (N) and that tension over the section (Pa)."""
+    from edt_sim_ros.core.simulation import section
+
+    tension_n = float(np.max(sim.tensions_n()))
+    return {"spin_rad_s": sim.end_to_end_spin_rad_s(), "tension_n": tension_n,
+            "stress_pa": tension_n / section(sim.scenario.tether)[0]}
 
 
 def _json_ready(value):
@@ -579,12 +591,17 @@ def check_table(rows, checks):
               "averaged model (days)",
               "mean a - R_E at the end (km)", "decay run / model (m/day)", "model - run",
               "largest angle (deg)", "tilt factor", "tilted model (days)", "tilted model - run",
-              "CPU (min)"]
+              "spin at the end (rad/s)", "tension at the end (kN)", "CPU (min)"]
     body = []
     for row, check in zip(rows, checks):
         summary = row.get("summary") or {}
+        end = row.get("end_state") or {}
+        tension_n = end.get("tension_n")
+        carried = [_num(end.get("spin_rad_s"), 4),
+                   _num(None if tension_n is None else tension_n / 1e3, 2)]
         if check is None:
-            body.append([row["label"], *["-"] * 3, _status(row), *["-"] * 9, _cpu_min(row)])
+            body.append([row["label"], *["-"] * 3, _status(row), *["-"] * 9, *carried,
+                         _cpu_min(row)])
             continue
         body.append([row["label"], summary.get("orbits_completed", len(row["records"])),
                      _num(check.mean_switch_fraction, 3),
@@ -595,7 +612,7 @@ def check_table(rows, checks):
                      f"{_verdict(check.difference, check.holds)} ({check.judged_on})",
                      _num(check.angle_max_deg, 1), _num(check.tilt_factor, 3),
                      _num(check.tilted_deorbit_days, 1), _verdict(check.tilted_difference),
-                     _cpu_min(row)])
+                     *carried, _cpu_min(row)])
     return _table(header, body)
 
 
@@ -684,9 +701,8 @@ def deorbit_markdown(rows, checks, radius_m, meta, tables_wall_s, quick, figure=
             *[f"- {group}: `{entry['command']}`, {entry['wall_time_s'] / 60:.0f} min of wall "
               f"time" for group, entry in sorted(meta.items())],
             *(["- **quick smoke run: not results**"] if quick else []),
-            f"- the averaged model's tables: {tables_wall_s:.0f} s; a machine shared with "
-            "four other sessions (load 8-23 on 2 cores): wall times are inflated, each run's "
-            "CPU time is in the tables",
+            f"- the averaged model's tables: {tables_wall_s:.0f} s; each run's CPU time is in "
+            "the tables (its wall time counts whatever else the machine ran)",
             "- setting: Case 1 captured at the main satellite, `deorbit2027` "
             "(IGRF-14, IRI-2020, NRLMSIS 2.1, J2, epoch 2027-03-01), F10.7 = F10.7a as shown, "
             "Ap 15; in-process closed loop, stop at the end of the first orbit whose mean "
@@ -702,7 +718,7 @@ def deorbit_markdown(rows, checks, radius_m, meta, tables_wall_s, quick, figure=
             "orbit plane, averaged over the planar motion of that orbit's libration energy H "
             "(what differs, (0)).", "",
             "## The study (dumbbell)", "", check_table(*zip(*groups["study"]))
-            if groups["study"] else "(none)"]
+            if groups["study"] else "(none)", "", load_text(rows), "", tilt_text(checks)]
     if figure:
         text += ["", f"![altitude, current and libration per orbit]({figure})"]
     text += ["", "## Is a tumbling deorbit's time one number? (the ensemble)", "",
@@ -738,6 +754,48 @@ def deorbit_markdown(rows, checks, radius_m, meta, tables_wall_s, quick, figure=
                      f"{doubled}.{tumbles}", ""]
     text += ["## What differs", "", WHAT_DIFFERS, ""]
     return "\n".join(text) + "\n"
+
+
+def load_text(rows):
+    """What the tethers carry at the runs' ends (their ``end_state``), always-on against the
+    rest: a spinning tether needs a tension of about m_red omega^2 L."""
+    def carried(name):
+        ends = [row["end_state"] for row in rows
+                if row.get("switching") == name and row.get("end_state")
+                and row["end_state"].get("stress_pa") is not None]
+        if not ends:
+            return None
+        spins = [end["spin_rad_s"] for end in ends]
+        stresses = [end["stress_pa"] / 1e9 for end in ends]
+        return (f"{name}: {len(ends)} runs end spinning at {min(spins):.3g}-{max(spins):.3g} "
+                f"rad/s, the largest tension {min(stresses):.3g}-{max(stresses):.3g} GPa on the "
+                "section")
+    parts = [text for text in map(carried, ("always-on", "damping law", "current off")) if text]
+    if not parts:
+        return "No run recorded its end state."
+    return ("The tether's load at each run's end ('spin at the end': the inertial rotation "
+            "rate of its end-to-end line, 1.1e-3 rad/s for a tether hanging vertical; a spin "
+            "omega needs a tension of about m_red omega^2 L): " + "; ".join(parts) + ". A bare "
+            "tether's current flows one way along it, so while it flows the Lorentz torque "
+            "about the centre of mass keeps its sign, and an always-on tether that tumbles "
+            "spins up. The dumbbell's rigid rod carries any tension; an aramid fibre "
+            "(the scenario's E and density) breaks near 2-3 % strain, 3-4 GPa.")
+
+
+def tilt_text(checks):
+    """The tilted model's agreement with the runs whose tether tumbled (largest angle past
+    90 deg), from the checks."""
+    tumbled = [check for check in checks if check is not None
+               and math.isfinite(check.angle_max_deg) and check.angle_max_deg > 90.0
+               and math.isfinite(check.tilted_difference)]
+    if not tumbled:
+        return "No run tumbled."
+    low = min(check.tilted_difference for check in tumbled)
+    high = max(check.tilted_difference for check in tumbled)
+    held = sum(abs(check.tilted_difference) <= TOLERANCE for check in tumbled)
+    return (f"The tilted model against the {len(tumbled)} runs that tumbled: {100 * low:+.1f} "
+            f"to {100 * high:+.1f} % ({held} within {100 * TOLERANCE:g} %); the vertical model "
+            "misses the tumble, (0) below.")
 
 
 def ancf_text(rows, radius_m):
@@ -781,11 +839,10 @@ WHAT_DIFFERS = (
     "tether's 0.278), so the vertical model comes down three to four times sooner than the run "
     "('model - run': the 10 % check does not hold, and the model is not a model of a tumbling "
     "tether). With the run's own libration energy per orbit ('tilt factor': the time mean of "
-    "that share over the planar motion of each orbit's H) the same model lands within a few "
-    "per cent of the run ('tilted model - run'): the tumble, not the environment or the orbit, "
-    "is what the vertical model misses. That second number is not independent of the run: H is "
-    "the run's; the force of the turned tether is the model's, and the motion is taken planar "
-    "(the roll left out). (1) Libration under the damping law: a few degrees, a tilt factor "
+    "that share over the planar motion of each orbit's H) the same model is corrected for the "
+    "tumble ('tilted model - run', and the line under the study's table, say how far that "
+    "goes). That second number is not independent of the run: H is the run's; the force of "
+    "the turned tether is the model's, and the motion is taken planar (the roll left out). (1) Libration under the damping law: a few degrees, a tilt factor "
     "within 1 % of one. (2) Eccentricity: the run stops on its mean perigee a (1 - e); J2 and "
     "the circular start give it an e of ~1e-3, a perigee 5-12 km below a, which the circular "
     "model lacks, so the model is stopped where a - R_E = 250 km + a e of the run's last orbit. "
