@@ -162,3 +162,44 @@ def test_no_current_where_the_field_does_not_drive_it():
     assert closed_form(-0.1, 1e11) == (OmlStatus.OK, 0.0, 0.0, 0.0, 0.0, 0.0)
     assert closed_form(0.0, 1e11)[4] == 0.0
     assert closed_form(math.nan, 1e11)[0] == OmlStatus.NON_FINITE
+
+
+@pytest.mark.parametrize("scaled_length", [1e-9, 1e-6, 1e-4])
+def test_short_tether_limit(scaled_length):
+    """Oracle: the short-tether limit (ohmic drop negligible, Phi = E_m (L - s)):
+    I = (2/3) I_sc (l^(3/2) - (l - xi)^(3/2)), so I_av = (2/5) l^(3/2) I_sc and the first moment
+    (1/L) Int I s/L ds = (9/35) l^(3/2) I_sc, to O(l^(3/2)) relative."""
+    field_v_m, density_m3 = 0.15, 1e11
+    scale_m = field_v_m ** (1.0 / 3.0) / (density_m3 * K_PER_DENSITY
+                                          * RESISTANCE_OHM_M) ** (2.0 / 3.0)
+    status, _, _, _, mean_a, first_a = closed_form(field_v_m, density_m3,
+                                                   scaled_length * scale_m)
+    short_circuit_a = field_v_m / RESISTANCE_OHM_M
+    assert status == OmlStatus.OK
+    rel = 2.0 * scaled_length ** 1.5 + 1e-12
+    assert mean_a == pytest.approx(0.4 * scaled_length ** 1.5 * short_circuit_a, rel=rel)
+    assert first_a == pytest.approx(9.0 / 35.0 * scaled_length ** 1.5 * short_circuit_a,
+                                    rel=rel)
+
+
+def test_bounded_monotone_and_continuous_over_all_lengths():
+    """Oracle: the OML properties (MODEL.md): 0 <= first moment <= I_av <= I(L) <= I_sc, I_av
+    growing with the length, over l = 1e-9 ... 1e4 (4000 lengths); and no jump where the
+    kernel changes its formula (l = 0.3, the series; l_c, the saturation): 1e-12."""
+    field_v_m, density_m3 = 0.15, 1e11
+    scale_m = field_v_m ** (1.0 / 3.0) / (density_m3 * K_PER_DENSITY
+                                          * RESISTANCE_OHM_M) ** (2.0 / 3.0)
+    short_circuit_a = field_v_m / RESISTANCE_OHM_M
+    previous = 0.0
+    for scaled in np.logspace(-9.0, 4.0, 4000):
+        status, _, cathode_a, _, mean_a, first_a = closed_form(field_v_m, density_m3,
+                                                               scaled * scale_m)
+        assert status == OmlStatus.OK
+        assert 0.0 <= first_a <= mean_a <= cathode_a <= short_circuit_a * (1.0 + 1e-15)
+        assert mean_a >= previous
+        previous = mean_a
+    for edge in (0.3, SATURATION_LENGTH):
+        below = closed_form(field_v_m, density_m3, edge * (1.0 - 1e-15) * scale_m)
+        above = closed_form(field_v_m, density_m3, edge * (1.0 + 1e-15) * scale_m)
+        for low, high in zip(below[1:], above[1:]):
+            assert high == pytest.approx(low, rel=1e-12)

@@ -22,12 +22,16 @@ from 1 (l = 0) to 0 at l_c = 6 K = 3.302 (Sanmartin's 4), where phi and i - 1 va
 a longer tether follows that solution to xi = l_c and then phi = 0, i = 1 (the saturated
 segment, no collection and no ions).  The ions never enter: phi > 0 before the cathode.
 :func:`solve_uniform_ideal` finds c by Newton's method in v = c^(1/6) (l is linear in v at the
-saturation, dl/dv = -K [6 v^5 (1-c)^(-1/3) + 3 B(1-c; 2/3, 5/6)]) and evaluates the rest.
+saturation, dl/dv = -K [6 v^5 (1-c)^(-1/3) + 3 B(1-c; 2/3, 5/6)]) and evaluates the rest; below
+l = 0.3, where l - phi_0 and l^2/2 - J are small differences of those terms (O(l^(5/2)): at
+l = 1e-6 the closed form lost every digit), from their series in (4/3) phi_0^(3/2) instead.
 The shooting of :func:`edt_sim_ros.core.oml.solve_oml_profile` at 20480 steps agrees with it
 to 1e-5 (tests/test_oml_uniform.py); at the simulator's 40 steps it is off by up to 7e-4.
 """
 
 import math
+
+import numpy as np
 
 from edt_sim_ros.core.jit import kernel
 from edt_sim_ros.core.oml import ELECTRON_MASS_KG, ELEMENTARY_CHARGE_C, OmlStatus
@@ -43,6 +47,36 @@ _CF_EPS = 1e-16  # the continued fraction's relative tolerance
 _CF_ITER = 300  # its terms at most (about 20 are used where it is called here)
 _NEWTON_TOL = 1e-14  # on v
 _NEWTON_ITER = 60
+# A short tether (l < _SERIES_BELOW): l - phi_0 and l^2/2 - J are small differences of the
+# closed form's terms (both O(l^(5/2))), so they come from the series in
+# w = (4/3) phi_0^(3/2) = 1 - c <= 0.22 of 1 / sqrt(1 - w (1 - t^(3/2))) under the integrals:
+# l = phi_0 sum_k A_k w^k, l - phi_0 = phi_0 sum_(k>=1) A_k w^k, J = phi_0^2 sum_k C_k w^k,
+# A_k = a_k I_k, C_k = a_k M_k, a_k = (2k-1)!!/(2k)!!, I_k = Int_0^1 (1 - t^(3/2))^k dt
+# = I_(k-1) k / (k + 2/3), M_k = Int_0^1 t (1 - t^(3/2))^k dt = M_(k-1) k / (k + 4/3)
+# (I_0 = 1, M_0 = 1/2), and l^2/2 - J = phi_0^2 sum_(n>=1) D_n w^n,
+# D_n = (1/2) sum_(j+k=n) A_j A_k - C_n: the terms of order zero cancel exactly.
+_SERIES_BELOW = 0.3
+_SERIES_TERMS = 40  # 0.22^40 ~ 1e-26
+
+
+def _series_coefficients(terms):
+    """A_k and D_k (D_0 = 0) of the short-tether series (above)."""
+    a = np.ones(terms)
+    i_k = np.ones(terms)
+    m_k = np.full(terms, 0.5)
+    for k in range(1, terms):
+        a[k] = a[k - 1] * (2 * k - 1) / (2 * k)
+        i_k[k] = i_k[k - 1] * k / (k + 2.0 / 3.0)
+        m_k[k] = m_k[k - 1] * k / (k + 4.0 / 3.0)
+    length = a * i_k
+    moment = a * m_k
+    diff = np.array([0.5 * np.dot(length[:n + 1], length[n::-1]) - moment[n]
+                     for n in range(terms)])
+    diff[0] = 0.0
+    return length, diff
+
+
+_SERIES_LENGTH, _SERIES_MOMENT_GAP = _series_coefficients(_SERIES_TERMS)
 
 
 @kernel
@@ -138,6 +172,38 @@ def _first_integral(length):
 
 
 @kernel
+def _polynomial(coefficients, w, start):
+    """sum_(k >= start) coefficients[k] w^k and its derivative in w (Horner)."""
+    value = 0.0
+    slope = 0.0
+    for k in range(coefficients.size - 1, start - 1, -1):
+        slope = slope * w + value
+        value = value * w + coefficients[k]
+    for _ in range(start):
+        slope = slope * w + value
+        value = value * w
+    return value, slope
+
+
+@kernel
+def _short_tether(length):
+    """phi_0, l - phi_0, l^2/2 - J and i(l) of a tether with l < _SERIES_BELOW (the series
+    above; phi_0 by Newton's method from phi_0 = l)."""
+    phi_0 = length
+    for _ in range(_NEWTON_ITER):
+        w = (4.0 / 3.0) * phi_0 ** 1.5
+        sum_w, slope_w = _polynomial(_SERIES_LENGTH, w, 0)
+        step = (phi_0 * sum_w - length) / (sum_w + 1.5 * w * slope_w)
+        phi_0 -= step
+        if abs(step) <= 1e-16 * phi_0:
+            break
+    w = (4.0 / 3.0) * phi_0 ** 1.5
+    excess = phi_0 * _polynomial(_SERIES_LENGTH, w, 1)[0]
+    gap = phi_0 * phi_0 * _polynomial(_SERIES_MOMENT_GAP, w, 1)[0]
+    return phi_0, excess, gap, w / (1.0 + math.sqrt(1.0 - w))
+
+
+@kernel
 def uniform_ideal_applies(em_v_m, density_m3, cathode_drop_v, emitter_impedance_ohm):
     """Whether :func:`solve_uniform_ideal` solves this tether: one element, an ideal emitter."""
     return em_v_m.size == 1 and density_m3.size == 1 and cathode_drop_v == 0.0 \
@@ -170,22 +236,27 @@ def solve_uniform_ideal(em_v_m, length_m, density_m3, collection_width_m, resist
     scale_m = em ** (1.0 / 3.0) / (k_e * g) ** (2.0 / 3.0)  # L*
     length = total_m / scale_m
     short_circuit_a = em / g
-    if length >= SATURATION_LENGTH:
-        phi_0 = _PHI0_SATURATED
-        moment = _J_SATURATED
-        cathode = 1.0
-        zero_m = SATURATION_LENGTH * scale_m
+    zero_m = total_m
+    if length < _SERIES_BELOW:
+        phi_0, excess, gap, cathode = _short_tether(length)
     else:
-        c = _first_integral(length)
-        phi_0 = (0.75 * (1.0 - c)) ** (2.0 / 3.0)
-        moment = 1.2 * _K * 0.75 ** (2.0 / 3.0) * (
-            (1.0 - c) ** (4.0 / 3.0)
-            - 0.5 * c ** (5.0 / 6.0) * _beta_below_one(4.0 / 3.0, 1.0 / 6.0, c))
-        cathode = 1.0 - math.sqrt(c)
-        zero_m = total_m
-    mean_a = short_circuit_a * (length - phi_0) / length
+        if length >= SATURATION_LENGTH:
+            phi_0 = _PHI0_SATURATED
+            moment = _J_SATURATED
+            cathode = 1.0
+            zero_m = SATURATION_LENGTH * scale_m
+        else:
+            c = _first_integral(length)
+            phi_0 = (0.75 * (1.0 - c)) ** (2.0 / 3.0)
+            moment = 1.2 * _K * 0.75 ** (2.0 / 3.0) * (
+                (1.0 - c) ** (4.0 / 3.0)
+                - 0.5 * c ** (5.0 / 6.0) * _beta_below_one(4.0 / 3.0, 1.0 / 6.0, c))
+            cathode = 1.0 - math.sqrt(c)
+        excess = length - phi_0  # Int_0^l i dxi
+        gap = 0.5 * length * length - moment  # Int_0^l i xi dxi
+    mean_a = short_circuit_a * excess / length
     i_mean_a[0] = mean_a
-    i_first_a[0] = short_circuit_a * (0.5 - moment / (length * length))
+    i_first_a[0] = short_circuit_a * gap / (length * length)
     i_node_a[1] = short_circuit_a * cathode
     phi_node_v[0] = em * scale_m * phi_0
     return OmlStatus.OK.value, phi_node_v[0], i_node_a[1], zero_m, mean_a
