@@ -149,3 +149,19 @@ def test_load_text_gives_each_switchings_spin_and_stress():
     assert "tension 5-23 GPa" in text
     assert "current off: 1 runs end spinning at 0.0011-0.0011 rad/s" in text
     assert "damping law" not in text.split(". A bare")[0]
+
+
+def test_tilt_text_sets_the_aliased_runs_apart():
+    """Oracle: the sampling theorem for the records' pitch differences (wrapped to half a turn):
+    a tether turning by more than pi per control period (spin x period > pi) has an aliased H;
+    the rows and checks are written in the test."""
+    def check(difference):
+        return d.Check(*([math.nan] * len(d.Check._fields)))._replace(
+            angle_max_deg=180.0, tilted_difference=difference)
+
+    rows = [{"label": "slow", "control_period_s": 10.0, "end_state": {"spin_rad_s": 0.19}},
+            {"label": "fast", "control_period_s": 60.0, "end_state": {"spin_rad_s": 0.19}}]
+    assert not d.aliased(rows[0]) and d.aliased(rows[1])
+    text = d.tilt_text(rows, [check(0.05), check(-0.9)])
+    assert "against the 1 runs that tumbled" in text and "+5.0 to +5.0 %" in text
+    assert "tilted model of fast are wrong" in text

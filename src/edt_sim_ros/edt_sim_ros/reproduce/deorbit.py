@@ -598,7 +598,7 @@ def check_table(rows, checks):
         end = row.get("end_state") or {}
         tension_n = end.get("tension_n")
         carried = [_num(end.get("spin_rad_s"), 4),
-                   _num(None if tension_n is None else tension_n / 1e3, 2)]
+                   "-" if tension_n is None else f"{tension_n / 1e3:.3g}"]
         if check is None:
             body.append([row["label"], *["-"] * 3, _status(row), *["-"] * 9, *carried,
                          _cpu_min(row)])
@@ -718,7 +718,9 @@ def deorbit_markdown(rows, checks, radius_m, meta, tables_wall_s, quick, figure=
             "orbit plane, averaged over the planar motion of that orbit's libration energy H "
             "(what differs, (0)).", "",
             "## The study (dumbbell)", "", check_table(*zip(*groups["study"]))
-            if groups["study"] else "(none)", "", load_text(rows), "", tilt_text(checks)]
+            if groups["study"] else "(none)", "",
+            load_text([row for row, _ in groups["study"]]), "",
+            tilt_text(*zip(*groups["study"])) if groups["study"] else ""]
     if figure:
         text += ["", f"![altitude, current and libration per orbit]({figure})"]
     text += ["", "## Is a tumbling deorbit's time one number? (the ensemble)", "",
@@ -727,7 +729,8 @@ def deorbit_markdown(rows, checks, radius_m, meta, tables_wall_s, quick, figure=
              "debris's capture speed (7800 m/s + k mm/s, k = 0-5: 1e-7 of the capture's "
              "impulse) and by the dumbbell's step (10 s, and 1 s for k = 0, 1).", ""]
     if groups["ensemble"]:
-        text += [check_table(*zip(*groups["ensemble"])), "", ensemble_text(rows)]
+        text += [check_table(*zip(*groups["ensemble"])), "", ensemble_text(rows), "",
+                 tilt_text(*zip(*groups["ensemble"]))]
     if ensemble_figure:
         text += ["", f"![the ensemble and the ANCF per orbit]({ensemble_figure})"]
     text += ["", "## The ANCF", ""]
@@ -782,20 +785,40 @@ def load_text(rows):
             "(the scenario's E and density) breaks near 2-3 % strain, 3-4 GPa.")
 
 
-def tilt_text(checks):
+def aliased(row):
+    """Whether the run's per-orbit libration energy H is aliased: the records take H from the
+    pitch and roll differences between the states the loop sees (one per control period,
+    the pitch difference wrapped to half a turn), so a tether that turns by more than pi
+    between two of them (its spin at the end times the control period) has a wrong H, and
+    so has the tilt factor, which is made of it."""
+    spin = (row.get("end_state") or {}).get("spin_rad_s")
+    period = row.get("control_period_s")
+    return spin is not None and period is not None and spin * period > math.pi
+
+
+def tilt_text(rows, checks):
     """The tilted model's agreement with the runs whose tether tumbled (largest angle past
-    90 deg), from the checks."""
-    tumbled = [check for check in checks if check is not None
+    90 deg), from the checks, the runs whose H is :func:`aliased` apart."""
+    tumbled = [(row, check) for row, check in zip(rows, checks) if check is not None
                and math.isfinite(check.angle_max_deg) and check.angle_max_deg > 90.0
                and math.isfinite(check.tilted_difference)]
     if not tumbled:
         return "No run tumbled."
-    low = min(check.tilted_difference for check in tumbled)
-    high = max(check.tilted_difference for check in tumbled)
-    held = sum(abs(check.tilted_difference) <= TOLERANCE for check in tumbled)
-    return (f"The tilted model against the {len(tumbled)} runs that tumbled: {100 * low:+.1f} "
-            f"to {100 * high:+.1f} % ({held} within {100 * TOLERANCE:g} %); the vertical model "
-            "misses the tumble, (0) below.")
+    wrong = [row["label"] for row, _ in tumbled if aliased(row)]
+    fair = [check.tilted_difference for row, check in tumbled if not aliased(row)]
+    text = ""
+    if fair:
+        held = sum(abs(difference) <= TOLERANCE for difference in fair)
+        text = (f"The tilted model against the {len(fair)} runs that tumbled with an H the "
+                f"records resolve: {100 * min(fair):+.1f} to {100 * max(fair):+.1f} % ({held} "
+                f"within {100 * TOLERANCE:g} %); the vertical model misses the tumble, (0) "
+                "below. ")
+    if wrong:
+        text += (f"**The mean H, the tilt factor and the tilted model of {', '.join(wrong)} "
+                 "are wrong**: these tethers end spinning by more than half a turn per control "
+                 "period, and the records take H from the angles' differences between the "
+                 "states the loop sees, wrapped to half a turn (aliased).")
+    return text.strip()
 
 
 def ancf_text(rows, radius_m):
