@@ -39,6 +39,7 @@ LOOP_CASES = (
 RK4_LOOP = CASE1 + ["--model", "ancf"] + LOOP
 RK4_OPEN = CASE1 + ["--model", "ancf", "--switch", "on"]
 LIMIT_RK4_RATIO = 1.3
+RK4_PAIRS = 5
 #: (label, ./edt simulate arguments) of runs without a controller, against the kernel
 SIMULATE_CASES = (
     ("simulate, dumbbell with electrodynamics", CASE1 + ["--model", "dumbbell", "--switch", "on"]),
@@ -64,6 +65,23 @@ def median_summary(args):
     simulate(args)
     summaries = sorted((simulate(args) for _ in range(RUNS)), key=lambda s: s["wall_time_s"])
     return summaries[len(summaries) // 2]
+
+
+def rk4_pairs():
+    """The ANCF RK4 loop against the same run with ``--switch on``, :data:`RK4_PAIRS` times one
+    right after the other (after a warm-up of each): the median summary of each and the median
+    of the pairs' ratios of wall time (the machine's speed drifts between runs minutes apart,
+    and each pair sees the same)."""
+    simulate(RK4_LOOP)
+    simulate(RK4_OPEN)
+    pairs = [(simulate(RK4_LOOP), simulate(RK4_OPEN)) for _ in range(RK4_PAIRS)]
+    loops = sorted((loop for loop, _ in pairs), key=lambda s: s["wall_time_s"])
+    opens = sorted((open_run for _, open_run in pairs), key=lambda s: s["wall_time_s"])
+    ratios = [loop["wall_time_s"] / open_run["wall_time_s"] for loop, open_run in pairs]
+    print(f"ANCF RK4, loop / --switch on, pair by pair: "
+          f"{', '.join(f'{ratio:.3f}' for ratio in ratios)}\n")
+    ratio = statistics.median(ratios)
+    return loops[len(loops) // 2], opens[len(opens) // 2], ratio
 
 
 def kernel_s(args):
@@ -105,13 +123,13 @@ def run():
         summary = median_summary(args)
         _row(label, summary, kernel_s(args[:-len(LOOP)] + ["--switch", "on"]))
         targets.append(Target(f"{label}, one orbit", summary["wall_time_s"], "s", limit))
-    loop, open_run = median_summary(RK4_LOOP), median_summary(RK4_OPEN)
+    loop, open_run, ratio = rk4_pairs()
     kernel = kernel_s(RK4_OPEN)
     _row("in-process loop, energy_rate, ANCF RK4", loop, kernel)
     _row("simulate --switch on (no controller), ANCF RK4", open_run, kernel)
-    targets.append(Target("in-process loop, energy_rate, ANCF RK4 / the same run with --switch "
-                          "on and no controller", loop["wall_time_s"] / open_run["wall_time_s"],
-                          "x", LIMIT_RK4_RATIO))
+    targets.append(Target(f"in-process loop, energy_rate, ANCF RK4 / the same run with --switch "
+                          f"on and no controller (median of {RK4_PAIRS} back-to-back pairs)",
+                          ratio, "x", LIMIT_RK4_RATIO))
     for label, args in SIMULATE_CASES:
         summary, kernel = median_summary(args), kernel_s(args)
         _row(label, summary, kernel)
