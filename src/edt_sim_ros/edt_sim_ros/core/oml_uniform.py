@@ -156,15 +156,20 @@ def _first_integral(length):
     for _ in range(_NEWTON_ITER):
         value, slope = _length_and_slope(v)
         error = value - length
+        if error == 0.0:
+            break
         if error > 0.0:
             low = v
         else:
             high = v
         step = -error / slope if slope < 0.0 and math.isfinite(slope) else math.nan
+        if abs(step) <= _NEWTON_TOL:  # converged (a last step this small stays in the bracket)
+            v += step
+            break
         new_v = v + step
         if not (low < new_v < high):  # outside the bracket (or no slope): bisect it
             new_v = 0.5 * (low + high)
-        if abs(new_v - v) <= _NEWTON_TOL:
+        if high - low <= _NEWTON_TOL:
             v = new_v
             break
         v = new_v
