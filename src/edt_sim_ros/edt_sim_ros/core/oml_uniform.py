@@ -25,8 +25,11 @@ segment, no collection and no ions).  The ions never enter: phi > 0 before the c
 saturation, dl/dv = -K [6 v^5 (1-c)^(-1/3) + 3 B(1-c; 2/3, 5/6)]) and evaluates the rest; below
 l = 0.3, where l - phi_0 and l^2/2 - J are small differences of those terms (O(l^(5/2)): at
 l = 1e-6 the closed form lost every digit), from their series in (4/3) phi_0^(3/2) instead.
-The shooting of :func:`edt_sim_ros.core.oml.solve_oml_profile` at 20480 steps agrees with it
-to 1e-5 (tests/test_oml_uniform.py); at the simulator's 40 steps it is off by up to 7e-4.
+Against the shooting of :func:`edt_sim_ros.core.oml.solve_oml_profile` at 20480 steps: within
+1e-7 in the mean current where the tether does not saturate (tests/test_oml_uniform.py); where
+it saturates the shooting keeps a solution that dips into ion collection, 0.7-1.2e-4 below this
+one in the mean current at Sanmartin's l = 7-10 (oml.py's Notes); at the simulator's 40 steps
+the shooting is off by up to 7e-4.
 """
 
 import math
@@ -44,7 +47,7 @@ _PHI0_SATURATED = 0.75 ** (2.0 / 3.0)  # phi_0 at c = 0
 _J_SATURATED = 1.2 * _K * 0.75 ** (2.0 / 3.0)  # J at c = 0
 _SQRT_2E_ME = math.sqrt(2.0 * ELEMENTARY_CHARGE_C / ELECTRON_MASS_KG)
 _CF_EPS = 1e-16  # the continued fraction's relative tolerance
-_CF_ITER = 300  # its terms at most (about 20 are used where it is called here)
+_CF_ITER = 300  # its terms at most
 _NEWTON_TOL = 1e-14  # on v
 _NEWTON_ITER = 60
 # A short tether (l < _SERIES_BELOW): l - phi_0 and l^2/2 - J are small differences of the
