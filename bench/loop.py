@@ -60,11 +60,16 @@ def simulate(args):
     return json.loads(out.getvalue().splitlines()[-1])
 
 
+def _median_run(summaries):
+    """The summary of the run with the median ``wall_time_s``."""
+    ordered = sorted(summaries, key=lambda summary: summary["wall_time_s"])
+    return ordered[len(ordered) // 2]
+
+
 def median_summary(args):
     """The summary of the run with the median ``wall_time_s`` of :data:`RUNS` (after a warm-up)."""
     simulate(args)
-    summaries = sorted((simulate(args) for _ in range(RUNS)), key=lambda s: s["wall_time_s"])
-    return summaries[len(summaries) // 2]
+    return _median_run([simulate(args) for _ in range(RUNS)])
 
 
 def rk4_pairs():
@@ -75,13 +80,12 @@ def rk4_pairs():
     simulate(RK4_LOOP)
     simulate(RK4_OPEN)
     pairs = [(simulate(RK4_LOOP), simulate(RK4_OPEN)) for _ in range(RK4_PAIRS)]
-    loops = sorted((loop for loop, _ in pairs), key=lambda s: s["wall_time_s"])
-    opens = sorted((open_run for _, open_run in pairs), key=lambda s: s["wall_time_s"])
     ratios = [loop["wall_time_s"] / open_run["wall_time_s"] for loop, open_run in pairs]
     print(f"ANCF RK4, loop / --switch on, pair by pair: "
           f"{', '.join(f'{ratio:.3f}' for ratio in ratios)}\n")
     ratio = statistics.median(ratios)
-    return loops[len(loops) // 2], opens[len(opens) // 2], ratio
+    return (_median_run([loop for loop, _ in pairs]),
+            _median_run([open_run for _, open_run in pairs]), ratio)
 
 
 def kernel_s(args):

@@ -523,8 +523,7 @@ def closed_circuit_force(ed, pos_eci_m, vel_eci_m_s, t_s, work, force_eci, total
         I_av = (1/L) Int_0^L I ds, A, L the current-path length.
     """
     element_fields(ed, pos_eci_m, vel_eci_m_s, t_s, work)
-    if uniform_ideal_applies(work.em_v_m, work.density_m3, ed.cathode_drop_v,
-                             ed.emitter_impedance_ohm):
+    if uniform_ideal_applies(work.em_v_m, ed.cathode_drop_v, ed.emitter_impedance_ohm):
         status, anode_v, cathode_a, zero_potential_m, mean_a = solve_uniform_ideal(
             work.em_v_m, work.length_m, work.density_m3, ed.collection_width_m,
             ed.resistance_ohm_m, work.i_mean_a, work.i_first_a, work.i_node_a, work.phi_node_v)

@@ -45,6 +45,8 @@ _K = (2.0 / 3.0) * 0.75 ** (2.0 / 3.0)
 SATURATION_LENGTH = 6.0 * _K  # l_c = L_c / L*: a longer tether has a saturated segment
 _PHI0_SATURATED = 0.75 ** (2.0 / 3.0)  # phi_0 at c = 0
 _J_SATURATED = 1.2 * _K * 0.75 ** (2.0 / 3.0)  # J at c = 0
+# -dl/dv at v = 0: 3 K B(2/3, 5/6), the slope of the line l = l_c - that v near saturation
+_SATURATION_SLOPE = 3.0 * _K * math.gamma(2.0 / 3.0) * math.gamma(5.0 / 6.0) / math.gamma(1.5)
 _SQRT_2E_ME = math.sqrt(2.0 * ELEMENTARY_CHARGE_C / ELECTRON_MASS_KG)
 _CF_EPS = 1e-16  # the continued fraction's relative tolerance
 _CF_ITER = 300  # its terms at most
@@ -155,7 +157,7 @@ def _first_integral(length):
     """c of the solution of length l < l_c (Newton in v from the line at l_c, kept in a
     bracket that it narrows)."""
     low, high = 0.0, 1.0  # l(low) >= length >= l(high): l falls with v
-    v = min(max((SATURATION_LENGTH - length) / (3.0 * SATURATION_LENGTH), 0.0), 1.0)
+    v = min(max((SATURATION_LENGTH - length) / _SATURATION_SLOPE, 0.0), 1.0)
     for _ in range(_NEWTON_ITER):
         value, slope = _length_and_slope(v)
         error = value - length
@@ -212,10 +214,9 @@ def _short_tether(length):
 
 
 @kernel
-def uniform_ideal_applies(em_v_m, density_m3, cathode_drop_v, emitter_impedance_ohm):
+def uniform_ideal_applies(em_v_m, cathode_drop_v, emitter_impedance_ohm):
     """Whether :func:`solve_uniform_ideal` solves this tether: one element, an ideal emitter."""
-    return em_v_m.size == 1 and density_m3.size == 1 and cathode_drop_v == 0.0 \
-        and emitter_impedance_ohm == 0.0
+    return em_v_m.size == 1 and cathode_drop_v == 0.0 and emitter_impedance_ohm == 0.0
 
 
 @kernel
@@ -256,7 +257,7 @@ def solve_uniform_ideal(em_v_m, length_m, density_m3, collection_width_m, resist
         else:
             c = _first_integral(length)
             phi_0 = (0.75 * (1.0 - c)) ** (2.0 / 3.0)
-            moment = 1.2 * _K * 0.75 ** (2.0 / 3.0) * (
+            moment = _J_SATURATED * (
                 (1.0 - c) ** (4.0 / 3.0)
                 - 0.5 * c ** (5.0 / 6.0) * _beta_below_one(4.0 / 3.0, 1.0 / 6.0, c))
             cathode = 1.0 - math.sqrt(c)
